@@ -1,0 +1,14 @@
+#pragma once
+// Entry points of the `bws` subcommands. Each takes the arguments after the
+// subcommand name and returns the process exit code; usage errors throw
+// app::UsageError, runtime failures throw std::exception.
+
+#include <string>
+#include <vector>
+
+namespace bws::app {
+
+int cmd_simulate(const std::vector<std::string>& args);
+int cmd_kinematics(const std::vector<std::string>& args);
+
+}  // namespace bws::app

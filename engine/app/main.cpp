@@ -1,0 +1,73 @@
+// The `bws` program: one binary, one subcommand per job. Each subcommand lives
+// in its own cmd_*.cpp and declares its options through app/cli.hpp.
+// Exit codes: 0 success, 1 runtime failure (bad input file, I/O), 2 usage error.
+
+#include "app/cli.hpp"
+#include "app/commands.hpp"
+#include "core/error.hpp"
+#include "core/version.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Command {
+  const char* name;
+  const char* summary;
+  int (*run)(const std::vector<std::string>&);
+};
+
+const Command kCommands[] = {
+    {"simulate", "run a virtual subject through the kinematics pipeline and write a session", bws::app::cmd_simulate},
+    {"kinematics", "joint angles and gait cycles from a recorded IMU file (.sto or CSV)", bws::app::cmd_kinematics},
+};
+
+void print_usage(std::FILE* out) {
+  std::fprintf(out, "usage: bws <command> [options]   (bws <command> --help for details)\n\ncommands:\n");
+  for (const auto& c : kCommands) std::fprintf(out, "  %-12s %s\n", c.name, c.summary);
+  std::fprintf(out, "  %-12s %s\n", "version", "print the software version");
+}
+
+// Error messages are one line: the first line of what() only.
+std::string one_line(const char* what) {
+  std::string s(what);
+  const auto nl = s.find('\n');
+  return nl == std::string::npos ? s : s.substr(0, nl);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    print_usage(stderr);
+    return 2;
+  }
+  const std::string name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    print_usage(stdout);
+    return 0;
+  }
+  if (name == "version" || name == "--version") {
+    std::printf("bws %s (%s)\n", bws::kVersion, bws::kGitRevision);
+    return 0;
+  }
+  const std::vector<std::string> args(argv + 2, argv + argc);
+  for (const auto& c : kCommands) {
+    if (name != c.name) continue;
+    try {
+      return c.run(args);
+    } catch (const bws::app::UsageError& e) {
+      std::fprintf(stderr, "bws %s\n", one_line(e.what()).c_str());
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bws %s: %s\n", c.name, one_line(e.what()).c_str());
+      return 1;
+    }
+  }
+  std::fprintf(stderr, "bws: unknown command '%s' (bws --help lists them)\n", name.c_str());
+  return 2;
+}

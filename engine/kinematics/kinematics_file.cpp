@@ -1,0 +1,117 @@
+#include "kinematics/kinematics_file.hpp"
+
+#include "core/error.hpp"
+#include "core/rotation.hpp"
+#include "kinematics/readers.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace bws::kinematics {
+
+KinematicsResult process_recording(const ImuRecording& rec, const KinematicsOptions& opt) {
+  KinematicsResult r;
+  r.warnings = rec.warnings;
+  TimeWindow win;
+  if (opt.calibration_window) {
+    win = *opt.calibration_window;
+  } else {
+    const auto found = find_still_window(rec.frames, opt.auto_window_min_s, opt.auto_window_max_rate_rad_s);
+    if (!found) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf,
+                    "no calibration window: no %.3g s stretch in which every sensor turns slower than %.3g rad/s",
+                    opt.auto_window_min_s, opt.auto_window_max_rate_rad_s);
+      throw Error(where(rec.source, 0, buf));
+    }
+    win = *found;
+    r.window_found_automatically = true;
+  }
+  std::optional<double> heading;
+  r.heading_source = "pelvis sensor mounting";
+  if (opt.heading_from_walking && !rec.frames.empty() && rec.frames.back().t_s > win.t1 + 2.0) {
+    try {
+      heading = heading_from_walking(rec.frames, win, TimeWindow{win.t1, rec.frames.back().t_s + 1.0});
+      r.heading_source = "walking direction";
+    } catch (const Error& e) {
+      r.warnings.push_back(std::string("heading from the pelvis sensor mounting: ") + e.what());
+    }
+  }
+  r.calibration = calibrate_static(rec.frames, win, opt.nominal, opt.calibration, heading, rec.source);
+  for (const auto& w : r.calibration.warnings) r.warnings.push_back(rec.source + ": " + w);
+  std::array<Eigen::Quaterniond, kNumSegments> q_sb = r.calibration.q_sb;
+  if (opt.functional_calibration) {
+    r.functional = calibrate_functional(rec.frames, TimeWindow{win.t1, rec.frames.back().t_s + 1.0}, q_sb);
+    q_sb = r.functional->q_sb;
+  }
+  const JointAngleEstimator est(q_sb);
+  r.samples.resize(rec.frames.size());
+  for (size_t i = 0; i < rec.frames.size(); ++i) est.compute(rec.frames[i], r.samples[i]);
+  r.segmentation = segment_offline(r.samples, rec.rate_hz, opt.segmenter);
+  return r;
+}
+
+void write_angles_csv(const std::string& path, const KinematicsResult& r) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw Error(where(path, 0, "cannot open for writing"));
+  std::fputs("time_s,hip_flexion_r_deg,knee_flexion_r_deg,hip_flexion_l_deg,knee_flexion_l_deg,cycle_r,cycle_l", f);
+  for (Side side : kSides) {
+    const char c = side_letter(side);
+    std::fprintf(f, ",hip_adduction_%c_deg,hip_rotation_%c_deg,knee_adduction_%c_deg,knee_rotation_%c_deg", c, c, c, c);
+  }
+  std::fputs(",events\n", f);
+  // Hip-peak times per side, in order, to give each row its cycle index.
+  std::array<std::vector<double>, 2> peaks;
+  std::vector<GaitEventRecord> events = r.segmentation.events;
+  std::stable_sort(events.begin(), events.end(),
+                   [](const GaitEventRecord& a, const GaitEventRecord& b) { return a.t_s < b.t_s; });
+  for (const auto& e : events)
+    if (e.kind == EventKind::HipPeak) peaks[index(e.side)].push_back(e.t_s);
+  std::array<size_t, 2> next_peak{0, 0};
+  size_t next_event = 0;
+  auto field = [f](bool ok, double v) {
+    if (ok) std::fprintf(f, ",%.4f", deg(v));
+    else std::fputc(',', f);
+  };
+  for (size_t i = 0; i < r.samples.size(); ++i) {
+    const AngleSample& s = r.samples[i];
+    std::fprintf(f, "%.6f", s.t_s);
+    for (Side side : kSides) {
+      field(s.hip_valid[index(side)], s.angles.hip[index(side)].flexion);
+      field(s.knee_valid[index(side)], s.angles.knee[index(side)].flexion);
+    }
+    for (Side side : kSides) {
+      auto& k = next_peak[index(side)];
+      while (k < peaks[index(side)].size() && peaks[index(side)][k] <= s.t_s) ++k;
+      std::fprintf(f, ",%d", static_cast<int>(k) - 1);
+    }
+    for (Side side : kSides) {
+      const int k = index(side);
+      field(s.hip_valid[k], s.angles.hip[k].adduction);
+      field(s.hip_valid[k], s.angles.hip[k].rotation);
+      field(s.knee_valid[k], s.angles.knee[k].adduction);
+      field(s.knee_valid[k], s.angles.knee[k].rotation);
+    }
+    std::fputc(',', f);
+    const double t_next = i + 1 < r.samples.size() ? r.samples[i + 1].t_s : 1e300;
+    bool first = true;
+    while (next_event < events.size() && events[next_event].t_s < t_next) {
+      const auto& e = events[next_event++];
+      if (e.t_s < s.t_s && i > 0) continue;  // belongs to an earlier row (equal-time duplicates)
+      std::fprintf(f, "%s%s_%c", first ? "" : ";", event_name(e.kind), side_letter(e.side));
+      first = false;
+    }
+    std::fputc('\n', f);
+  }
+  if (std::fclose(f) != 0) throw Error(where(path, 0, "write failed"));
+}
+
+KinematicsResult run_kinematics_file(const std::string& in_path, const std::string& out_csv,
+                                     const KinematicsOptions& opt) {
+  const ImuRecording rec = read_imu_file(in_path);
+  KinematicsResult r = process_recording(rec, opt);
+  write_angles_csv(out_csv, r);
+  return r;
+}
+
+}  // namespace bws::kinematics

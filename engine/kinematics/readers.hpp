@@ -1,0 +1,48 @@
+#pragma once
+// Readers for IMU recordings people already have, all giving an ImuRecording
+// (recording.hpp) with the shared validity and timing checks applied.
+//
+//  * OpenSense / OpenSim .sto quaternion tables: header up to `endheader`,
+//    then a tab-separated table whose first column is time and whose cells are
+//    "w,x,y,z". Columns pelvis_imu, femur_r_imu, tibia_r_imu, femur_l_imu,
+//    tibia_l_imu are used (thigh = femur, shank = tibia); others are ignored.
+//  * The bws IMU CSV (docs/kinematics.md): header exactly
+//      time_s,pelvis_qw,pelvis_qx,pelvis_qy,pelvis_qz,thigh_r_qw,...,shank_l_qz
+//    (segment names from bws::segment_name), quaternions sensor-to-world,
+//    scalar first. write_imu_csv writes the same format.
+//  * The gaittoolbox S02 recording (../shared/data/real/gaittoolbox-S02):
+//    rawimu/ (whole 25 s recording, Xsens world frame), imu/ (the clip, Vicon
+//    world frame) and vicon/ segment orientations converted to bws segment
+//    frames, so reference joint angles come from the same joint_angles().
+//
+// Errors (bws::Error, message "file:line: reason"): file missing or empty, a
+// missing required column, a truncated row, a cell that is not a number, time
+// going backwards. NaN or non-unit quaternions flag that sensor's sample.
+
+#include "kinematics/recording.hpp"
+
+#include <string>
+
+namespace bws::kinematics {
+
+ImuRecording read_sto(const std::string& path);
+ImuRecording read_imu_csv(const std::string& path);
+void write_imu_csv(const std::string& path, const ImuRecording& rec);
+// Dispatches on the extension: .sto -> read_sto, otherwise read_imu_csv.
+ImuRecording read_imu_file(const std::string& path);
+
+// gaittoolbox S02. dir is the gaittoolbox-S02 folder.
+inline constexpr long kGaittoolboxClipFirstRawRow = 1119;  // clip row 0 = raw data row 1119
+inline constexpr long kGaittoolboxClipRows = 955;
+ImuRecording read_gaittoolbox_raw(const std::string& dir);   // t = (PacketCounter - first) / 100 Hz
+ImuRecording read_gaittoolbox_clip(const std::string& dir);  // t = row / 100 Hz
+// Vicon segment orientations (qRPV, qRTH, qRSK, qLTH, qLSK) as segment-to-world
+// quaternions in the bws segment frame (x right, y forward, z up), stored in
+// ImuFrame::q_ws so an identity calibration yields the reference joint angles.
+// The Vicon segment frames have x forward, y to the subject's left and z along
+// the segment toward proximal (worked out from the joint-centre markers: the
+// hip-to-knee vector is +z in every thigh frame, the right-to-left hip vector
+// is +y in the pelvis frame), so q_bws = q_vicon * Rz(-90 deg).
+ImuRecording read_gaittoolbox_vicon(const std::string& dir);
+
+}  // namespace bws::kinematics

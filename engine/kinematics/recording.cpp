@@ -1,0 +1,69 @@
+#include "kinematics/recording.hpp"
+
+#include "core/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace bws::kinematics {
+
+bool accept_quaternion(Eigen::Quaterniond& q, const std::string& source, long line, Segment seg,
+                       std::vector<std::string>& warnings) {
+  const double n = q.coeffs().norm();
+  if (!std::isfinite(n)) {
+    warnings.push_back(where(source, line, std::string("sensor ") + segment_name(seg) +
+                                               ": quaternion is not a number; sample flagged"));
+    return false;
+  }
+  if (std::abs(n - 1.0) > kUnitNormTolerance) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g", n);
+    warnings.push_back(where(source, line, std::string("sensor ") + segment_name(seg) +
+                                               ": quaternion is not unit (norm " + buf +
+                                               "); sample flagged"));
+    return false;
+  }
+  q.normalize();
+  return true;
+}
+
+void check_timing(ImuRecording& rec) {
+  const size_t n = rec.frames.size();
+  if (n == 0) throw Error(where(rec.source, 0, "no data rows (empty or header-only file)"));
+  if (n < 2) throw Error(where(rec.source, rec.line[0], "only one data row; need at least two"));
+  std::vector<double> dts;
+  dts.reserve(n - 1);
+  for (size_t i = 1; i < n; ++i) {
+    const double dt = rec.frames[i].t_s - rec.frames[i - 1].t_s;
+    if (dt < 0) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "time goes backwards (%.6g s after %.6g s)", rec.frames[i].t_s,
+                    rec.frames[i - 1].t_s);
+      throw Error(where(rec.source, rec.line[i], buf));
+    }
+    if (dt > 0) dts.push_back(dt);
+  }
+  if (dts.empty()) throw Error(where(rec.source, rec.line[0], "all timestamps are equal"));
+  std::nth_element(dts.begin(), dts.begin() + dts.size() / 2, dts.end());
+  const double step = dts[dts.size() / 2];
+  rec.rate_hz = 1.0 / step;
+  for (size_t i = 1; i < n; ++i) {
+    const double dt = rec.frames[i].t_s - rec.frames[i - 1].t_s;
+    char buf[128];
+    if (dt < 0.5 * step) {
+      // A repeated row carries no new information and would give a zero time
+      // step downstream; keep the row (output is one row per input) but flag it.
+      std::snprintf(buf, sizeof buf, "duplicated sample at t = %.6g s; row flagged", rec.frames[i].t_s);
+      rec.warnings.push_back(where(rec.source, rec.line[i], buf));
+      rec.frames[i].valid.fill(false);
+    } else if (dt > 1.5 * step) {
+      const long missing = std::lround(dt / step) - 1;
+      std::snprintf(buf, sizeof buf, "%ld dropped sample(s) between t = %.6g s and %.6g s", missing,
+                    rec.frames[i - 1].t_s, rec.frames[i].t_s);
+      rec.warnings.push_back(where(rec.source, rec.line[i], buf));
+    }
+  }
+}
+
+}  // namespace bws::kinematics

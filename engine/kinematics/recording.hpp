@@ -1,0 +1,40 @@
+#pragma once
+// A recording of the five VCHA sensors as read from a file, with the checks
+// every reader shares: per-sample quaternion validity and timestamp sanity.
+//
+// Inputs : rows of (time, 5 quaternions) plus the file name and line numbers.
+// Outputs: ImuRecording, where an unusable sensor sample has valid = false and
+//          a warning naming file, line and sensor; dropped and duplicated
+//          samples are reported as warnings; time going backwards throws.
+
+#include "core/types.hpp"
+
+#include <string>
+#include <vector>
+
+namespace bws::kinematics {
+
+struct ImuRecording {
+  std::string source;                 // file name used in messages
+  std::vector<ImuFrame> frames;       // one per data row, in file order
+  std::vector<long> line;             // file line of each frame (1-based)
+  std::vector<std::string> warnings;  // flagged samples, gaps, duplicates
+  double rate_hz = 0.0;               // nominal rate from the median time step
+};
+
+// A quaternion further than this from unit norm is flagged, not normalised:
+// files hold 6+ decimals, so a genuine orientation is within ~1e-5 of unit.
+inline constexpr double kUnitNormTolerance = 1e-3;
+
+// Checks one quaternion read from source:line for sensor seg. Returns true and
+// normalises q when it is usable; otherwise appends a warning and returns false.
+bool accept_quaternion(Eigen::Quaterniond& q, const std::string& source, long line, Segment seg,
+                       std::vector<std::string>& warnings);
+
+// Timestamp checks over the whole recording: throws bws::Error naming the line
+// when time goes backwards; flags duplicated timestamps (the repeated row is
+// made invalid) and reports gaps of more than 1.5 nominal steps as dropped
+// samples. Also sets rate_hz. Throws if there are fewer than two rows.
+void check_timing(ImuRecording& rec);
+
+}  // namespace bws::kinematics

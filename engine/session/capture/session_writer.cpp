@@ -1,0 +1,272 @@
+#include "session/capture/session_writer.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <ctime>
+#include <cstring>
+#include <filesystem>
+
+#include "session/capture/atomic_file.hpp"
+#include "session/capture/session_id.hpp"
+
+#ifndef BWS_SOFTWARE_VERSION
+#error "BWS_SOFTWARE_VERSION must be defined by the build"
+#endif
+
+namespace bws {
+namespace capture {
+
+namespace fs = std::filesystem;
+
+const char* software_version() { return BWS_SOFTWARE_VERSION; }
+
+namespace {
+constexpr const char* kLogName = "events.lcmlog";
+constexpr const char* kManifestName = "manifest.json";
+
+std::string sys_error(const std::string& what, const std::string& path, int err) {
+  return what + " " + path + ": " + std::strerror(err);
+}
+
+bool write_all(int fd, const char* data, size_t n) {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, data, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    data += w;
+    n -= static_cast<size_t>(w);
+  }
+  return true;
+}
+
+bool reserved_key(const std::string& key) {
+  for (const char* k : {"format", "session_id", "kind", "seed", "software", "parameters",
+                        "start_utc", "end_utc", "outcome", "files", "channels", "events",
+                        "first_utime", "last_utime"}) {
+    if (key == k) return true;
+  }
+  return false;
+}
+}  // namespace
+
+SessionWriter::SessionWriter(const SessionOptions& options) : options_(options) {
+  if (options_.software_version.empty()) options_.software_version = software_version();
+  if (options_.flush_interval_us <= 0 || options_.flush_max_events <= 0) {
+    throw Error("session flush interval (" + std::to_string(options_.flush_interval_us) +
+                " us) and event bound (" + std::to_string(options_.flush_max_events) +
+                ") must be positive");
+  }
+  if (!options_.parameters.is_object()) throw Error("session parameters must be a JSON object");
+  id_ = make_session_id(options_.kind, options_.start_utc, options_.seed);
+
+  std::error_code ec;
+  fs::create_directories(options_.out_dir, ec);
+  if (ec) {
+    throw Error("cannot create session output folder " + options_.out_dir + ": " + ec.message());
+  }
+  dir_ = (fs::path(options_.out_dir) / id_).string();
+  // mkdir, not create_directories: EEXIST must refuse, never reuse a folder.
+  if (::mkdir(dir_.c_str(), 0755) != 0) {
+    if (errno == EEXIST) {
+      throw Error("session folder " + dir_ + " already exists; refusing to overwrite it");
+    }
+    throw Error(sys_error("cannot create session folder", dir_, errno));
+  }
+  const std::string csv_dir = dir_ + "/csv";
+  if (::mkdir(csv_dir.c_str(), 0755) != 0) {
+    throw Error(sys_error("cannot create folder", csv_dir, errno));
+  }
+  log_path_ = dir_ + "/" + kLogName;
+  log_ = std::make_unique<lcm::LogFile>(log_path_, "w");
+  if (!log_->good()) throw Error(sys_error("cannot create LCM log", log_path_, errno));
+  write_manifest();
+}
+
+SessionWriter::~SessionWriter() {
+  if (finished_) return;
+  try {
+    if (error_.empty()) flush();
+  } catch (...) {
+    // Keep going: the manifest below still records that the session ended badly.
+  }
+  close_files();
+  outcome_ = error_.empty() ? "aborted" : "error: " + error_;
+  try {
+    write_manifest();
+  } catch (...) {
+    // A destructor must not throw; the log and CSV files already on disk stay.
+  }
+}
+
+void SessionWriter::check_usable() const {
+  if (finished_) throw Error("session " + id_ + " is already finished");
+  if (!error_.empty()) throw Error("session " + id_ + " failed earlier: " + error_);
+}
+
+void SessionWriter::fail(const std::string& message) {
+  if (error_.empty()) error_ = message;
+  throw Error(message);
+}
+
+SessionWriter::Channel& SessionWriter::channel(const char* name, int64_t type_hash,
+                                               const char* type_name,
+                                               void (*write_header)(std::string&)) {
+  Channel* ch = nullptr;
+  if (last_ != nullptr && last_->name == name) {
+    ch = last_;
+  } else {
+    for (auto& c : channels_) {
+      if (c->name == name) ch = c.get();
+    }
+  }
+  if (ch == nullptr) {
+    const std::string n = name;
+    // The name becomes a file name: keep it to the LCM channel alphabet we use.
+    bool ok = !n.empty();
+    for (char c : n) ok = ok && ((c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_');
+    if (!ok) throw Error("channel name '" + n + "' must be upper-case letters, digits and '_'");
+    auto fresh = std::make_unique<Channel>();
+    fresh->name = n;
+    fresh->type_hash = type_hash;
+    fresh->type_name = type_name;
+    fresh->path = dir_ + "/csv/" + n + ".csv";
+    fresh->fd = ::open(fresh->path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fresh->fd < 0) fail(sys_error("cannot create", fresh->path, errno));
+    write_header(fresh->pending);
+    channels_.push_back(std::move(fresh));
+    ch = channels_.back().get();
+  } else if (ch->type_hash != type_hash) {
+    throw Error("channel " + ch->name + " carries " + ch->type_name + ", not " + type_name);
+  }
+  last_ = ch;
+  return *ch;
+}
+
+void SessionWriter::check_time(const Channel& ch, int64_t utime) const {
+  if (utime < last_utime_) {
+    throw Error("message on " + ch.name + " at utime " + std::to_string(utime) +
+                " us is earlier than the previous message (" + std::to_string(last_utime_) +
+                " us); session time must not go backwards");
+  }
+}
+
+void SessionWriter::record(Channel& ch, int64_t utime, int size) {
+  event_.timestamp = utime;  // session clock, never wall clock: logs are reproducible
+  event_.channel = ch.name;  // assign reuses capacity
+  event_.datalen = size;
+  event_.data = buffer_.data();
+  if (log_->writeEvent(&event_) != 0) fail(sys_error("cannot write", log_path_, errno));
+  ++ch.count;
+  ++event_count_;
+  if (first_utime_ < 0) first_utime_ = utime;
+  last_utime_ = utime;
+  if (last_flush_utime_ < 0) last_flush_utime_ = utime;
+  ++events_since_flush_;
+  if (events_since_flush_ >= options_.flush_max_events ||
+      utime - last_flush_utime_ >= options_.flush_interval_us) {
+    // Handing data to the kernel is what survives a crash or kill -9, so it
+    // follows session time; fsync (power loss) costs milliseconds per file, so
+    // it is rate-limited in wall time, or a faster-than-real-time run would
+    // spend all its time waiting for the disk.
+    write_out(monotonic_ns() - last_sync_ns_ >= options_.sync_interval_ns);
+  }
+}
+
+int64_t SessionWriter::monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+void SessionWriter::flush() { write_out(true); }
+
+void SessionWriter::write_out(bool sync) {
+  check_usable();
+  sync = sync && options_.fsync_on_flush;
+  FILE* f = log_->getFilePtr();
+  if (std::fflush(f) != 0) fail(sys_error("cannot write", log_path_, errno));
+  if (sync && ::fsync(fileno(f)) != 0) {
+    fail(sys_error("cannot sync", log_path_, errno));
+  }
+  for (auto& c : channels_) {
+    if (!c->pending.empty()) {
+      if (!write_all(c->fd, c->pending.data(), c->pending.size())) {
+        fail(sys_error("cannot write", c->path, errno));
+      }
+      c->pending.clear();
+    }
+    if (sync && ::fsync(c->fd) != 0) fail(sys_error("cannot sync", c->path, errno));
+  }
+  if (sync) last_sync_ns_ = monotonic_ns();
+  last_flush_utime_ = last_utime_;
+  events_since_flush_ = 0;
+}
+
+void SessionWriter::set_manifest(const std::string& key, nlohmann::json value) {
+  if (reserved_key(key)) throw Error("manifest key '" + key + "' is written by the session writer");
+  extra_[key] = std::move(value);
+}
+
+void SessionWriter::finish(const std::string& outcome, std::time_t end_utc) {
+  check_usable();
+  try {
+    flush();
+  } catch (const Error&) {
+    close_files();
+    finished_ = true;
+    outcome_ = "error: " + error_;
+    try {
+      write_manifest();
+    } catch (const Error&) {
+      // The first error (below) is the one worth reporting.
+    }
+    throw;
+  }
+  close_files();
+  finished_ = true;
+  outcome_ = outcome;
+  end_utc_ = end_utc;
+  has_end_ = true;
+  write_manifest();
+}
+
+void SessionWriter::close_files() noexcept {
+  log_.reset();  // lcm_eventlog_destroy closes the FILE
+  for (auto& c : channels_) {
+    if (c->fd >= 0) ::close(c->fd);
+    c->fd = -1;
+  }
+}
+
+void SessionWriter::write_manifest() {
+  nlohmann::json m = extra_;
+  m["format"] = "bws-session/1";
+  m["session_id"] = id_;
+  m["kind"] = options_.kind;
+  m["seed"] = options_.seed;
+  m["software"] = {{"name", "bws"}, {"version", options_.software_version}};
+  m["parameters"] = options_.parameters;
+  m["start_utc"] = utc_iso8601(options_.start_utc);
+  m["end_utc"] = has_end_ ? nlohmann::json(utc_iso8601(end_utc_)) : nlohmann::json();
+  m["outcome"] = outcome_;
+  m["events"] = event_count_;
+  m["first_utime"] = first_utime_;
+  m["last_utime"] = last_utime_;
+  nlohmann::json files = {{"log", kLogName}};
+  nlohmann::json chans = nlohmann::json::object();
+  for (const auto& c : channels_) {
+    chans[c->name] = {{"type", c->type_name}, {"events", c->count},
+                      {"csv", "csv/" + c->name + ".csv"}};
+  }
+  m["files"] = files;
+  m["channels"] = chans;
+  write_file_atomic(dir_ + "/" + kManifestName, m.dump(2) + "\n");
+}
+
+}  // namespace capture
+}  // namespace bws

@@ -1,0 +1,147 @@
+#pragma once
+// SessionWriter: records one session into its own folder.
+//
+//   <out_dir>/<session-id>/
+//     events.lcmlog        every published message, standard LCM event log
+//                          (lcm-logplayer / lcm::LogFile / tools/python/bwslog read it);
+//                          event timestamps are the session clock utime, so the
+//                          same inputs give the same bytes
+//     csv/<CHANNEL>.csv    one row per message (generated bws/csv.hpp writers)
+//     manifest.json        parameters, seed, software version, start/end/outcome,
+//                          per-channel counts; replaced atomically
+//
+// Inputs : messages via publish(), in non-decreasing utime order.
+// Outputs: the folder above. Data reaches the kernel at least every
+//          flush_interval_us of session time or flush_max_events events, so a
+//          crash or kill -9 leaves files readable up to the last flush.
+// Errors : bws::Error naming the path (folder exists, cannot be created, write
+//          failed e.g. disk full). Whatever was flushed stays on disk; after a
+//          write error every further call throws the first error again.
+//
+// This is the capture sink, not real-time code: it formats CSV and writes
+// files. The control loop hands messages to it through its ring/publisher thread.
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstdint>
+#include <ctime>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "bws/channels.hpp"
+#include "bws/csv.hpp"
+#include "core/error.hpp"
+
+namespace bws {
+namespace capture {
+
+struct SessionOptions {
+  std::string out_dir = "sessions";  // DIR: created (with parents) if missing
+  std::string kind = "sim";          // session id prefix
+  uint64_t seed = 0;
+  std::time_t start_utc = 0;         // injected wall clock: names the folder, manifest "start_utc"
+  nlohmann::json parameters = nlohmann::json::object();  // copied into the manifest
+  std::string software_version;      // empty: the build's version (BWS_SOFTWARE_VERSION)
+  int64_t flush_interval_us = 100000;  // session time between flushes [us]
+  int flush_max_events = 1000;          // ... or this many events, whichever first
+  bool fsync_on_flush = true;           // also push flushed data to the device
+  int64_t sync_interval_ns = 100000000; // ... but fsync periodic flushes at most this often, wall time
+};
+
+// The version string compiled into this build ("0.1.0").
+const char* software_version();
+
+class SessionWriter {
+ public:
+  // Creates the folder, the log and a first manifest (outcome "running").
+  explicit SessionWriter(const SessionOptions& options);
+  // Not finished: flushes and writes the manifest with outcome "aborted". Never throws.
+  ~SessionWriter();
+  SessionWriter(const SessionWriter&) = delete;
+  SessionWriter& operator=(const SessionWriter&) = delete;
+
+  const std::string& id() const { return id_; }
+  const std::string& dir() const { return dir_; }  // "<out_dir>/<id>"
+  int64_t event_count() const { return event_count_; }
+
+  // Records msg on `channel` at session time utime [us] (the log event timestamp).
+  // A channel carries one message type; utime must not go backwards.
+  template <class Msg>
+  void publish(const char* channel, const Msg& msg, int64_t utime);
+  // Same, on the message's own channel and at its own utime.
+  template <class Msg>
+  void publish(const Msg& msg) {
+    publish(channel_of_v<Msg>, msg, msg.utime);
+  }
+
+  // Adds or replaces a top-level manifest entry (protocol hash, subject, ...);
+  // written at the next manifest write (finish). Reserved keys throw.
+  void set_manifest(const std::string& key, nlohmann::json value);
+
+  // Pushes everything written so far to the kernel (and device if fsync_on_flush).
+  void flush();
+  // Flushes, closes the files and writes the final manifest. Once only.
+  void finish(const std::string& outcome, std::time_t end_utc);
+
+ private:
+  struct Channel {
+    std::string name;
+    int64_t type_hash = 0;
+    std::string type_name;
+    std::string path;
+    int fd = -1;
+    std::string pending;  // CSV text not yet written; capacity is reused
+    int64_t count = 0;
+  };
+
+  Channel& channel(const char* name, int64_t type_hash, const char* type_name,
+                   void (*write_header)(std::string&));
+  void check_time(const Channel& ch, int64_t utime) const;
+  void record(Channel& ch, int64_t utime, int size);
+  void check_usable() const;
+  [[noreturn]] void fail(const std::string& message);
+  void write_manifest();
+  void write_out(bool sync);
+  static int64_t monotonic_ns();
+  void close_files() noexcept;
+
+  SessionOptions options_;
+  std::string id_;
+  std::string dir_;
+  std::string log_path_;
+  std::unique_ptr<lcm::LogFile> log_;
+  lcm::LogEvent event_{};
+  std::vector<uint8_t> buffer_;  // encode buffer, grown once, reused
+  std::vector<std::unique_ptr<Channel>> channels_;
+  Channel* last_ = nullptr;  // most channels repeat: skip the lookup
+  nlohmann::json extra_ = nlohmann::json::object();
+  int64_t event_count_ = 0;
+  int64_t first_utime_ = -1;
+  int64_t last_utime_ = -1;
+  int64_t last_flush_utime_ = -1;
+  int events_since_flush_ = 0;
+  int64_t last_sync_ns_ = 0;
+  bool finished_ = false;
+  std::string error_;  // first write error; non-empty = unusable
+  std::string outcome_ = "running";
+  std::time_t end_utc_ = 0;
+  bool has_end_ = false;
+};
+
+template <class Msg>
+void SessionWriter::publish(const char* channel_name, const Msg& msg, int64_t utime) {
+  check_usable();
+  Channel& ch = channel(channel_name, Msg::getHash(), Msg::getTypeName(), &csv::Csv<Msg>::header);
+  const int size = msg.getEncodedSize();
+  if (buffer_.size() < static_cast<size_t>(size)) buffer_.resize(static_cast<size_t>(size));
+  const int n = msg.encode(buffer_.data(), 0, size);
+  BWS_DEMAND(n == size);
+  check_time(ch, utime);
+  csv::Csv<Msg>::row(ch.pending, msg);
+  record(ch, utime, n);
+}
+
+}  // namespace capture
+}  // namespace bws

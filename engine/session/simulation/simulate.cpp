@@ -1,0 +1,361 @@
+#include "session/simulation/simulate.hpp"
+
+#include "bws/foot_contact_t.hpp"
+#include "bws/gait_cycle_t.hpp"
+#include "bws/gait_event_t.hpp"
+#include "bws/imu_sample_t.hpp"
+#include "bws/joint_angles_t.hpp"
+#include "bws/protocol_event_t.hpp"
+#include "bws/treadmill_t.hpp"
+#include "bws/truth_t.hpp"
+#include "core/error.hpp"
+#include "core/rotation.hpp"
+#include "kinematics/angles.hpp"
+#include "kinematics/calibration.hpp"
+#include "kinematics/readers.hpp"
+#include "kinematics/recording.hpp"
+#include "kinematics/segmentation.hpp"
+#include "session/capture/session_writer.hpp"
+
+#include <cmath>
+#include <memory>
+#include <optional>
+
+namespace bws::session {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kCalibrationMarginS = 0.2;  // leave the last moments before gait onset out
+
+int64_t to_us(double t_s) { return static_cast<int64_t>(std::llround(t_s * 1e6)); }
+
+const char* profile_name(subject::Profile p) { return p == subject::Profile::Healthy ? "healthy" : "hemiplegic"; }
+const char* lovett_name(subject::Lovett l) { return l == subject::Lovett::III ? "III" : "IV"; }
+
+json quat_json(const Eigen::Quaterniond& q) { return json::array({q.w(), q.x(), q.y(), q.z()}); }
+
+json options_json(const SimulateOptions& o) {
+  const auto& w = o.walker;
+  json mounting = json::object();
+  for (int k = 0; k < kNumSegments; ++k)
+    mounting[segment_name(static_cast<Segment>(k))] = format_mounting(o.mounting.sensor[k]);
+  return {
+      {"speed_mps", w.speed_mps},
+      {"profile", profile_name(w.profile)},
+      {"severity", lovett_name(w.severity)},
+      {"paretic_side", std::string(1, side_letter(w.paretic_side))},
+      {"height_m", w.body.height_m},
+      {"leg_ratio", w.body.leg_ratio},
+      {"mass_kg", w.body.mass_kg},
+      {"variability", w.variability},
+      {"stand_s", w.stand_s},
+      {"rate_hz", w.rate_hz},
+      {"duration_s", o.duration_s},
+      {"realtime", o.realtime},
+      {"imu_errors",
+       {{"white_noise_deg_rms", o.imu.white_noise_deg_rms},
+        {"misalignment_deg", o.imu.misalignment_deg},
+        {"drift_deg_per_min", o.imu.drift_deg_per_min},
+        {"dropout_prob", o.imu.dropout_prob},
+        {"duplicate_prob", o.imu.duplicate_prob},
+        {"timestamp_jitter_ms", o.imu.timestamp_jitter_ms}}},
+      {"nominal_mounting", mounting},
+  };
+}
+
+void fill_angles(const LegAngles& a, double (&hip)[2][3], double (&knee)[2][3]) {
+  for (int s = 0; s < 2; ++s) {
+    hip[s][0] = deg(a.hip[s].flexion);
+    hip[s][1] = deg(a.hip[s].adduction);
+    hip[s][2] = deg(a.hip[s].rotation);
+    knee[s][0] = deg(a.knee[s].flexion);
+    knee[s][1] = deg(a.knee[s].adduction);
+    knee[s][2] = deg(a.knee[s].rotation);
+  }
+}
+
+int8_t event_kind(kinematics::EventKind k) {
+  switch (k) {
+    case kinematics::EventKind::HeelStrike: return gait_event_t::KIND_HEEL_STRIKE;
+    case kinematics::EventKind::ToeOff: return gait_event_t::KIND_TOE_OFF;
+    case kinematics::EventKind::HipPeak: return gait_event_t::KIND_HIP_PEAK;
+  }
+  return gait_event_t::KIND_HIP_PEAK;
+}
+
+int8_t truth_event_bit(subject::GaitEvent::Kind k) {
+  switch (k) {
+    case subject::GaitEvent::Kind::HeelStrike: return truth_t::EVENT_HEEL_STRIKE;
+    case subject::GaitEvent::Kind::ToeOff: return truth_t::EVENT_TOE_OFF;
+    case subject::GaitEvent::Kind::HipPeak: return truth_t::EVENT_HIP_PEAK;
+  }
+  return 0;
+}
+
+// Running RMSE of estimated against true flexion, both sides.
+struct Rmse {
+  double sum = 0.0;
+  long n = 0;
+  void add(double err_rad) {
+    sum += err_rad * err_rad;
+    ++n;
+  }
+  double deg_value() const { return n ? deg(std::sqrt(sum / static_cast<double>(n))) : std::nan(""); }
+};
+
+class SimulationRun {
+ public:
+  SimulationRun(const SimulateOptions& o, std::time_t start_utc)
+      : opt_(o),
+        walker_(o.walker, Rng(o.seed).fork(1).next_u64()),
+        imu_(o.mounting, o.imu, Rng(o.seed).fork(2).next_u64()),
+        writer_(writer_options(o, start_utc)) {
+    standing_.reserve(static_cast<size_t>(o.walker.stand_s * o.walker.rate_hz) + 1);
+    if (!o.imu_csv.empty()) {
+      recording_.source = o.imu_csv;
+      recording_.frames.reserve(static_cast<size_t>(o.duration_s * o.walker.rate_hz) + 1);
+    }
+  }
+
+  void step(uint64_t overruns) {
+    const subject::WalkerSample& s = walker_.step();
+    const subject::ImuSimulator::Output& m = imu_.measure(s);
+    const int64_t utime = to_us(s.t_s);
+    publish_imu(m, utime);
+    publish_truth(s, utime);
+    publish_foot(s, utime);
+    if (n_ % 10 == 0) publish_treadmill(utime);
+    if (!opt_.imu_csv.empty()) recording_.frames.push_back(m.frame);
+
+    if (!estimator_) {
+      if (s.t_s < opt_.walker.stand_s - kCalibrationMarginS) standing_.push_back(m.frame);
+      else calibrate(utime);
+    }
+    if (estimator_) track(s, m.frame, utime);
+    for (int i = 0; i < s.n_events; ++i)
+      if (s.events[i].kind == subject::GaitEvent::Kind::HipPeak) ++summary_.true_cycles[index(s.events[i].side)];
+    overruns_ = overruns;
+    ++n_;
+  }
+
+  SimulateSummary finish(std::time_t end_utc) {
+    protocol_event("end", protocol_event_t::KIND_SESSION_END, "simulation complete", last_utime_);
+    summary_.hip_flexion_rmse_deg = hip_rmse_.deg_value();
+    summary_.knee_flexion_rmse_deg = knee_rmse_.deg_value();
+    summary_.overruns = overruns_;
+    summary_.events_logged = writer_.event_count();
+    summary_.session_dir = writer_.dir();
+    writer_.set_manifest("results", {{"cycles_r", summary_.cycles[0]},
+                                     {"cycles_l", summary_.cycles[1]},
+                                     {"true_hip_peaks_r", summary_.true_cycles[0]},
+                                     {"true_hip_peaks_l", summary_.true_cycles[1]},
+                                     {"hip_flexion_rmse_deg", summary_.hip_flexion_rmse_deg},
+                                     {"knee_flexion_rmse_deg", summary_.knee_flexion_rmse_deg},
+                                     {"realtime_overruns", overruns_}});
+    writer_.finish("completed", end_utc);
+    if (!opt_.imu_csv.empty()) {
+      kinematics::check_timing(recording_);
+      kinematics::write_imu_csv(opt_.imu_csv, recording_);
+    }
+    return summary_;
+  }
+
+ private:
+  static capture::SessionOptions writer_options(const SimulateOptions& o, std::time_t start_utc) {
+    capture::SessionOptions w;
+    w.out_dir = o.out_dir;
+    w.kind = "sim";
+    w.seed = o.seed;
+    w.start_utc = start_utc;
+    w.parameters = options_json(o);
+    return w;
+  }
+
+  void calibrate(int64_t utime) {
+    if (standing_.size() < 2)
+      throw Error("simulate: the standing window (" + std::to_string(opt_.walker.stand_s) +
+                  " s) is too short to calibrate; use --stand of at least 1.5 s");
+    const kinematics::TimeWindow window{standing_.front().t_s, standing_.back().t_s + 1.0 / opt_.walker.rate_hz};
+    const kinematics::Calibration cal =
+        kinematics::calibrate_static(standing_, window, opt_.mounting, {}, std::nullopt, "simulated IMUs");
+    estimator_ = std::make_unique<kinematics::JointAngleEstimator>(cal.q_sb);
+    segmenter_ = std::make_unique<kinematics::GaitSegmenter>(opt_.walker.rate_hz);
+    summary_.warnings = cal.warnings;
+    json q = json::object();
+    for (int k = 0; k < kNumSegments; ++k) q[segment_name(static_cast<Segment>(k))] = quat_json(cal.q_sb[k]);
+    writer_.set_manifest("calibration", {{"method", "static standing (eq. 1), heading from pelvis sensor mounting"},
+                                         {"window_s", json::array({window.t0, window.t1})},
+                                         {"heading_deg", deg(cal.heading_rad)},
+                                         {"q_sb_wxyz", q},
+                                         {"warnings", cal.warnings}});
+    protocol_event("calibration", protocol_event_t::KIND_PHASE_END,
+                   "standing calibration over " + std::to_string(standing_.size()) + " samples", utime);
+    protocol_event("walking", protocol_event_t::KIND_PHASE_START, "walking", utime);
+    standing_.clear();
+  }
+
+  void track(const subject::WalkerSample& s, const ImuFrame& frame, int64_t utime) {
+    estimator_->compute(frame, angles_);
+    joint_angles_t j{};
+    j.utime = utime;
+    fill_angles(angles_.angles, j.hip_deg, j.knee_deg);
+    for (int k = 0; k < 2; ++k) j.valid[k] = angles_.hip_valid[k] && angles_.knee_valid[k];
+    writer_.publish(j);
+    if (s.walking) {
+      for (int k = 0; k < 2; ++k) {
+        if (angles_.hip_valid[k]) hip_rmse_.add(angles_.angles.hip[k].flexion - s.angles.hip[k].flexion);
+        if (angles_.knee_valid[k]) knee_rmse_.add(angles_.angles.knee[k].flexion - s.angles.knee[k].flexion);
+      }
+    }
+    segmenter_->push(angles_);
+    for (int i = 0; i < segmenter_->n_events(); ++i) {
+      const kinematics::GaitEventRecord& e = segmenter_->event(i);
+      gait_event_t g{};
+      g.utime = utime;
+      g.side = static_cast<int8_t>(index(e.side));
+      g.kind = event_kind(e.kind);
+      g.t_s = e.t_s;
+      g.cycle_index = e.cycle;
+      writer_.publish(g);
+    }
+    for (int i = 0; i < segmenter_->n_cycles(); ++i) publish_cycle(segmenter_->cycle(i), utime);
+  }
+
+  void publish_cycle(const kinematics::GaitCycle& c, int64_t utime) {
+    gait_cycle_t g{};
+    g.utime = utime;
+    g.side = static_cast<int8_t>(index(c.side));
+    g.index = c.index;
+    g.start_s = c.t_start_s;
+    g.end_s = c.t_end_s;
+    g.duration_s = c.duration_s;
+    g.stance_pct = c.stance_pct;
+    g.hip_rom_deg = deg(c.hip_rom_rad);
+    g.knee_rom_deg = deg(c.knee_rom_rad);
+    g.speed_mps = opt_.walker.speed_mps;
+    for (int i = 0; i < kinematics::kCyclePoints; ++i) {
+      g.hip_flexion_deg[i] = deg(c.hip_flexion[i]);
+      g.knee_flexion_deg[i] = deg(c.knee_flexion[i]);
+    }
+    writer_.publish(g);
+    ++summary_.cycles[index(c.side)];
+  }
+
+  void publish_imu(const subject::ImuSimulator::Output& m, int64_t utime) {
+    for (int k = 0; k < kNumSegments; ++k) {
+      imu_sample_t x{};
+      x.utime = utime;
+      x.device_time_us = to_us(m.device_time_s[k]);
+      x.receive_time_us = utime;
+      x.sequence = static_cast<int32_t>(n_);
+      x.sensor_id = static_cast<int8_t>(k);
+      const Eigen::Quaterniond& q = m.frame.q_ws[k];
+      x.q_ws[0] = q.w();
+      x.q_ws[1] = q.x();
+      x.q_ws[2] = q.y();
+      x.q_ws[3] = q.z();
+      // The paper's IMUs send orientation only; rates and forces are not simulated.
+      for (int a = 0; a < 3; ++a) x.gyro_radps[a] = x.accel_mps2[a] = std::nan("");
+      x.status = m.frame.valid[k] ? 0 : imu_sample_t::STATUS_DROPPED;
+      writer_.publish(x);
+    }
+    last_utime_ = utime;
+  }
+
+  void publish_truth(const subject::WalkerSample& s, int64_t utime) {
+    truth_t t{};
+    t.utime = utime;
+    fill_angles(s.angles, t.hip_deg, t.knee_deg);
+    t.com_height_m = s.com_height_m;
+    for (int k = 0; k < 2; ++k) {
+      t.gait_phase[k] = s.phase[k];
+      t.cycle_index[k] = s.cycle[k];
+      t.stance[k] = s.contact[k];
+      t.events[k] = 0;
+    }
+    for (int i = 0; i < s.n_events; ++i)
+      t.events[index(s.events[i].side)] = static_cast<int8_t>(t.events[index(s.events[i].side)] | truth_event_bit(s.events[i].kind));
+    writer_.publish(t);
+  }
+
+  void publish_foot(const subject::WalkerSample& s, int64_t utime) {
+    // Insole contact threshold: 2 % of body weight per zone, a common choice
+    // for force-sensing insoles that rejects sensor offset and swing noise.
+    const double threshold_n = 0.02 * opt_.walker.body.mass_kg * 9.81;
+    foot_contact_t f{};
+    f.utime = utime;
+    for (int k = 0; k < 2; ++k) {
+      f.heel_n[k] = s.heel_load_n[k];
+      f.forefoot_n[k] = s.forefoot_load_n[k];
+      f.heel_contact[k] = s.heel_load_n[k] > threshold_n;
+      f.forefoot_contact[k] = s.forefoot_load_n[k] > threshold_n;
+      f.stance[k] = f.heel_contact[k] || f.forefoot_contact[k];
+    }
+    writer_.publish(f);
+  }
+
+  void publish_treadmill(int64_t utime) {
+    treadmill_t t{};
+    t.utime = utime;
+    t.commanded_speed_mps = t.actual_speed_mps = opt_.walker.speed_mps;
+    t.running = true;
+    writer_.publish(t);
+  }
+
+  void protocol_event(const std::string& phase, int8_t kind, const std::string& text, int64_t utime) {
+    protocol_event_t p{};
+    p.utime = utime;
+    p.phase_index = phase_index_;
+    p.phase = phase;
+    p.kind = kind;
+    p.text = text;
+    if (kind == protocol_event_t::KIND_PHASE_START) p.phase_index = ++phase_index_;
+    writer_.publish(p);
+  }
+
+  const SimulateOptions& opt_;
+  subject::VirtualWalker walker_;
+  subject::ImuSimulator imu_;
+  capture::SessionWriter writer_;
+  std::vector<ImuFrame> standing_;
+  kinematics::ImuRecording recording_;
+  std::unique_ptr<kinematics::JointAngleEstimator> estimator_;
+  std::unique_ptr<kinematics::GaitSegmenter> segmenter_;
+  kinematics::AngleSample angles_{};
+  SimulateSummary summary_;
+  Rmse hip_rmse_, knee_rmse_;
+  int64_t n_ = 0;
+  int64_t last_utime_ = 0;
+  int phase_index_ = 0;
+  uint64_t overruns_ = 0;
+};
+
+}  // namespace
+
+subject::ImuErrorModel default_imu_errors() {
+  subject::ImuErrorModel e;
+  e.white_noise_deg_rms = 0.5;
+  e.misalignment_deg = 5.0;
+  e.drift_deg_per_min = 0.5;
+  return e;
+}
+
+SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std::time_t start_utc) {
+  options.walker.validate();
+  options.imu.validate();
+  if (!(options.duration_s > options.walker.stand_s))
+    throw Error("simulate: --duration (" + std::to_string(options.duration_s) +
+                " s) must be longer than the standing window (" + std::to_string(options.walker.stand_s) + " s)");
+  SimulationRun run(options, start_utc);
+  const int64_t period_ns = static_cast<int64_t>(std::llround(1e9 / options.walker.rate_hz));
+  PeriodicSchedule schedule(clock, period_ns);
+  const int64_t n = static_cast<int64_t>(std::floor(options.duration_s * options.walker.rate_hz));
+  for (int64_t i = 0; i < n; ++i) {
+    if (i > 0) schedule.wait_next();
+    run.step(schedule.overruns());
+  }
+  return run.finish(std::time(nullptr));
+}
+
+}  // namespace bws::session

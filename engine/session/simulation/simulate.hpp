@@ -1,0 +1,58 @@
+#pragma once
+// The `bws simulate` session: the virtual walker and its five simulated IMUs
+// stepped through the live kinematics pipeline, every hop captured.
+//
+// Inputs : SimulateOptions (walker, IMU error model, mounting, seed, duration),
+//          a Clock (SimClock: as fast as possible; SteadyClock: real time) and
+//          the wall-clock start time (only for the folder name and manifest).
+// Outputs: a session folder (capture::SessionWriter) with, per 100 Hz sample,
+//          BWS_IMU (x5), BWS_TRUTH, BWS_FOOT; BWS_JOINTS from calibration on;
+//          BWS_GAIT_EVENT / BWS_GAIT_CYCLE as detected; BWS_TREADMILL at 10 Hz;
+//          BWS_PROTOCOL at the session's milestones (standing calibration,
+//          walking, end). Optionally the IMU stream as the documented CSV that
+//          `bws kinematics` reads.
+// The pipeline is the one a live session runs: the standing calibration is
+// taken from the first stand_s seconds as they arrive, then each sample is
+// turned into angles and pushed through the online segmenter.
+
+#include "core/clock.hpp"
+#include "core/mounting.hpp"
+#include "subject/imu_sim.hpp"
+#include "subject/walker.hpp"
+
+#include <array>
+#include <ctime>
+#include <string>
+#include <vector>
+
+namespace bws::session {
+
+struct SimulateOptions {
+  subject::WalkerConfig walker;
+  subject::ImuErrorModel imu;
+  MountingConfig mounting = MountingConfig::paper_default();
+  uint64_t seed = 1;
+  double duration_s = 60.0;  // whole session, standing window included
+  std::string out_dir = "sessions";
+  std::string imu_csv;       // if set, also write the IMU stream here (kinematics CSV format)
+  bool realtime = false;     // recorded in the manifest; pacing comes from the Clock
+};
+
+// The defaults `bws simulate` uses: the error model of the accuracy
+// benchmark (0.5 deg RMS noise, 5 deg misalignment, 0.5 deg/min drift).
+subject::ImuErrorModel default_imu_errors();
+
+struct SimulateSummary {
+  std::string session_dir;
+  int64_t events_logged = 0;
+  std::array<int, 2> cycles{};           // completed cycles per side
+  std::array<int, 2> true_cycles{};      // hip peaks of the walker per side
+  double hip_flexion_rmse_deg = 0.0;     // pipeline vs truth, both sides, valid samples
+  double knee_flexion_rmse_deg = 0.0;
+  std::vector<std::string> warnings;     // calibration warnings
+  uint64_t overruns = 0;                 // real-time ticks that started late
+};
+
+SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std::time_t start_utc);
+
+}  // namespace bws::session

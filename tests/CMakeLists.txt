@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# bws_add_test(NAME SOURCES... LIBS ...): one gtest binary registered with ctest.
+function(bws_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "BWS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(msgs)
+add_subdirectory(subject)
+add_subdirectory(kinematics)
+add_subdirectory(session)
+add_subdirectory(integration)
+if(BWS_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,122 @@
+// The `bws` program driven as a user drives it: exit codes, one-line errors,
+// --help on every subcommand, and byte-identical sessions for one seed.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliResult {
+  int code;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+CliResult run(const std::string& args) {
+  const fs::path err_file = fs::temp_directory_path() / ("bws_cli_err_" + std::to_string(::getpid()));
+  const std::string cmd = std::string(BWS_BINARY) + " " + args + " 2>" + err_file.string();
+  CliResult r{};
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return {-1, "", "popen failed"};
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream e(err_file);
+  std::stringstream ss;
+  ss << e.rdbuf();
+  r.err = ss.str();
+  fs::remove(err_file);
+  return r;
+}
+
+std::string last_line(const std::string& s) {
+  std::string t = s;
+  while (!t.empty() && t.back() == '\n') t.pop_back();
+  const auto nl = t.rfind('\n');
+  return nl == std::string::npos ? t : t.substr(nl + 1);
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("bws_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(Cli, EverySubcommandHasHelp) {
+  for (const char* c : {"simulate", "kinematics"}) {
+    const CliResult r = run(std::string(c) + " --help");
+    EXPECT_EQ(r.code, 0) << c;
+    EXPECT_NE(r.out.find(std::string("usage: ") + c), std::string::npos) << r.out;
+  }
+  EXPECT_EQ(run("--help").code, 0);
+}
+
+TEST(Cli, ErrorsAreOneLineAndNonZero) {
+  CliResult r = run("simulate --speed fast");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bws simulate: --speed expects a number, got 'fast'\n");
+  r = run("simulate --speed 3");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bws simulate: --speed must be in [0.4, 1.8], got 3\n");
+  r = run("simulate --bogus 1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bws simulate: unknown option --bogus (see --help)\n");
+  r = run("frobnicate");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bws: unknown command 'frobnicate' (bws --help lists them)\n");
+  r = run("kinematics /nonexistent.sto --out /tmp/x.csv");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent.sto"), std::string::npos) << r.err;
+}
+
+TEST(Cli, SimulateWritesASessionAndIsByteIdenticalForOneSeed) {
+  const fs::path a = fresh_dir("a"), b = fresh_dir("b");
+  const std::string common = "simulate --duration 20 --seed 7 --profile hemiplegic --severity III --speed 0.8 --out ";
+  const CliResult ra = run(common + a.string());
+  const CliResult rb = run(common + b.string());
+  ASSERT_EQ(ra.code, 0) << ra.err;
+  ASSERT_EQ(rb.code, 0) << rb.err;
+  const fs::path sa = last_line(ra.out), sb = last_line(rb.out);
+  ASSERT_TRUE(fs::is_directory(sa)) << ra.out;
+  EXPECT_EQ(sa.parent_path(), a);
+  ASSERT_TRUE(fs::exists(sa / "events.lcmlog"));
+  ASSERT_TRUE(fs::exists(sa / "manifest.json"));
+  const std::string log = slurp(sa / "events.lcmlog");
+  EXPECT_GT(log.size(), 100000u);
+  EXPECT_EQ(log, slurp(sb / "events.lcmlog"));
+  int csv_files = 0;
+  for (const auto& e : fs::directory_iterator(sa / "csv")) {
+    ++csv_files;
+    EXPECT_EQ(slurp(e.path()), slurp(sb / "csv" / e.path().filename())) << e.path();
+  }
+  EXPECT_GE(csv_files, 6);
+  // A different seed gives a different log.
+  const fs::path c = fresh_dir("c");
+  const CliResult rc = run("simulate --duration 20 --seed 8 --profile hemiplegic --severity III --speed 0.8 --out " + c.string());
+  ASSERT_EQ(rc.code, 0) << rc.err;
+  EXPECT_NE(slurp(fs::path(last_line(rc.out)) / "events.lcmlog"), log);
+  fs::remove_all(a);
+  fs::remove_all(b);
+  fs::remove_all(c);
+}

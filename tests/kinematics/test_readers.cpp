@@ -1,0 +1,124 @@
+// Readers on well-formed and malformed files: every bad input names the file
+// and line (or sensor) and never yields a silently wrong orientation.
+#include "kinematics/readers.hpp"
+#include "synthetic.hpp"
+#include "test_util.hpp"
+
+#include <gtest/gtest.h>
+
+namespace bws::kinematics {
+namespace {
+
+using test::any_contains;
+using test::expect_error;
+using test::write_temp;
+
+const std::string kStoHeader =
+    "DataRate=100.000000\nDataType=Quaternion\nversion=3\nOpenSimVersion=4.1\nendheader\n"
+    "time\ttorso_imu\tpelvis_imu\ttibia_r_imu\tfemur_r_imu\ttibia_l_imu\tfemur_l_imu\tcalcn_r_imu\n";
+const std::string kUnit = "1,0,0,0";
+
+std::string sto_row(double t, const std::string& pelvis = kUnit, const std::string& tibia_r = kUnit) {
+  // torso, pelvis, tibia_r, femur_r, tibia_l, femur_l, calcn_r
+  return std::to_string(t) + "\t" + kUnit + "\t" + pelvis + "\t" + tibia_r + "\t0.7071067811865476,0.7071067811865476,0,0\t" +
+         kUnit + "\t" + kUnit + "\t" + kUnit + "\n";
+}
+
+TEST(Readers, StoReadsNamedColumnsIgnoringOthers) {
+  const std::string p = write_temp("ok.sto", kStoHeader + sto_row(0.00) + sto_row(0.01) + sto_row(0.02));
+  const ImuRecording r = read_sto(p);
+  ASSERT_EQ(r.frames.size(), 3u);
+  EXPECT_NEAR(r.rate_hz, 100.0, 1e-6);
+  EXPECT_EQ(r.line[0], 7);
+  // femur_r_imu -> thigh_r: 90 deg about x.
+  EXPECT_NEAR(r.frames[1].q_ws[index(Segment::ThighR)].x(), std::sqrt(0.5), 1e-12);
+  EXPECT_TRUE(r.frames[2].valid[index(Segment::ShankL)]);
+  EXPECT_TRUE(r.warnings.empty());
+}
+
+TEST(Readers, StoMissingImuColumn) {
+  std::string h = kStoHeader;
+  h.replace(h.find("femur_l_imu"), 11, "femur_x_imu");
+  const std::string p = write_temp("missing.sto", h + sto_row(0));
+  expect_error([&] { read_sto(p); }, {p + ":6: missing column 'femur_l_imu'"});
+}
+
+TEST(Readers, StoNanAndNonUnitQuaternionsAreFlaggedWithLineAndSensor) {
+  const std::string p = write_temp("nan.sto", kStoHeader + sto_row(0) + sto_row(0.01, "nan,0,0,0") +
+                                                  sto_row(0.02, kUnit, "1.2,0,0,0") + sto_row(0.03));
+  const ImuRecording r = read_sto(p);
+  ASSERT_EQ(r.frames.size(), 4u);
+  EXPECT_FALSE(r.frames[1].valid[index(Segment::Pelvis)]);
+  EXPECT_TRUE(r.frames[1].valid[index(Segment::ThighR)]);
+  EXPECT_FALSE(r.frames[2].valid[index(Segment::ShankR)]);
+  EXPECT_TRUE(any_contains(r.warnings, p + ":8: sensor pelvis: quaternion is not a number; sample flagged"));
+  EXPECT_TRUE(any_contains(r.warnings, p + ":9: sensor shank_r: quaternion is not unit (norm 1.2); sample flagged"));
+}
+
+TEST(Readers, StoTimeGoingBackwardsNamesTheLine) {
+  const std::string p = write_temp("back.sto", kStoHeader + sto_row(0) + sto_row(0.01) + sto_row(0.005));
+  expect_error([&] { read_sto(p); }, {p + ":9: time goes backwards"});
+}
+
+TEST(Readers, DroppedAndDuplicatedSamplesAreReported) {
+  const std::string p =
+      write_temp("gaps.sto", kStoHeader + sto_row(0) + sto_row(0.01) + sto_row(0.02) + sto_row(0.02) + sto_row(0.05) + sto_row(0.06));
+  const ImuRecording r = read_sto(p);
+  EXPECT_TRUE(any_contains(r.warnings, p + ":10: duplicated sample at t = 0.02 s; row flagged"));
+  EXPECT_FALSE(r.frames[3].valid[0]);
+  EXPECT_TRUE(any_contains(r.warnings, p + ":11: 2 dropped sample(s) between t = 0.02 s and 0.05 s"));
+}
+
+TEST(Readers, EmptyTruncatedAndHeaderOnlyFiles) {
+  const std::string empty = write_temp("empty.sto", "");
+  expect_error([&] { read_sto(empty); }, {empty + ": file is empty"});
+  const std::string noend = write_temp("noend.sto", "DataRate=100\nversion=3\n");
+  expect_error([&] { read_sto(noend); }, {noend + ":2: header has no 'endheader' line"});
+  const std::string only = write_temp("only.sto", kStoHeader);
+  expect_error([&] { read_sto(only); }, {only + ": no data rows"});
+  std::string cut = kStoHeader + sto_row(0) + sto_row(0.01);
+  cut.resize(cut.size() - 40);  // the last row loses its last columns
+  const std::string trunc = write_temp("trunc.sto", cut);
+  expect_error([&] { read_sto(trunc); }, {trunc + ":8: truncated row: expected 8 columns, got"});
+  const std::string bad = write_temp("bad.sto", kStoHeader + sto_row(0, "1,0,x,0") + sto_row(0.01));
+  expect_error([&] { read_sto(bad); }, {bad + ":7: pelvis_imu: 'x' is not a number"});
+}
+
+TEST(Readers, CsvRoundTripAndErrors) {
+  test::SyntheticGait g;
+  g.walk_s = 1.0;
+  g.stand_s = 0.5;
+  g.noise_deg = 0.5;
+  ImuRecording rec;
+  rec.source = "synthetic";
+  rec.frames = g.frames();
+  rec.frames[7].valid[index(Segment::ShankL)] = false;
+  const std::string p = test::temp_path("round.csv");
+  write_imu_csv(p, rec);
+  const ImuRecording back = read_imu_file(p);
+  ASSERT_EQ(back.frames.size(), rec.frames.size());
+  for (size_t i = 0; i < rec.frames.size(); ++i) {
+    EXPECT_DOUBLE_EQ(back.frames[i].t_s, rec.frames[i].t_s);
+    for (int k = 0; k < kNumSegments; ++k) {
+      EXPECT_EQ(back.frames[i].valid[k], rec.frames[i].valid[k]);
+      if (rec.frames[i].valid[k]) {
+        EXPECT_LT(angle_between(back.frames[i].q_ws[k], rec.frames[i].q_ws[k]), 1e-12);
+      }
+    }
+  }
+  EXPECT_TRUE(any_contains(back.warnings, p + ":9: sensor shank_l: quaternion is not a number"));
+
+  const std::string hdr =
+      "time_s,pelvis_qw,pelvis_qx,pelvis_qy,pelvis_qz,thigh_r_qw,thigh_r_qx,thigh_r_qy,thigh_r_qz,"
+      "shank_r_qw,shank_r_qx,shank_r_qy,shank_r_qz,thigh_l_qw,thigh_l_qx,thigh_l_qy,thigh_l_qz,"
+      "shank_l_qw,shank_l_qx,shank_l_qy";  // shank_l_qz missing
+  const std::string miss = write_temp("miss.csv", hdr + "\n");
+  expect_error([&] { read_imu_csv(miss); }, {miss + ":1: missing column 'shank_l_qz'"});
+  const std::string back_t = write_temp(
+      "back.csv", hdr + ",shank_l_qz\n0.1" + std::string(20 * 0, ',') + ",1,0,0,0,1,0,0,0,1,0,0,0,1,0,0,0,1,0,0,0\n"
+                  "0.05,1,0,0,0,1,0,0,0,1,0,0,0,1,0,0,0,1,0,0,0\n");
+  expect_error([&] { read_imu_csv(back_t); }, {back_t + ":3: time goes backwards (0.05 s after 0.1 s)"});
+}
+
+}  // namespace
+}  // namespace bws::kinematics
