@@ -255,15 +255,19 @@ ImuRecording read_gaittoolbox_files(const std::array<std::string, kNumSegments>&
 
 }  // namespace
 
-ImuRecording read_gaittoolbox_raw(const std::string& dir) {
-  const std::array<const char*, kNumSegments> ids{"00B40B91", "00B40C3C", "00B40C47", "00B40C45", "00B40C44"};
+ImuRecording read_gaittoolbox_raw(const std::string& dir, GaittoolboxShank shank) {
+  const bool second = shank == GaittoolboxShank::LowLeg2;
+  const std::array<const char*, kNumSegments> ids{"00B40B91", "00B40C3C", second ? "00B40C35" : "00B40C47",
+                                                   "00B40C45", second ? "00B40BA5" : "00B40C44"};
   std::array<std::string, kNumSegments> files;
   for (Segment s : kAll) files[index(s)] = dir + "/rawimu/S02-Trial-Walk-1-000_" + ids[index(s)] + ".txt";
   return read_gaittoolbox_files(files, {"Quat_q0", "Quat_q1", "Quat_q2", "Quat_q3"}, true, dir + "/rawimu");
 }
 
-ImuRecording read_gaittoolbox_clip(const std::string& dir) {
-  const std::array<const char*, kNumSegments> names{"Pelvis", "R_UpLeg", "R_LowLeg", "L_UpLeg", "L_LowLeg"};
+ImuRecording read_gaittoolbox_clip(const std::string& dir, GaittoolboxShank shank) {
+  const bool second = shank == GaittoolboxShank::LowLeg2;
+  const std::array<const char*, kNumSegments> names{"Pelvis", "R_UpLeg", second ? "R_LowLeg2" : "R_LowLeg", "L_UpLeg",
+                                                     second ? "L_LowLeg2" : "L_LowLeg"};
   std::array<std::string, kNumSegments> files;
   for (Segment s : kAll) files[index(s)] = dir + "/imu/S02-Trial-Walk-1-" + names[index(s)] + ".csv";
   return read_gaittoolbox_files(files, {"ori_1", "ori_2", "ori_3", "ori_4"}, false, dir + "/imu");

@@ -11,8 +11,9 @@
 //    (segment names from bws::segment_name), quaternions sensor-to-world,
 //    scalar first. write_imu_csv writes the same format.
 //  * The gaittoolbox S02 recording (../shared/data/real/gaittoolbox-S02):
-//    rawimu/ (whole 25 s recording, Xsens world frame), imu/ (the clip, Vicon
-//    world frame) and vicon/ segment orientations converted to bws segment
+//    rawimu/ (whole 25 s recording, Xsens world frame), imu/ (the clip; its
+//    orientations are numerically identical to raw rows 1119..2073, so also
+//    in the Xsens world frame, whatever its README says) and vicon/ segment orientations converted to bws segment
 //    frames, so reference joint angles come from the same joint_angles().
 //
 // Errors (bws::Error, message "file:line: reason"): file missing or empty, a
@@ -34,8 +35,16 @@ ImuRecording read_imu_file(const std::string& path);
 // gaittoolbox S02. dir is the gaittoolbox-S02 folder.
 inline constexpr long kGaittoolboxClipFirstRawRow = 1119;  // clip row 0 = raw data row 1119
 inline constexpr long kGaittoolboxClipRows = 955;
-ImuRecording read_gaittoolbox_raw(const std::string& dir);   // t = (PacketCounter - first) / 100 Hz
-ImuRecording read_gaittoolbox_clip(const std::string& dir);  // t = row / 100 Hz
+// S02 wears two shank sensors per side: LowLeg (raw ids R 00B40C47, L 00B40C44)
+// and LowLeg2 (R 00B40C35, L 00B40BA5); the pelvis is 00B40B91, the thighs R
+// 00B40C3C, L 00B40C45 (ids checked against the clip: raw and clip gyro rows
+// match exactly for these pairs and for no other). `shank` picks which pair
+// fills Segment::ShankR/ShankL.
+enum class GaittoolboxShank { LowLeg, LowLeg2 };
+ImuRecording read_gaittoolbox_raw(const std::string& dir,  // t = (PacketCounter - first) / 100 Hz
+                                  GaittoolboxShank shank = GaittoolboxShank::LowLeg);
+ImuRecording read_gaittoolbox_clip(const std::string& dir,  // t = row / 100 Hz
+                                   GaittoolboxShank shank = GaittoolboxShank::LowLeg);
 // Vicon segment orientations (qRPV, qRTH, qRSK, qLTH, qLSK) as segment-to-world
 // quaternions in the bws segment frame (x right, y forward, z up), stored in
 // ImuFrame::q_ws so an identity calibration yields the reference joint angles.

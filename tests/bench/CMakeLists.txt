@@ -1,19 +1,19 @@
-# bench tests
-
-# --- kinematics (owner: kinematics engineer) -------------------------------
-if(TARGET bws_subject)
-  add_executable(eval_segmentation eval_segmentation.cpp)
-  target_link_libraries(eval_segmentation PRIVATE bws_kinematics bws_subject)
-  add_executable(eval_angles_sim eval_angles_sim.cpp)
-  target_link_libraries(eval_angles_sim PRIVATE bws_kinematics bws_subject)
-endif()
-add_executable(eval_angles_real eval_angles_real.cpp)
-target_link_libraries(eval_angles_real PRIVATE bws_kinematics)
+# Benchmarks and evaluation programs: they print figures, they are not ctest
+# tests (DESIGN: speed is never a timed assertion). Programs that read the real
+# recordings take the folder as their argument, e.g. ../shared/data/real.
 find_package(benchmark REQUIRED)
-add_executable(bench_kinematics bench_kinematics.cpp)
-target_link_libraries(bench_kinematics PRIVATE bws_kinematics benchmark::benchmark)
 
-# eval_walker_realism (walker engineer): walker vs real gait curves; needs ../shared, not a ctest test.
-#   ./build/tests/bench/eval_walker_realism ../shared/data/real
-add_executable(eval_walker_realism eval_walker_realism.cpp)
-target_link_libraries(eval_walker_realism PRIVATE bws_subject bws_kinematics)
+# bws_add_program(NAME LIBS...): one program from NAME.cpp.
+function(bws_add_program name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN})
+endfunction()
+
+# Kinematics: accuracy against the walker's truth and against Vicon, segmentation, throughput.
+bws_add_program(eval_angles_sim bws_kinematics bws_subject)
+bws_add_program(eval_segmentation bws_kinematics bws_subject)
+bws_add_program(eval_angles_real bws_kinematics)
+bws_add_program(bench_kinematics bws_kinematics benchmark::benchmark)
+
+# Walker: mean hip/knee curves against the real recordings.
+bws_add_program(eval_walker_realism bws_subject bws_kinematics)

@@ -122,3 +122,54 @@ TEST(Readers, CsvRoundTripAndErrors) {
 
 }  // namespace
 }  // namespace bws::kinematics
+
+namespace bws::kinematics {
+namespace {
+
+// A gaittoolbox rawimu folder with one tiny file per sensor id; each file's
+// quaternion is a distinct rotation about x so the test can tell which file
+// filled which segment. Packet counters start near the 16-bit wrap.
+std::string write_gaittoolbox_raw_dir(const std::string& name) {
+  const std::string dir = test::temp_path(name);
+  std::filesystem::create_directories(dir + "/rawimu");
+  const char* ids[7] = {"00B40B91", "00B40C3C", "00B40C45", "00B40C47", "00B40C44", "00B40C35", "00B40BA5"};
+  for (int k = 0; k < 7; ++k) {
+    std::ofstream f(dir + "/rawimu/S02-Trial-Walk-1-000_" + ids[k] + ".txt");
+    f.precision(17);
+    f << "// Update Rate: 100.0Hz\nPacketCounter,SampleTimeFine,Quat_q0,Quat_q1,Quat_q2,Quat_q3\n";
+    const double a = 0.05 * (k + 1);  // half-angle of the rotation about x
+    for (int i = 0; i < 3; ++i) f << (65534 + i) % 65536 << ",," << std::cos(a) << "," << std::sin(a) << ",0,0\n";
+  }
+  return dir;
+}
+
+double half_angle_x(const Eigen::Quaterniond& q) { return std::atan2(q.x(), q.w()); }
+
+TEST(Readers, GaittoolboxRawShankSensorChoice) {
+  const std::string dir = write_gaittoolbox_raw_dir("gtb_raw");
+  const ImuRecording a = read_gaittoolbox_raw(dir);
+  const ImuRecording b = read_gaittoolbox_raw(dir, GaittoolboxShank::LowLeg2);
+  ASSERT_EQ(a.frames.size(), 3u);
+  // Counter wraps 65535 -> 0 and the time keeps rising by 10 ms.
+  EXPECT_NEAR(a.frames[2].t_s, 0.02, 1e-12);
+  // Ids in write order: pelvis, thigh R, thigh L, LowLeg R, LowLeg L, LowLeg2 R, LowLeg2 L.
+  EXPECT_NEAR(half_angle_x(a.frames[0].q_ws[index(Segment::Pelvis)]), 0.05, 1e-9);
+  EXPECT_NEAR(half_angle_x(a.frames[0].q_ws[index(Segment::ThighR)]), 0.10, 1e-9);
+  EXPECT_NEAR(half_angle_x(a.frames[0].q_ws[index(Segment::ThighL)]), 0.15, 1e-9);
+  EXPECT_NEAR(half_angle_x(a.frames[0].q_ws[index(Segment::ShankR)]), 0.20, 1e-9);
+  EXPECT_NEAR(half_angle_x(a.frames[0].q_ws[index(Segment::ShankL)]), 0.25, 1e-9);
+  EXPECT_NEAR(half_angle_x(b.frames[1].q_ws[index(Segment::ShankR)]), 0.30, 1e-9);
+  EXPECT_NEAR(half_angle_x(b.frames[1].q_ws[index(Segment::ShankL)]), 0.35, 1e-9);
+  EXPECT_NEAR(half_angle_x(b.frames[1].q_ws[index(Segment::ThighL)]), 0.15, 1e-9);
+}
+
+TEST(Readers, GaittoolboxRawMissingSensorFile) {
+  const std::string dir = write_gaittoolbox_raw_dir("gtb_missing");
+  std::filesystem::remove(dir + "/rawimu/S02-Trial-Walk-1-000_00B40BA5.txt");
+  EXPECT_NO_THROW(read_gaittoolbox_raw(dir));
+  expect_error([&] { read_gaittoolbox_raw(dir, GaittoolboxShank::LowLeg2); },
+               {"S02-Trial-Walk-1-000_00B40BA5.txt", "cannot open file"});
+}
+
+}  // namespace
+}  // namespace bws::kinematics
