@@ -2,6 +2,7 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "kinematics/kinematics_file.hpp"
+#include "kinematics/mounting_file.hpp"
 
 #include <cstdio>
 
@@ -42,6 +43,10 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
                        ">= 2 s in which every sensor turns slower than 0.2 rad/s",
                        ""},
                       {"functional-calibration", "", "refine the sensor-to-segment alignment from the walking (Ceres)", ""},
+                      {"mounting", "FILE.json",
+                       "how each sensor sits on its segment (see hardware/devices/imu_mounting_paper.json); "
+                       "given, sensors far from it are reported; without it the heading comes from the walking",
+                       ""},
                   },
                   {"FILE"}, argv);
   if (args.help_requested()) {
@@ -52,6 +57,13 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
   kinematics::KinematicsOptions opt;
   if (args.has("calibration-window")) opt.calibration_window = parse_window(args.str("calibration-window"));
   opt.functional_calibration = args.flag("functional-calibration");
+  if (args.has("mounting")) {
+    opt.nominal = kinematics::read_mounting_file(args.str("mounting"));
+  } else {
+    // Without a mounting sheet there is nothing to compare the measured
+    // mountings with: other tools' files (OpenSense) strap sensors their own way.
+    opt.calibration.mounting_warn_deg = 181.0;
+  }
 
   const kinematics::KinematicsResult r = kinematics::run_kinematics_file(args.positional(0), args.str("out"), opt);
   for (const auto& w : r.warnings) std::fprintf(stderr, "bws kinematics: warning: %s\n", w.c_str());

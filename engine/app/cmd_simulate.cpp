@@ -2,6 +2,7 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "core/clock.hpp"
+#include "kinematics/mounting_file.hpp"
 #include "session/simulation/simulate.hpp"
 
 #include <cstdio>
@@ -33,6 +34,8 @@ int cmd_simulate(const std::vector<std::string>& argv) {
                       {"imu-drift", "DEG/MIN", "orientation drift per sensor", std::to_string(e.drift_deg_per_min).substr(0, 3)},
                       {"imu-dropout", "P", "probability a sensor sample is dropped", "0"},
                       {"imu-jitter", "MS", "device timestamp jitter (sd)", "0"},
+                      {"mounting", "FILE.json", "nominal sensor mounting (default: the paper layout, "
+                                                "hardware/devices/imu_mounting_paper.json)", ""},
                       {"imu-csv", "PATH", "also write the IMU stream as the CSV `bws kinematics` reads", ""},
                       {"out", "DIR", "where session folders go", "./sessions"},
                       {"realtime", "", "pace the session at 100 Hz on the wall clock instead of as fast as possible", ""},
@@ -72,6 +75,7 @@ int cmd_simulate(const std::vector<std::string>& argv) {
   o.imu.dropout_prob = args.number("imu-dropout");
   o.imu.timestamp_jitter_ms = args.number("imu-jitter");
   o.imu_csv = args.str("imu-csv");
+  if (args.has("mounting")) o.mounting = kinematics::read_mounting_file(args.str("mounting"));
   o.out_dir = args.str("out");
   o.realtime = args.flag("realtime");
 
