@@ -55,7 +55,7 @@ const OptionSpec& Args::spec(const std::string& name) const {
 
 std::string Args::help_text() const {
   std::ostringstream o;
-  o << "usage: " << command_;
+  o << "usage: bws " << command_;
   for (const auto& p : positional_names_) o << ' ' << p;
   if (!specs_.empty()) o << " [options]";
   o << "\n\n" << summary_ << "\n";

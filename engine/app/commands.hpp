@@ -10,5 +10,9 @@ namespace bws::app {
 
 int cmd_simulate(const std::vector<std::string>& args);
 int cmd_kinematics(const std::vector<std::string>& args);
+int cmd_dataset(const std::vector<std::string>& args);
+int cmd_train(const std::vector<std::string>& args);
+int cmd_eval(const std::vector<std::string>& args);
+int cmd_estimate(const std::vector<std::string>& args);
 
 }  // namespace bws::app

@@ -24,6 +24,10 @@ struct Command {
 const Command kCommands[] = {
     {"simulate", "run a virtual subject through the kinematics pipeline and write a session", bws::app::cmd_simulate},
     {"kinematics", "joint angles and gait cycles from a recorded IMU file (.sto or CSV)", bws::app::cmd_kinematics},
+    {"dataset", "build, convert and inspect CoM-estimation datasets", bws::app::cmd_dataset},
+    {"train", "train the CoM-height LSTM", bws::app::cmd_train},
+    {"eval", "accuracy of a model on a dataset, against the template baseline", bws::app::cmd_eval},
+    {"estimate", "next-cycle CoM height from hip and knee angles (CSV in, CSV out)", bws::app::cmd_estimate},
 };
 
 void print_usage(std::FILE* out) {

@@ -14,6 +14,19 @@ constexpr double kGravity = 9.81;
 constexpr double kRampStrides = 1.0;   // smooth start: amplitudes grow over one stride
 constexpr double kShareRamp = 0.2;     // load hand-over, fraction of a leg's stance
 constexpr double kHipPeakStep = 1e-6;  // strides, for the numerical hip velocity
+// CoM construction (docs/walker.md, "CoM height"); widths are this model's choice.
+constexpr double kEnvelopeWidth_m = 0.010;  // soft maximum of the two legs' bounds
+constexpr double kKeepTopWidth_m = 0.008;   // soft maximum of smoothed and unsmoothed envelope
+constexpr double kSmooth_s = 0.25;          // half-width of the smoothing kernel
+constexpr int kSmoothNodes = 25;            // kernel nodes per side
+constexpr double kHeelRockerEnd = 0.35;     // fraction of stance: heel rocker before, forefoot after
+constexpr double kReachFade_m = 0.010;      // late-stance load fades over the last cm of the foot's reach
+
+// log-sum-exp: smooth, >= max(a, b), at most width * ln 2 above it.
+double soft_max(double a, double b, double width) {
+  const double m = std::max(a, b);
+  return m + width * std::log(std::exp((a - m) / width) + std::exp((b - m) / width));
+}
 
 void check(const char* field, double v, double lo, double hi, const char* unit) {
   if (!(v >= lo && v <= hi)) {
@@ -174,9 +187,10 @@ double VirtualWalker::hip_flexion_at(Side s, double Phi) const {
   return (1.0 - alpha) * cfg_.standing.offset.hip[i].flexion + alpha * gait;
 }
 
-void VirtualWalker::evaluate(double Phi, Pose& p) const {
+void VirtualWalker::evaluate_pose(double Phi, Pose& p) const {
   const NormativeCurves& c = curves_;
   const double alpha = smoothstep(Phi / kRampStrides);
+  p.alpha = alpha;
   const StrideDraw d = blended(Phi);
   const bool standing = Phi <= 0.0;
   std::array<double, 2> bump{};
@@ -233,12 +247,15 @@ void VirtualWalker::evaluate(double Phi, Pose& p) const {
     const Eigen::Matrix3d R_ws = R_wt * joint_rotation(Joint::Knee, side, p.angles.knee[i]);
     p.q_wb[index(thigh(side))] = Eigen::Quaterniond(R_wt);
     p.q_wb[index(shank(side))] = Eigen::Quaterniond(R_ws);
-    // Stance-leg chain, belt -> ankle -> knee -> hip -> mid-hip (segment z axes point proximal).
+    // Leg chain with the foot flat, belt -> ankle -> knee -> hip -> mid-hip
+    // (segment z axes point proximal). No pitched foot puts the ankle lower.
     const double lateral = (side == Side::Right ? 0.5 : -0.5) * body_.hip_width_m;
-    p.chain_h[i] = ankle_height_above_belt(body_, p.pitch[i]) + body_.shank_m * R_ws(2, 2) +
-                   body_.thigh_m * R_wt(2, 2) - lateral * R_wp(2, 0);
+    p.flat_h[i] = body_.ankle_height_m + body_.shank_m * R_ws(2, 2) + body_.thigh_m * R_wt(2, 2) - lateral * R_wp(2, 0);
     const double phi = leg_phase(i, Phi);
     p.contact[i] = standing || phi < p.stance[i];
+    // The foot-flat chain bounds the hip from below for either leg: a stance
+    // foot cannot sink, a swing foot's sole must stay above the belt.
+    p.bound_h[i] = p.flat_h[i];
     if (p.contact[i]) {
       const double u = standing ? 0.5 : phi / p.stance[i];
       const double bell = smoothstep(u / kShareRamp) * smoothstep((1.0 - u) / kShareRamp);
@@ -249,12 +266,75 @@ void VirtualWalker::evaluate(double Phi, Pose& p) const {
     wsum += w[i];
   }
   BWS_DEMAND(wsum > 0.0);  // stance > 50 % on both legs: one foot is always down
+  for (int i = 0; i < 2; ++i) {
+    p.share[i] = w[i];  // normalised in evaluate(), after the reach check
+    p.heel_frac[i] = hf[i];
+  }
+  // Soft maximum of the two bounds; the (1 - alpha) term makes it exact while
+  // standing (both bounds equal the leg length there).
+  p.envelope = soft_max(p.bound_h[0], p.bound_h[1], kEnvelopeWidth_m) - (1.0 - alpha) * kEnvelopeWidth_m * std::log(2.0);
+}
+
+void VirtualWalker::evaluate(double Phi, Pose& p) const {
+  evaluate_pose(Phi, p);
+  // The hip does not follow the kinks of the bounds' envelope: it takes the
+  // envelope smoothed over +-kSmooth_s (raised-cosine kernel in time), kept
+  // above the unsmoothed envelope by a second soft maximum, so it never dips
+  // below a bound (swing foot above the belt) and keeps the inverted-pendulum
+  // tops. A pure function of Phi, so deterministic and allocation-free.
+  const double stride_s = period_at(Phi);
+  double sum = 0.0, wtot = 0.0;
+  Pose q;
+  for (int k = -kSmoothNodes; k <= kSmoothNodes; ++k) {
+    const double wk = 0.5 + 0.5 * std::cos(kPi * k / (kSmoothNodes + 1.0));
+    const double Phi_k = Phi + (kSmooth_s * k / kSmoothNodes) / stride_s;
+    evaluate_pose(Phi_k, q);
+    sum += wk * q.envelope;
+    wtot += wk;
+  }
+  const double smooth = soft_max(sum / wtot, p.envelope, kKeepTopWidth_m);
+  const double target = p.envelope + p.alpha * (smooth - p.envelope);
+  // Each stance foot pitches so that its chain meets the target: heel rocker in
+  // the first part of stance, forefoot / toe rocker after; where it cannot
+  // reach, its chain stays short and the load-share blend covers the gap.
+  // Where the late-stance foot cannot reach the hip even on its toe tip, it
+  // leaves the belt (geometric toe-off, at or before the scheduled one); its
+  // load share fades out over the last kReachFade_m of reach, so the share is
+  // exactly zero when contact ends.
+  const double ankle_max = ankle_height_above_belt(body_, body_.highest_pitch_rad);
+  double wsum = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    const double leg_above_ankle = p.flat_h[i] - body_.ankle_height_m;
+    if (p.contact[i]) {
+      const double u = p.phase[i] / p.stance[i];
+      const double need = target - leg_above_ankle;
+      // Early stance rocks on the heel; a hip higher than the heel can lift it
+      // (vaulting over a stiff swing leg) and late stance rise onto the forefoot.
+      bool heel_reaches = true;
+      const double heel_pitch = heel_pitch_for_ankle_height(body_, need, &heel_reaches);
+      const bool on_heel = u < kHeelRockerEnd && (heel_reaches || heel_pitch == 0.0);
+      p.pitch[i] = on_heel ? heel_pitch : forefoot_pitch_for_ankle_height(body_, need);
+      if (p.alpha > 0.0 && u > 0.5) {
+        p.share[i] *= smoothstep((ankle_max - need) / kReachFade_m);
+        if (need >= ankle_max) p.contact[i] = false;
+      }
+    }
+    if (!p.contact[i] && ankle_height_above_belt(body_, p.pitch[i]) > target - leg_above_ankle) {
+      // A swing foot whose pitch curve would dip its heel or toe into the belt
+      // turns just enough to clear it (dorsiflexes against toe drag).
+      const double room = target - leg_above_ankle;
+      p.pitch[i] = p.pitch[i] > 0.0 ? heel_pitch_for_ankle_height(body_, room) : forefoot_pitch_for_ankle_height(body_, room);
+    }
+    p.chain_h[i] = leg_above_ankle + ankle_height_above_belt(body_, p.pitch[i]);
+    wsum += p.share[i];
+  }
+  BWS_DEMAND(wsum > 0.0);
   p.com_h = 0.0;
   for (int i = 0; i < 2; ++i) {
-    p.share[i] = w[i] / wsum;
-    p.heel_frac[i] = hf[i];
+    p.share[i] /= wsum;
     p.com_h += p.share[i] * p.chain_h[i];
   }
+  for (int i = 0; i < 2; ++i) p.clearance[i] = p.contact[i] ? 0.0 : p.com_h - p.chain_h[i];
 }
 
 void VirtualWalker::push_event(GaitEvent::Kind k, Side s, double t) {
@@ -262,7 +342,8 @@ void VirtualWalker::push_event(GaitEvent::Kind k, Side s, double t) {
   out_.events[static_cast<size_t>(out_.n_events++)] = GaitEvent{k, s, t, -1};
 }
 
-void VirtualWalker::find_events(double Phi0, double Phi1, double t0) {
+void VirtualWalker::find_events(double Phi0, double Phi1, double t0, const std::array<bool, 2>& c0,
+                                const std::array<bool, 2>& c1) {
   out_.n_events = 0;
   if (!(Phi1 > Phi0)) return;
   // Within one sample the gait position moves linearly in time (that is how it is integrated).
@@ -280,8 +361,13 @@ void VirtualWalker::find_events(double Phi0, double Phi1, double t0) {
     const double raw0 = Phi0 + phase0_[i], raw1 = Phi1 + phase0_[i];
     const double m0 = std::floor(raw0);
     if (std::floor(raw1) > m0) push_event(GaitEvent::Kind::HeelStrike, side, time_at(m0 + 1.0 - phase0_[i]));
-    auto to = [&](double Phi) { return Phi + phase0_[i] - m0 - stance_limit(stance_[i] + blended(Phi).stance_delta[i]); };
-    if (to(Phi0) < 0.0 && to(Phi1) >= 0.0) push_event(GaitEvent::Kind::ToeOff, side, time_at(bisect(to)));
+    // Toe-off: contact ends (scheduled stance end, or earlier where the foot
+    // can no longer reach the hip); bisection on the contact flag itself.
+    if (c0[i] && !c1[i]) {
+      Pose q;
+      auto off = [&](double Phi) { evaluate(Phi, q); return q.contact[i] ? -1.0 : 1.0; };
+      push_event(GaitEvent::Kind::ToeOff, side, time_at(bisect(off)));
+    }
     // Hip-flexion peak: velocity crosses from + to - inside the late-swing window.
     auto neg_vel = [&](double Phi) {
       return -(hip_flexion_at(side, Phi + kHipPeakStep) - hip_flexion_at(side, Phi - kHipPeakStep));
@@ -315,7 +401,7 @@ const WalkerSample& VirtualWalker::step() {
     evaluate(Phi_next_, next_);
   }
   const double t = static_cast<double>(n_) * dt_;
-  find_events(Phi_prev_, Phi_now_, t - dt_);
+  find_events(Phi_prev_, Phi_now_, t - dt_, prev_.contact, now_.contact);
 
   out_.t_s = t;
   out_.q_wb = now_.q_wb;
@@ -334,6 +420,7 @@ const WalkerSample& VirtualWalker::step() {
     out_.phase[i] = now_.phase[i];
     out_.foot_pitch_rad[i] = now_.pitch[i];
     out_.leg_height_m[i] = now_.chain_h[i];
+    out_.clearance_m[i] = now_.clearance[i];
     out_.cycle[i] = cycle_[i];
   }
   out_.walking = Phi_now_ > 0.0;

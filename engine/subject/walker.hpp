@@ -68,6 +68,7 @@ struct WalkerSample {
   std::array<double, 2> foot_pitch_rad{};  // foot pitch to the belt, toe up positive
   std::array<double, 2> load_share{};      // fraction of body load on each foot
   std::array<double, 2> leg_height_m{};    // mid-hip height each leg's chain gives; CoM = sum share * this
+  std::array<double, 2> clearance_m{};     // swing foot: lowest point of the foot above the belt (0 in contact)
   std::array<GaitEvent, 8> events{};       // events in (t - dt, t]
   int n_events = 0;
   bool walking = false;  // false during the standing window
@@ -105,7 +106,12 @@ class VirtualWalker {
     std::array<Eigen::Quaterniond, kNumSegments> q_wb;
     LegAngles angles;
     std::array<double, 2> phase, stance, psi, pitch, chain_h, share, heel_frac;
+    std::array<double, 2> flat_h;   // each leg's chain with the foot flat on the belt
+    std::array<double, 2> bound_h;  // lowest mid-hip height that keeps that foot out of the belt
+    std::array<double, 2> clearance;
     std::array<bool, 2> contact;
+    double alpha;  // start-up ramp, 0 standing .. 1 walking
+    double envelope;  // smooth maximum of bound_h
     double com_h;
   };
 
@@ -113,11 +119,12 @@ class VirtualWalker {
   const StrideDraw& stride(int64_t k) const { return strides_[static_cast<size_t>(k & 3)]; }
   StrideDraw blended(double Phi) const;
   void evaluate(double Phi, Pose& out) const;
+  void evaluate_pose(double Phi, Pose& out) const;  // everything but the CoM and the stance-foot pitch
   double hip_flexion_at(Side s, double Phi) const;
   double leg_phase(int side, double Phi) const;
   double period_at(double Phi) const;
   double advance(double Phi, double t0, double t1) const;  // Phi after walking from t0 to t1
-  void find_events(double Phi0, double Phi1, double t0);
+  void find_events(double Phi0, double Phi1, double t0, const std::array<bool, 2>& c0, const std::array<bool, 2>& c1);
   void push_event(GaitEvent::Kind k, Side s, double t);
 
   WalkerConfig cfg_;

@@ -17,3 +17,11 @@ bws_add_program(bench_kinematics bws_kinematics benchmark::benchmark)
 
 # Walker: mean hip/knee curves against the real recordings.
 bws_add_program(eval_walker_realism bws_subject bws_kinematics)
+
+# Datasets: cohort generation (timed here, never in a test) and the real-data
+# evaluation on gaittoolbox S02 (takes ../shared/data/real as its argument).
+bws_add_program(make_cohort bws_datasets)
+bws_add_program(eval_estimation_real bws_datasets bws_estimation)
+
+# Estimation: LSTM inference latency (fast vs scalar reference), training throughput, memory.
+bws_add_program(bench_estimation bws_estimation benchmark::benchmark)

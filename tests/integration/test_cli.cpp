@@ -66,7 +66,7 @@ TEST(Cli, EverySubcommandHasHelp) {
   for (const char* c : {"simulate", "kinematics"}) {
     const CliResult r = run(std::string(c) + " --help");
     EXPECT_EQ(r.code, 0) << c;
-    EXPECT_NE(r.out.find(std::string("usage: ") + c), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(std::string("usage: bws ") + c), std::string::npos) << r.out;
   }
   EXPECT_EQ(run("--help").code, 0);
 }

@@ -113,11 +113,15 @@ TEST(VirtualWalker, SegmentOrientationsDecomposeToTrueAngles) {
 double leg_chain(const VirtualWalker& w, const WalkerSample& s, Side side) {
   const BodyGeometry& g = w.body();
   const double p = s.foot_pitch_rad[index(side)];
-  // Lower of heel and forefoot touches the belt (1 mm smooth maximum, as documented).
+  // Lowest of heel, forefoot and toe tip touches the belt (1 mm smooth maxima, as documented).
   const double heel = g.ankle_height_m * std::cos(p) + g.heel_m * std::sin(p);
   const double fore = g.ankle_height_m * std::cos(p) - g.forefoot_m * std::sin(p);
   const double half = 0.5 * (heel - fore);
-  const double ankle = 0.5 * (heel + fore) + std::sqrt(half * half + 1e-6) - 1e-3;
+  const double hf = 0.5 * (heel + fore) + std::sqrt(half * half + 1e-6) - 1e-3;
+  // Toe rocker once the toe joint is dorsiflexed past toe_break (log-sum-exp, 1 mm).
+  const double toe = fore + g.toe_m * std::sin(-p - g.toe_break_rad);
+  const double top = std::max(hf, toe);
+  const double ankle = top + 1e-3 * std::log(std::exp((hf - top) / 1e-3) + std::exp((toe - top) / 1e-3));
   const Eigen::Vector3d z_shank = s.q_wb[index(shank(side))] * Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d z_thigh = s.q_wb[index(thigh(side))] * Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d hip_offset =
@@ -191,7 +195,7 @@ TEST(VirtualWalker, ComExcursionIsRealisticAndGrowsWithSpeed) {
   EXPECT_GT(slow, 0.015);
   EXPECT_GT(mid, 0.02);
   EXPECT_LT(mid, 0.05);
-  EXPECT_LT(fast, 0.07);  // above 1.5 m/s the double-support blend overshoots 5 cm (docs/walker.md)
+  EXPECT_LT(fast, 0.05);
   EXPECT_LT(slow, mid);
   EXPECT_LT(mid, fast);
   EXPECT_DOUBLE_EQ(p_slow, 2.0);  // one maximum per single support
@@ -255,7 +259,7 @@ TEST(VirtualWalker, AnglesAndCoMAreSmooth) {
     }
     EXPECT_LT(worst_acc, 400.0);  // rad/s^2; swing knee peaks near 200 in normal gait
     if (p == Profile::Healthy) {
-      EXPECT_LT(worst_com_vel, 1.2);  // m/s; loose: the double-support hand-over is fast (docs/walker.md)
+      EXPECT_LT(worst_com_vel, 0.6);  // m/s at 1.4 m/s, variability 2 (per-speed bounds: test_walker_com.cpp)
     }
   }
 }

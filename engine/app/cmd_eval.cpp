@@ -1,0 +1,62 @@
+// bws eval: accuracy of a CoM-height model on a dataset, against the template baseline.
+#include "app/cli.hpp"
+#include "app/commands.hpp"
+#include "app/estimation_report.hpp"
+#include "core/error.hpp"
+#include "estimation/dataset.hpp"
+#include "estimation/model_file.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <set>
+
+namespace bws::app {
+
+int cmd_eval(const std::vector<std::string>& argv) {
+  const Args args("eval",
+                  "Reports a model's accuracy on a dataset, per speed, per subject and per profile: RMSE in\n"
+                  "mm and as % of each cycle's reference CoM range, and the maximum error in mm; then the\n"
+                  "per-speed template baseline stored with the model, and the paired per-cycle comparison.\n"
+                  "On the model's own training dataset only its held-out test subjects are scored.",
+                  {
+                      {"remove-cycle-mean", "", "compare shapes only: subtract each cycle's mean (real data)", ""},
+                      {"json", "FILE", "also write the figures as JSON", ""},
+                  },
+                  {"MODEL", "DATASET"}, argv);
+  if (args.help_requested()) {
+    std::fputs(args.help_text().c_str(), stdout);
+    return 0;
+  }
+  const estimation::LstmModel model = estimation::load_model(args.positional(0));
+  estimation::Dataset d = estimation::load_dataset(args.positional(1));
+  const nlohmann::json prov = nlohmann::json::parse(model.provenance_json);
+  std::string scope = "all subjects";
+  if (prov.value("dataset_hash", std::string()) == estimation::dataset_hash(args.positional(1))) {
+    // Never score a subject the model was trained or early-stopped on.
+    std::set<int32_t> seen;
+    for (const char* k : {"train_subjects", "validation_subjects"})
+      for (int32_t s : prov["split"][k].get<std::vector<int32_t>>()) seen.insert(s);
+    d.pairs.erase(std::remove_if(d.pairs.begin(), d.pairs.end(), [&](const auto& p) { return seen.count(p.subject) > 0; }),
+                  d.pairs.end());
+    scope = "held-out test subjects of the training dataset";
+    if (d.pairs.empty()) throw Error(args.positional(1) + ": the model was trained on every subject of this dataset");
+  }
+  size_t clamped = 0;
+  const auto lstm = predict_pairs(model, d.pairs, &clamped);
+  if (clamped)
+    std::fprintf(stderr, "bws eval: warning: %zu pairs have a speed outside the trained range %.2f..%.2f m/s (clamped)\n",
+                 clamped, model.speed_min_mps, model.speed_max_mps);
+  estimation::ErrorOptions eo;
+  eo.remove_cycle_mean = args.flag("remove-cycle-mean");
+  const AccuracyText report = accuracy_report(d.pairs, lstm, template_from_provenance(prov), eo, scope);
+  std::fputs(report.text.c_str(), stdout);
+  if (args.has("json")) {
+    std::ofstream f(args.str("json"));
+    f << report.json.dump(2) << "\n";
+    if (!f) throw Error(args.str("json") + ": cannot write");
+  }
+  return 0;
+}
+
+}  // namespace bws::app

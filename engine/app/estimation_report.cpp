@@ -1,0 +1,57 @@
+#include "app/estimation_report.hpp"
+
+#include "estimation/features.hpp"
+#include "estimation/predictor.hpp"
+
+namespace bws::app {
+
+using estimation::Curve;
+
+std::vector<Curve> predict_pairs(const estimation::LstmModel& model, const std::vector<estimation::CyclePair>& pairs,
+                                 size_t* speed_clamped) {
+  estimation::LstmPredictor predictor(model);
+  std::vector<float> features(estimation::kCyclePoints * estimation::kInputFeatures), out;
+  std::vector<Curve> curves(pairs.size());
+  size_t clamped = 0;
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    estimation::pair_features(pairs[i], i, features.data());
+    clamped += predictor.predict(features, out).speed_clamped ? 1 : 0;
+    std::copy(out.begin(), out.end(), curves[i].begin());
+  }
+  if (speed_clamped) *speed_clamped = clamped;
+  return curves;
+}
+
+nlohmann::json template_json(const estimation::TemplateBaseline& t) {
+  return {{"speeds_mps", t.speeds()}, {"curves", t.curves()}, {"counts", t.counts()}};
+}
+
+std::optional<estimation::TemplateBaseline> template_from_provenance(const nlohmann::json& provenance) {
+  if (!provenance.is_object() || !provenance.contains("template_baseline")) return std::nullopt;
+  const auto& t = provenance["template_baseline"];
+  return estimation::TemplateBaseline::from_curves(t.at("speeds_mps").get<std::vector<double>>(),
+                                                   t.at("curves").get<std::vector<Curve>>(),
+                                                   t.at("counts").get<std::vector<size_t>>());
+}
+
+AccuracyText accuracy_report(const std::vector<estimation::CyclePair>& pairs, const std::vector<Curve>& lstm,
+                             const std::optional<estimation::TemplateBaseline>& baseline,
+                             const estimation::ErrorOptions& options, const std::string& title) {
+  AccuracyText r;
+  const auto lstm_errors = estimation::pair_errors(pairs, lstm, options);
+  const auto lstm_summary = estimation::summarise(lstm_errors);
+  r.text = estimation::format_report(lstm_summary, title + " — LSTM");
+  r.json["lstm"] = nlohmann::json::parse(estimation::report_json(lstm_summary));
+  if (baseline) {
+    const auto template_errors = estimation::pair_errors(pairs, baseline->predict(pairs), options);
+    const auto template_summary = estimation::summarise(template_errors);
+    r.text += "\n" + estimation::format_report(template_summary, title + " — per-speed template baseline");
+    const auto cmp = estimation::compare_paired(lstm_errors, template_errors);
+    r.text += "\n" + estimation::format_comparison(cmp, "LSTM", "template");
+    r.json["template"] = nlohmann::json::parse(estimation::report_json(template_summary));
+    r.json["lstm_vs_template"] = nlohmann::json::parse(estimation::comparison_json(cmp, "LSTM", "template"));
+  }
+  return r;
+}
+
+}  // namespace bws::app

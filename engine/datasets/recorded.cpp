@@ -1,0 +1,272 @@
+#include "datasets/recorded.hpp"
+
+#include "core/error.hpp"
+#include "core/rotation.hpp"
+#include "core/version.hpp"
+#include "datasets/csv_table.hpp"
+#include "datasets/pairing.hpp"
+#include "kinematics/angles.hpp"
+#include "kinematics/readers.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+namespace bws::datasets {
+namespace {
+
+using estimation::Dataset;
+using estimation::SubjectProfile;
+using nlohmann::json;
+
+// The walker's default leg length / height (Winter's thigh + shank + ankle
+// height proportions, 0.245 + 0.246 + 0.039 = 0.530).
+constexpr double kWinterLegRatio = 0.530;
+
+const char* side_name(Side s) { return s == Side::Right ? "r" : "l"; }
+
+double median(std::vector<double> v) {
+  BWS_DEMAND(!v.empty());
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(m), v.end());
+  return v[m];
+}
+
+void require_pairs(const Dataset& d, const std::string& source) {
+  if (d.pairs.empty())
+    throw Error(source + ": no usable pair of consecutive gait cycles (need at least two adjacent cycles on the "
+                         "chosen side inside the reference's time span)");
+}
+
+// Angles of one side from two flexion columns; valid where both are present.
+struct SideAngles {
+  std::vector<LegAngles> angles;
+  std::vector<bool> valid;
+};
+SideAngles side_angles(const std::vector<double>& hip_deg, const std::vector<double>& knee_deg, Side side) {
+  SideAngles out;
+  out.angles.resize(hip_deg.size());
+  out.valid.resize(hip_deg.size());
+  for (size_t i = 0; i < hip_deg.size(); ++i) {
+    const bool ok = std::isfinite(hip_deg[i]) && std::isfinite(knee_deg[i]);
+    out.valid[i] = ok;
+    out.angles[i].hip[index(side)].flexion = ok ? rad(hip_deg[i]) : 0.0;
+    out.angles[i].knee[index(side)].flexion = ok ? rad(knee_deg[i]) : 0.0;
+  }
+  return out;
+}
+
+Series reference_series(const CsvTable& t, const std::string& time_col, double time_scale, const std::string& col) {
+  Series s;
+  s.source = t.path;
+  s.t = t.numbers(time_col);
+  for (double& x : s.t) x *= time_scale;
+  require_increasing(t, time_col, s.t);
+  s.v = t.numbers(col);
+  check_series(s);
+  return s;
+}
+
+}  // namespace
+
+void RecordedSubject::validate() const {
+  auto range = [](const char* name, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi))
+      throw Error(std::string("recorded subject: ") + name + " = " + std::to_string(v) + " is outside " +
+                  std::to_string(lo) + " .. " + std::to_string(hi));
+  };
+  range("height_m", height_m, 0.5, 2.5);
+  range("leg_length_m", leg_length_m, 0.3, 1.5);
+  range("leg_length_m / height_m", leg_length_m / height_m, 0.3, 0.7);
+  range("speed_mps", speed_mps, 0.1, 3.0);
+}
+
+Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::string& reference_csv,
+                                    const RecordedSubject& subject) {
+  subject.validate();
+  const CsvTable a = read_csv(angles_csv);
+  const std::string sd = side_name(subject.side);
+  const std::vector<double> t = a.numbers("time_s");
+  require_increasing(a, "time_s", t);
+  const SideAngles sa = side_angles(a.numbers("hip_flexion_" + sd + "_deg", true),
+                                    a.numbers("knee_flexion_" + sd + "_deg", true), subject.side);
+  const CsvTable r = read_csv(reference_csv);
+  const Series com = reference_series(r, "time_s", 1.0, "com_height_m");
+
+  PairContext ctx;
+  ctx.subject = subject.subject;
+  ctx.profile = subject.profile;
+  ctx.side = subject.side;
+  ctx.height_m = subject.height_m;
+  ctx.leg_ratio = subject.leg_length_m / subject.height_m;
+  ctx.min_start_s = subject.min_start_s;
+  ctx.speed_mps = [v = subject.speed_mps](double, double) { return v; };
+  Dataset d;
+  d.pairs = pair_cycles(segment_angle_series(t, sa.angles, sa.valid, angles_csv), com, ctx);
+  require_pairs(d, angles_csv);
+  d.header_json = json{{"generator", "bws kinematics CSV + reference CSV"},
+                       {"software", {{"version", kVersion}}},
+                       {"angles_csv", angles_csv},
+                       {"reference_csv", reference_csv},
+                       {"subject",
+                        {{"id", subject.subject},
+                         {"height_m", subject.height_m},
+                         {"leg_length_m", subject.leg_length_m},
+                         {"speed_mps", subject.speed_mps},
+                         {"side", sd},
+                         {"profile", estimation::profile_name(subject.profile)}}}}
+                      .dump();
+  return d;
+}
+
+Dataset dataset_from_session(const std::string& dir, const SessionOptions& opt) {
+  const std::string manifest_path = dir + "/manifest.json";
+  std::ifstream in(manifest_path);
+  if (!in) throw Error(manifest_path + ": cannot open session manifest (missing or unreadable)");
+  json m;
+  try {
+    m = json::parse(in);
+  } catch (const json::exception& e) {
+    throw Error(manifest_path + ": not valid JSON: " + e.what());
+  }
+  auto param = [&](const char* key) -> const json& {
+    if (!m.contains("parameters") || !m["parameters"].contains(key))
+      throw Error(manifest_path + ": missing parameters." + key);
+    return m["parameters"][key];
+  };
+  const double height = param("height_m").get<double>();
+  const double leg_ratio = param("leg_ratio").get<double>();
+  const double speed = param("speed_mps").get<double>();
+  const double stand_s = param("stand_s").get<double>();
+  const std::string profile = param("profile").get<std::string>();
+  const std::string severity = param("severity").get<std::string>();
+  const std::string paretic = param("paretic_side").get<std::string>();
+  if (paretic != "r" && paretic != "l")
+    throw Error(manifest_path + ": parameters.paretic_side = '" + paretic + "' is not r or l");
+  const Side side = opt.side ? *opt.side : (paretic == "r" ? Side::Left : Side::Right);
+  SubjectProfile prof = SubjectProfile::Healthy;
+  if (profile == "hemiplegic")
+    prof = severity == "III" ? SubjectProfile::HemiplegicIII : SubjectProfile::HemiplegicIV;
+  else if (profile != "healthy")
+    throw Error(manifest_path + ": parameters.profile = '" + profile + "' is not healthy or hemiplegic");
+
+  const CsvTable j = read_csv(dir + "/csv/BWS_JOINTS.csv");
+  const int s = index(side);
+  std::vector<double> t = j.numbers("utime");
+  require_increasing(j, "utime", t);
+  for (double& x : t) x *= 1e-6;
+  SideAngles sa = side_angles(j.numbers("hip_deg_" + std::to_string(s) + "_0"),
+                              j.numbers("knee_deg_" + std::to_string(s) + "_0"), side);
+  const std::vector<double> valid = j.numbers("valid_" + std::to_string(s));
+  for (size_t i = 0; i < valid.size(); ++i) sa.valid[i] = sa.valid[i] && valid[i] != 0;
+  const Series com = reference_series(read_csv(dir + "/csv/BWS_TRUTH.csv"), "utime", 1e-6, "com_height_m");
+
+  PairContext ctx;
+  ctx.subject = opt.subject;
+  ctx.profile = prof;
+  ctx.side = side;
+  ctx.height_m = height;
+  ctx.leg_ratio = leg_ratio;
+  ctx.min_start_s = stand_s + opt.skip_walking_s;
+  ctx.speed_mps = [speed](double, double) { return speed; };
+  Dataset d;
+  d.pairs = pair_cycles(segment_angle_series(t, sa.angles, sa.valid, j.path), com, ctx);
+  require_pairs(d, dir);
+  d.header_json = json{{"generator", "bws simulate session"},
+                       {"software", {{"version", kVersion}}},
+                       {"session", dir},
+                       {"session_id", m.value("session_id", "")},
+                       {"side", side_name(side)},
+                       {"subject", opt.subject},
+                       {"parameters", m["parameters"]}}
+                      .dump();
+  return d;
+}
+
+Dataset dataset_from_gaittoolbox(const std::string& dir, Side side, int32_t subject, S02Info* info) {
+  const kinematics::ImuRecording rec = kinematics::read_gaittoolbox_vicon(dir);
+  const std::string vicon = dir + "/vicon/S02-Trial-Walk-1.csv";
+  const CsvTable v = read_csv(vicon, "//");
+  if (v.rows.size() != rec.frames.size())
+    throw Error(vicon + ": " + std::to_string(v.rows.size()) + " rows but the Vicon orientations have " +
+                std::to_string(rec.frames.size()));
+  // Angles from the Vicon segment orientations, which the reader already gives
+  // in bws segment frames: identity sensor-to-segment (docs/kinematics.md).
+  std::array<Eigen::Quaterniond, kNumSegments> identity;
+  for (auto& q : identity) q.setIdentity();
+  const kinematics::JointAngleEstimator est(identity);
+  std::vector<kinematics::AngleSample> samples(rec.frames.size());
+  for (size_t i = 0; i < samples.size(); ++i) est.compute(rec.frames[i], samples[i]);
+  const std::vector<kinematics::GaitCycle> cycles = kinematics::segment_offline(samples, rec.rate_hz).cycles;
+
+  Series pelv;
+  pelv.source = vicon + " PELV_3";
+  for (const ImuFrame& f : rec.frames) pelv.t.push_back(f.t_s);
+  pelv.v = v.numbers("PELV_3");
+  check_series(pelv);
+  const std::vector<double> px = v.numbers("PELV_1"), py = v.numbers("PELV_2");
+  const std::string hjc_col = side == Side::Right ? "RFEP_3" : "LFEP_3";
+  const std::vector<double> hjc = v.numbers(hjc_col), lhjc = v.numbers("LFEP_3"), rhjc = v.numbers("RFEP_3");
+
+  // Leg length: the hip joint centre is highest at mid-stance of its own leg,
+  // with the knee nearly straight, so the per-cycle maximum of the side's HJC
+  // height (floor at Vicon z = 0) estimates the standing HJC height; the median
+  // over cycles resists a cycle with a marker glitch. Slightly low, since the
+  // knee keeps a few degrees of flexion at mid-stance.
+  std::vector<double> peaks;
+  int n_side = 0;
+  for (const auto& c : cycles) {
+    if (c.side != side) continue;
+    ++n_side;
+    double mx = -1e9;
+    for (size_t i = 0; i < hjc.size(); ++i)
+      if (pelv.t[i] >= c.t_start_s && pelv.t[i] < c.t_end_s) mx = std::max(mx, hjc[i]);
+    peaks.push_back(mx);
+  }
+  if (n_side < 2) throw Error(vicon + ": fewer than 2 gait cycles detected on side " + side_name(side));
+  const double leg = median(peaks);
+  const double height = leg / kWinterLegRatio;
+
+  PairContext ctx;
+  ctx.subject = subject;
+  ctx.profile = SubjectProfile::Recorded;
+  ctx.side = side;
+  ctx.height_m = height;
+  ctx.leg_ratio = kWinterLegRatio;
+  // Overground walk with a turn: speed over a cycle = pelvis horizontal path
+  // length / duration (Vicon is mm-precise, so the path is not noise-inflated).
+  ctx.speed_mps = [&](double t0, double t1) {
+    double len = 0;
+    for (size_t i = 1; i < px.size(); ++i)
+      if (pelv.t[i - 1] >= t0 && pelv.t[i] <= t1) len += std::hypot(px[i] - px[i - 1], py[i] - py[i - 1]);
+    return len / (t1 - t0);
+  };
+  Dataset d;
+  d.pairs = pair_cycles(cycles, pelv, ctx);
+  require_pairs(d, vicon);
+  double mean_speed = 0;
+  for (const auto& p : d.pairs) mean_speed += p.speed_mps;
+  mean_speed /= static_cast<double>(d.pairs.size());
+  double offset = 0;
+  for (size_t i = 0; i < pelv.v.size(); ++i) offset += pelv.v[i] - 0.5 * (lhjc[i] + rhjc[i]);
+  offset /= static_cast<double>(pelv.v.size());
+  S02Info inf{leg, height, mean_speed, offset, n_side};
+  if (info) *info = inf;
+  d.header_json = json{{"generator", "gaittoolbox S02 Vicon (angles from segment orientations, reference PELV_3)"},
+                       {"software", {{"version", kVersion}}},
+                       {"source", dir},
+                       {"side", side_name(side)},
+                       {"subject", subject},
+                       {"estimates",
+                        {{"leg_length_m", inf.leg_length_m},
+                         {"height_m", inf.height_m},
+                         {"leg_ratio", kWinterLegRatio},
+                         {"mean_speed_mps", inf.mean_speed_mps},
+                         {"pelv_above_hjc_m", inf.pelv_above_hjc_m}}}}
+                      .dump();
+  return d;
+}
+
+}  // namespace bws::datasets

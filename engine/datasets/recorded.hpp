@@ -1,0 +1,59 @@
+#pragma once
+// Datasets from recorded data (docs/datasets.md "Recorded data"): the
+// kinematics pipeline's cycles plus a reference CoM / pelvis-height channel,
+// paired by pair_cycles() exactly as the cohort is.
+//
+//  (a) a `bws kinematics` output CSV (time_s, hip/knee flexion per side, deg)
+//      + a reference CSV `time_s,com_height_m`, with the subject's height,
+//      leg length, speed and side given;
+//  (b) a session folder written by `bws simulate`: cycles recomputed from
+//      csv/BWS_JOINTS.csv, reference csv/BWS_TRUTH.csv com_height_m, subject
+//      parameters from manifest.json;
+//  (c) gaittoolbox S02: Vicon-derived hip/knee flexion (identity sensor-to-
+//      segment), reference PELV_3 [m]; leg length, body height and speed
+//      estimated from the Vicon markers (S02Info says how).
+// Errors: bws::Error naming file and line (missing file or column, a cell
+// that is not a number, time not increasing) or the bad parameter.
+
+#include "core/types.hpp"
+#include "estimation/dataset.hpp"
+
+#include <limits>
+#include <optional>
+#include <string>
+
+namespace bws::datasets {
+
+struct RecordedSubject {
+  int32_t subject = 0;
+  double height_m = 0;      // body height
+  double leg_length_m = 0;  // standing hip-joint-centre height
+  double speed_mps = 0;     // belt speed
+  Side side = Side::Right;  // the non-paretic side whose cycles are used
+  estimation::SubjectProfile profile = estimation::SubjectProfile::Recorded;
+  double min_start_s = -std::numeric_limits<double>::infinity();  // skip cycles starting earlier
+  void validate() const;  // throws naming the bad field and value
+};
+
+estimation::Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::string& reference_csv,
+                                                const RecordedSubject& subject);
+
+struct SessionOptions {
+  int32_t subject = 0;
+  std::optional<Side> side;     // default: opposite of the manifest's paretic_side (also for healthy)
+  double skip_walking_s = 3.0;  // cycles starting within this of walking onset are not used (start-up ramp)
+};
+estimation::Dataset dataset_from_session(const std::string& session_dir, const SessionOptions& opt = {});
+
+// Estimates for S02, which gives no body dimensions and walks overground.
+struct S02Info {
+  double leg_length_m = 0;     // median over the side's cycles of the max hip-joint-centre height (mid-stance)
+  double height_m = 0;         // leg_length_m / 0.530 (the walker's default leg ratio, Winter's proportions)
+  double mean_speed_mps = 0;   // mean over the pairs of the per-cycle pelvis horizontal speed
+  double pelv_above_hjc_m = 0; // mean PELV_3 - mean hip-joint-centre height (PELV is not the HJC midpoint)
+  int cycles = 0;              // cycles detected on the side
+};
+estimation::Dataset dataset_from_gaittoolbox(const std::string& s02_dir, Side side, int32_t subject = 0,
+                                             S02Info* info = nullptr);
+
+}  // namespace bws::datasets

@@ -1,0 +1,168 @@
+#include "estimation/model_file.hpp"
+
+#include "core/error.hpp"
+
+#include <nlohmann/json.hpp>
+#include <sodium.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "model files are little-endian; add byte swapping");
+
+namespace bws::estimation {
+namespace {
+
+constexpr size_t kMagicLen = 8, kHashLen = crypto_hash_sha256_BYTES;
+
+void sha256(const unsigned char* data, size_t n, unsigned char* out) {
+  if (sodium_init() < 0) throw Error("libsodium failed to initialise");
+  crypto_hash_sha256(out, data, n);
+}
+
+template <typename U>
+void put(std::string& s, U v) {
+  s.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+template <typename U>
+U get(const std::string& s, size_t at) {
+  U v;
+  std::memcpy(&v, s.data() + at, sizeof v);
+  return v;
+}
+
+std::string read_bytes(const std::string& path, const char* what) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error(std::string(what) + " " + path + ": cannot open (" + std::strerror(errno) + ")");
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+std::string hex(const unsigned char* h, size_t n) {
+  static const char* d = "0123456789abcdef";
+  std::string s;
+  for (size_t i = 0; i < n; ++i) {
+    s += d[h[i] >> 4];
+    s += d[h[i] & 15];
+  }
+  return s;
+}
+
+}  // namespace
+
+void write_container(const std::string& path, const char* magic, const std::string& json,
+                     const std::vector<float>& payload) {
+  std::string s(magic, kMagicLen);
+  put<uint32_t>(s, kModelFileVersion);
+  put<uint32_t>(s, static_cast<uint32_t>(json.size()));
+  s += json;
+  put<uint64_t>(s, payload.size());
+  s.append(reinterpret_cast<const char*>(payload.data()), payload.size() * sizeof(float));
+  unsigned char h[kHashLen];
+  sha256(reinterpret_cast<const unsigned char*>(s.data()), s.size(), h);
+  s.append(reinterpret_cast<const char*>(h), kHashLen);
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw Error("cannot write " + tmp + " (" + std::strerror(errno) + ")");
+    f.write(s.data(), static_cast<std::streamsize>(s.size()));
+    f.flush();
+    if (!f) throw Error("write failed: " + tmp);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw Error("cannot rename " + tmp + " to " + path + " (" + std::strerror(errno) + ")");
+}
+
+Container read_container(const std::string& path, const char* magic, const char* what) {
+  const std::string s = read_bytes(path, what);
+  const std::string name = std::string(what) + " " + path;
+  auto truncated = [&](size_t expected) {
+    return Error(name + ": truncated: expected " + std::to_string(expected) + " bytes, found " +
+                 std::to_string(s.size()));
+  };
+  constexpr size_t kFixed = kMagicLen + 4 + 4;
+  if (s.size() < kFixed) throw truncated(kFixed);
+  if (s.compare(0, kMagicLen, magic, kMagicLen) != 0)
+    throw Error(name + ": bad magic (not a " + what + " of this format)");
+  const auto version = get<uint32_t>(s, kMagicLen);
+  if (version != kModelFileVersion)
+    throw Error(name + ": unsupported version " + std::to_string(version) + " (this build reads version " +
+                std::to_string(kModelFileVersion) + ")");
+  const size_t json_len = get<uint32_t>(s, kMagicLen + 4);
+  if (s.size() < kFixed + json_len + 8) throw truncated(kFixed + json_len + 8 + kHashLen);
+  const uint64_t n = get<uint64_t>(s, kFixed + json_len);
+  if (n > (uint64_t(1) << 32)) throw Error(name + ": implausible payload size " + std::to_string(n) + " floats");
+  const size_t expected = kFixed + json_len + 8 + static_cast<size_t>(n) * sizeof(float) + kHashLen;
+  if (s.size() < expected) throw truncated(expected);
+  if (s.size() > expected)
+    throw Error(name + ": " + std::to_string(s.size() - expected) + " trailing bytes after the checksum (expected " +
+                std::to_string(expected) + " bytes, found " + std::to_string(s.size()) + ")");
+  unsigned char h[kHashLen];
+  sha256(reinterpret_cast<const unsigned char*>(s.data()), expected - kHashLen, h);
+  if (std::memcmp(h, s.data() + expected - kHashLen, kHashLen) != 0)
+    throw Error(name + ": checksum mismatch (SHA-256 differs: the file is corrupted or was modified)");
+  Container c;
+  c.json = s.substr(kFixed, json_len);
+  c.payload.resize(static_cast<size_t>(n));
+  std::memcpy(c.payload.data(), s.data() + kFixed + json_len + 8, static_cast<size_t>(n) * sizeof(float));
+  return c;
+}
+
+void save_model(const LstmModel& m, const std::string& path) {
+  m.validate("save_model " + path);
+  nlohmann::json j;
+  j["format"] = "bws-lstm";
+  j["architecture"] = {{"inputs", m.arch.inputs}, {"layers", m.arch.layers}, {"units", m.arch.units},
+                       {"outputs", m.arch.outputs}, {"steps", m.arch.steps}};
+  j["parameter_order"] =
+      "per layer: W_x (4H x n_in, row-major), W_h (4H x H, row-major), b (4H); gates i,f,g,o; then W_y, b_y";
+  j["features"] = {"leg_ratio", "speed_mps", "hip_flexion_deg", "knee_flexion_deg"};
+  j["output"] = "com_height_over_body_height";
+  j["normalisation"] = {{"in_mean", m.in_mean}, {"in_sd", m.in_sd}, {"out_mean", m.out_mean}, {"out_sd", m.out_sd}};
+  j["speed_range_mps"] = {m.speed_min_mps, m.speed_max_mps};
+  j["provenance"] = nlohmann::json::parse(m.provenance_json);
+  write_container(path, kModelMagic, j.dump(1), m.params);
+}
+
+LstmModel load_model(const std::string& path, int required_inputs) {
+  Container c = read_container(path, kModelMagic, "model file");
+  const std::string name = "model file " + path;
+  LstmModel m;
+  try {
+    const auto j = nlohmann::json::parse(c.json);
+    const auto& a = j.at("architecture");
+    m.arch.inputs = a.at("inputs").get<int>();
+    m.arch.layers = a.at("layers").get<int>();
+    m.arch.units = a.at("units").get<int>();
+    m.arch.outputs = a.at("outputs").get<int>();
+    m.arch.steps = a.at("steps").get<int>();
+    const auto& nz = j.at("normalisation");
+    m.in_mean = nz.at("in_mean").get<std::vector<float>>();
+    m.in_sd = nz.at("in_sd").get<std::vector<float>>();
+    m.out_mean = nz.at("out_mean").get<std::vector<float>>();
+    m.out_sd = nz.at("out_sd").get<std::vector<float>>();
+    m.speed_min_mps = j.at("speed_range_mps").at(0).get<float>();
+    m.speed_max_mps = j.at("speed_range_mps").at(1).get<float>();
+    m.provenance_json = j.at("provenance").dump();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(name + ": bad header: " + e.what());
+  }
+  validate_architecture(m.arch);
+  if (required_inputs > 0 && m.arch.inputs != required_inputs)
+    throw Error(name + ": model has " + std::to_string(m.arch.inputs) + " inputs, " +
+                std::to_string(required_inputs) + " are needed");
+  m.params = std::move(c.payload);
+  m.validate(name);
+  return m;
+}
+
+std::string file_sha256_hex(const std::string& path) {
+  const std::string s = read_bytes(path, "file");
+  unsigned char h[kHashLen];
+  sha256(reinterpret_cast<const unsigned char*>(s.data()), s.size(), h);
+  return hex(h, kHashLen);
+}
+
+}  // namespace bws::estimation

@@ -1,0 +1,44 @@
+#pragma once
+// Model files (.bwsm) and the container they share with training checkpoints.
+//
+// Container, byte by byte (all integers little-endian):
+//   8  magic            "BWSLSTM\n" (model) or "BWSCKPT\n" (checkpoint)
+//   4  uint32 version   1
+//   4  uint32 json_len
+//   json_len  UTF-8 JSON header (self-describing: architecture, normalisation,
+//             provenance; docs/estimation.md "Model file")
+//   8  uint64 n_floats
+//   4*n_floats float32 payload (model: the flat parameter vector)
+//   32 SHA-256 (libsodium crypto_hash_sha256) of every byte before it
+// Files are written to PATH.tmp and renamed, so a reader never sees half a file.
+
+#include "estimation/model.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace bws::estimation {
+
+inline constexpr uint32_t kModelFileVersion = 1;
+inline constexpr char kModelMagic[] = "BWSLSTM\n";
+inline constexpr char kCheckpointMagic[] = "BWSCKPT\n";
+
+struct Container {
+  std::string json;
+  std::vector<float> payload;
+};
+// `what` names the kind of file in errors ("model file", "checkpoint").
+void write_container(const std::string& path, const char* magic, const std::string& json,
+                     const std::vector<float>& payload);
+Container read_container(const std::string& path, const char* magic, const char* what);
+
+// Writes the model; refuses (bws::Error) a model that does not validate.
+void save_model(const LstmModel& m, const std::string& path);
+// Reads and checks a model. required_inputs > 0: refuse a model whose input
+// size differs (the engine needs kInputFeatures = 4).
+LstmModel load_model(const std::string& path, int required_inputs = 4);
+// Hex SHA-256 of a file's bytes (model hash for session manifests).
+std::string file_sha256_hex(const std::string& path);
+
+}  // namespace bws::estimation

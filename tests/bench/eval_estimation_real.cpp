@@ -1,0 +1,87 @@
+// CoM-height prediction on real data: gaittoolbox S02 (Vicon-derived hip and
+// knee flexion -> pairs, reference PELV_3), compared with the per-speed
+// template baseline of a virtual training cohort and, when --model is given,
+// with the LSTM. RMSE as % of range, raw and with the per-cycle mean removed.
+//   eval_estimation_real DATA_REAL_DIR [--train FILE.bwsds] [--model FILE] [--csv OUT.csv]
+// Without --train, the paper's 11 x 8 x 75 cohort (seed 1) is generated.
+// Not a ctest test: it needs ../shared/data/real.
+#include "core/error.hpp"
+#include "datasets/cohort.hpp"
+#include "datasets/recorded.hpp"
+#include "estimation/features.hpp"
+#include "estimation/metrics.hpp"
+#include "estimation/model_file.hpp"
+#include "estimation/predictor.hpp"
+#include "estimation/template_baseline.hpp"
+
+#include <cstdio>
+#include <string>
+
+using namespace bws;
+using namespace bws::estimation;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: eval_estimation_real DATA_REAL_DIR [--train FILE] [--model FILE] [--csv OUT]\n");
+    return 2;
+  }
+  std::string train_path, model_path, csv;
+  for (int i = 2; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--train") train_path = argv[i + 1];
+    else if (a == "--model") model_path = argv[i + 1];
+    else if (a == "--csv") csv = argv[i + 1];
+  }
+  try {
+    const std::string dir = std::string(argv[1]) + "/gaittoolbox-S02";
+    Dataset real;
+    real.header_json = "{}";
+    for (Side side : kSides) {
+      datasets::S02Info info;
+      const Dataset d = datasets::dataset_from_gaittoolbox(dir, side, 0, &info);
+      std::printf("S02 side %s: %d cycles, %zu pairs; leg length %.3f m (HJC max at mid-stance), height %.3f m "
+                  "(leg / 0.530), speed %.2f m/s (pelvis path), PELV_3 - mean HJC height = %+.3f m\n",
+                  side == Side::Right ? "r" : "l", info.cycles, d.pairs.size(), info.leg_length_m, info.height_m,
+                  info.mean_speed_mps, info.pelv_above_hjc_m);
+      real.pairs.insert(real.pairs.end(), d.pairs.begin(), d.pairs.end());
+    }
+    if (!csv.empty()) write_dataset_csv(csv, real);
+    Dataset train;
+    if (!train_path.empty()) {
+      train = load_dataset(train_path);
+    } else {
+      std::printf("generating the 11 x 8 x 75 training cohort (seed 1)...\n");
+      train = datasets::make_cohort(datasets::CohortOptions{});
+    }
+    const auto tmpl = TemplateBaseline::fit(train.pairs);
+    std::vector<std::pair<std::string, std::vector<Curve>>> predictors = {{"template", tmpl.predict(real.pairs)}};
+    if (!model_path.empty()) {
+      const LstmModel m = load_model(model_path);
+      LstmPredictor p(m);
+      std::vector<Curve> out(real.pairs.size());
+      std::vector<float> f(kCyclePoints * kInputFeatures);
+      for (size_t i = 0; i < real.pairs.size(); ++i) {
+        pair_features(real.pairs[i], i, f.data());
+        const PredictInfo info = p.predict(f.data(), out[i].data());
+        if (info.speed_clamped)
+          std::printf("  pair %zu: speed %.2f clamped to %.2f m/s\n", i, info.speed_in_mps, info.speed_used_mps);
+      }
+      predictors.emplace_back("lstm", out);
+    }
+    std::vector<std::vector<PairError>> raw_errors;
+    for (const auto& [name, pred] : predictors) {
+      for (bool remove_mean : {false, true}) {
+        ErrorOptions o;
+        o.remove_cycle_mean = remove_mean;
+        const auto e = pair_errors(real.pairs, pred, o);
+        if (!remove_mean) raw_errors.push_back(e);
+        std::printf("%s", format_report(summarise(e), name + (remove_mean ? ", per-cycle mean removed" : ", raw")).c_str());
+      }
+    }
+    if (raw_errors.size() == 2) std::printf("%s", format_comparison(compare_paired(raw_errors[1], raw_errors[0]), "lstm", "template").c_str());
+  } catch (const Error& e) {
+    std::fprintf(stderr, "eval_estimation_real: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,126 @@
+// No heap allocation per predict() call, nor per worker submit/poll, checked
+// with a counting global operator new (every form: plain, array, nothrow,
+// aligned) for this test binary.
+#include "core/rng.hpp"
+#include "estimation/features.hpp"
+#include "estimation/predictor.hpp"
+#include "estimation/worker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <memory>
+#include <new>
+
+#include "synthetic.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+void* counted(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(n ? n : 1);
+}
+void* counted_aligned(std::size_t n, std::align_val_t al) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const std::size_t a = static_cast<std::size_t>(al);
+  return std::aligned_alloc(a, (n + a - 1) / a * a);
+}
+}  // namespace
+
+// Matched malloc/free pairs; see tests/kinematics/test_allocation.cpp for why
+// GCC's mismatched-new-delete warning does not apply to replaced operators.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+void* operator new(std::size_t n) {
+  if (void* p = counted(n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return counted(n); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return counted(n); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  if (void* p = counted_aligned(n, a)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
+void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept { return counted_aligned(n, a); }
+void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept { return counted_aligned(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+namespace bws::estimation {
+namespace {
+
+LstmModel default_model() {
+  LstmModel m = LstmModel::zeros(LstmArchitecture{});  // 2 x 120
+  Rng r(41);
+  m.init_gaussian(r, 0.1f);
+  m.in_mean = {0.52f, 1.1f, 10.0f, 30.0f};
+  m.in_sd = {0.02f, 0.45f, 15.0f, 20.0f};
+  m.out_mean = {0.53f};
+  m.out_sd = {0.01f};
+  m.speed_min_mps = 0.4f;
+  m.speed_max_mps = 1.8f;
+  return m;
+}
+
+TEST(Allocation, PredictAllocatesNothing) {
+  const LstmModel m = default_model();
+  LstmPredictor p(m);
+  const Dataset d = test::synthetic_dataset(1, 3, 10);
+  std::vector<float> x(400), y(100);
+  pair_features(d.pairs[0], 0, x.data());
+  p.predict(x.data(), y.data());  // warm-up (nothing lazily allocated either, but be fair)
+  const long before = g_allocations.load();
+  float sum = 0;
+  for (size_t k = 0; k < d.pairs.size(); ++k) {
+    pair_features(d.pairs[k], k, x.data());
+    for (int i = 0; i < 100; ++i) x[static_cast<size_t>(i * 4 + 1)] = 2.5f;  // clamping path too
+    p.predict(x.data(), y.data());
+    sum += y[50];
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_TRUE(std::isfinite(sum));
+  auto v = std::make_unique<std::vector<int>>(10);  // the counter works
+  EXPECT_GT(g_allocations.load(), before);
+}
+
+TEST(Allocation, WorkerSubmitAndPollAllocateNothing) {
+  const LstmModel m = default_model();
+  EstimatorWorker w(m);
+  Prediction got = w.make_prediction();
+  std::vector<float> x(400, 1.0f);
+  x[1] = 1.0f;
+  // First round trip outside the count: thread start-up, first wait.
+  ASSERT_TRUE(w.wait_for(w.submit(x.data(), 0), 10.0, got));
+  for (int k = 1; k <= 5; ++k) {
+    const long before = g_allocations.load();
+    uint64_t seq = 0;
+    while ((seq = w.submit(x.data(), k)) == 0) {
+    }
+    while (!w.poll(got) || got.seq < seq) {
+    }
+    // Counted on every thread: the submit, the worker's prediction, the poll.
+    EXPECT_EQ(g_allocations.load() - before, 0) << "round " << k;
+    EXPECT_EQ(got.cycle, k);
+  }
+}
+
+}  // namespace
+}  // namespace bws::estimation

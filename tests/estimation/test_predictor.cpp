@@ -1,0 +1,129 @@
+// The fast predictor against the scalar reference, features, bad input.
+#include "core/error.hpp"
+#include "core/rng.hpp"
+#include "estimation/features.hpp"
+#include "estimation/predictor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "synthetic.hpp"
+
+namespace bws::estimation {
+namespace {
+
+LstmModel default_model(uint64_t seed) {
+  LstmModel m = LstmModel::zeros(LstmArchitecture{});
+  Rng r(seed);
+  m.init_gaussian(r, 0.1f);
+  m.in_mean = {0.52f, 1.1f, 10.0f, 30.0f};
+  m.in_sd = {0.02f, 0.45f, 15.0f, 20.0f};
+  m.out_mean = {0.53f};
+  m.out_sd = {0.01f};
+  m.speed_min_mps = 0.4f;
+  m.speed_max_mps = 1.8f;
+  return m;
+}
+
+TEST(Predictor, MatchesScalarReference) {
+  const LstmModel m = default_model(11);
+  LstmPredictor fast(m);
+  ReferencePredictor ref(m);
+  const Dataset d = test::synthetic_dataset(2, 3, 5);
+  std::vector<float> x(kCyclePoints * kInputFeatures), a(kCyclePoints), b(kCyclePoints);
+  for (size_t k = 0; k < d.pairs.size(); ++k) {
+    pair_features(d.pairs[k], k, x.data());
+    const PredictInfo info = fast.predict(x.data(), a.data());
+    EXPECT_FALSE(info.speed_clamped);
+    ref.predict(x.data(), b.data());
+    // Tolerance: Eigen's float tanh (a rational approximation, a few ulp)
+    // and a different summation order against std::tanh/std::exp loops;
+    // outputs are ~0.5 with sd 0.01, so 2e-6 absolute is ~1e-4 of the sd.
+    double max_diff = 0;
+    for (int i = 0; i < kCyclePoints; ++i) max_diff = std::max(max_diff, double(std::fabs(a[static_cast<size_t>(i)] - b[static_cast<size_t>(i)])));
+    EXPECT_LT(max_diff, 2e-6) << "pair " << k;
+    // The output really depends on the input (not a constant).
+    EXPECT_GT(std::fabs(a[10] - a[60]), 1e-5);
+  }
+}
+
+TEST(Predictor, DeterministicAndStateUnder1MB) {
+  const LstmModel m = default_model(12);
+  LstmPredictor p1(m), p2(m);
+  const Dataset d = test::synthetic_dataset(1, 1, 6);
+  std::vector<float> x(400), a(100), b(100), c(100);
+  pair_features(d.pairs[0], 0, x.data());
+  p1.predict(x.data(), a.data());
+  p1.predict(x.data(), b.data());  // state fully reset between calls
+  p2.predict(x.data(), c.data());
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a, c);
+  EXPECT_LT(p1.state_bytes(), 1u << 20);
+  EXPECT_EQ(p1.weight_bytes(), 175801u * 4);
+}
+
+TEST(Predictor, SpeedOutsideTrainedRangeIsClamped) {
+  const LstmModel m = default_model(13);
+  LstmPredictor p(m);
+  const Dataset d = test::synthetic_dataset(1, 1, 7);
+  std::vector<float> x(400), a(100), b(100);
+  pair_features(d.pairs[0], 0, x.data());
+  for (int i = 0; i < 100; ++i) x[static_cast<size_t>(i * 4 + 1)] = 2.5f;
+  const PredictInfo info = p.predict(x.data(), a.data());
+  EXPECT_TRUE(info.speed_clamped);
+  EXPECT_FLOAT_EQ(info.speed_in_mps, 2.5f);
+  EXPECT_FLOAT_EQ(info.speed_used_mps, 1.8f);
+  for (int i = 0; i < 100; ++i) x[static_cast<size_t>(i * 4 + 1)] = 1.8f;
+  EXPECT_FALSE(p.predict(x.data(), b.data()).speed_clamped);
+  EXPECT_EQ(a, b);  // clamped == predicted at the range edge
+}
+
+TEST(Predictor, BadInput) {
+  const LstmModel m = default_model(14);
+  LstmPredictor p(m);
+  std::vector<float> x(400, 1.0f), y;
+  x[17 * 4 + 3] = std::nanf("");
+  try {
+    p.predict(x, y);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "LstmPredictor features: point 17 knee_flexion_deg is nan");
+  }
+  x[17 * 4 + 3] = 1.0f;
+  x[2 * 4 + 1] = INFINITY;
+  try {
+    p.predict(x, y);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "LstmPredictor features: point 2 speed_mps is inf");
+  }
+  std::vector<float> shortx(396, 1.0f);
+  try {
+    p.predict(shortx, y);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "LstmPredictor: feature sequence has 396 values, expected 400 (100 points x 4 features)");
+  }
+  // Pair-level checks name the pair index and field.
+  Dataset d = test::synthetic_dataset(1, 4, 8);
+  d.pairs[3].hip_flexion_deg[42] = std::nanf("");
+  try {
+    pair_features(d.pairs[3], 3, x.data());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "pair 3: hip_flexion_deg[42] is nan");
+  }
+  d.pairs[2].com_next[0] = -INFINITY;
+  EXPECT_THROW(check_pair(d.pairs[2], 2), Error);
+  d.pairs[1].speed_mps = 0;
+  try {
+    check_pair(d.pairs[1], 1);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "pair 1: speed_mps is 0.000000");
+  }
+}
+
+}  // namespace
+}  // namespace bws::estimation
