@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <ctime>
+#include <fstream>
 
 namespace bws::app {
 
@@ -36,6 +37,8 @@ int cmd_simulate(const std::vector<std::string>& argv) {
                       {"imu-jitter", "MS", "device timestamp jitter (sd)", "0"},
                       {"mounting", "FILE.json", "nominal sensor mounting (default: the paper layout, "
                                                 "hardware/devices/imu_mounting_paper.json)", ""},
+                      {"model", "PATH", "CoM-height LSTM for the estimation hop (BWS_COM_PREDICTION)", BWS_DEFAULT_MODEL},
+                      {"no-estimation", "", "run without the LSTM", ""},
                       {"imu-csv", "PATH", "also write the IMU stream as the CSV `bws kinematics` reads", ""},
                       {"out", "DIR", "where session folders go", "./sessions"},
                       {"realtime", "", "pace the session at 100 Hz on the wall clock instead of as fast as possible", ""},
@@ -78,6 +81,15 @@ int cmd_simulate(const std::vector<std::string>& argv) {
   if (args.has("mounting")) o.mounting = kinematics::read_mounting_file(args.str("mounting"));
   o.out_dir = args.str("out");
   o.realtime = args.flag("realtime");
+  if (!args.flag("no-estimation")) {
+    o.model_path = args.str("model");
+    // The shipped default model may be absent in a tree that has not trained
+    // one; a model asked for explicitly must exist.
+    if (!args.has("model") && !std::ifstream(o.model_path)) {
+      std::fprintf(stderr, "bws simulate: no model at %s; running without estimation\n", o.model_path.c_str());
+      o.model_path.clear();
+    }
+  }
 
   SimClock sim_clock;
   SteadyClock wall_clock;
@@ -88,6 +100,9 @@ int cmd_simulate(const std::vector<std::string>& argv) {
   std::printf("cycles detected: right %d, left %d (walker: %d, %d hip peaks)\n", s.cycles[0], s.cycles[1],
               s.true_cycles[0], s.true_cycles[1]);
   std::printf("flexion RMSE vs truth: hip %.2f deg, knee %.2f deg\n", s.hip_flexion_rmse_deg, s.knee_flexion_rmse_deg);
+  if (s.predictions > 0)
+    std::printf("CoM predictions: %d cycles, RMSE vs truth %.2f mm (max %.2f mm), hand-over median %.2f ms, max %.2f ms\n",
+                s.predictions, s.prediction_rmse_mm, s.prediction_max_error_mm, s.handoff_median_ms, s.handoff_max_ms);
   if (o.realtime) std::printf("real-time overruns: %llu\n", static_cast<unsigned long long>(s.overruns));
   if (!o.imu_csv.empty()) std::printf("IMU CSV: %s\n", o.imu_csv.c_str());
   std::printf("%s\n", s.session_dir.c_str());

@@ -2,6 +2,6 @@
 add_subdirectory(capture)
 
 # simulation: the `bws simulate` session (walker + simulated IMUs through kinematics).
-add_library(bws_simulation simulation/simulate.cpp)
+add_library(bws_simulation simulation/simulate.cpp simulation/com_estimator.cpp)
 target_include_directories(bws_simulation PUBLIC ${PROJECT_SOURCE_DIR}/engine)
-target_link_libraries(bws_simulation PUBLIC bws_subject bws_kinematics bws_capture bws_msgs bws_core)
+target_link_libraries(bws_simulation PUBLIC bws_subject bws_kinematics bws_estimation bws_capture bws_msgs bws_core)

@@ -1,4 +1,6 @@
 # End-to-end tests that run the real `bws` program as a user would.
-bws_add_test(test_cli SOURCES test_cli.cpp LIBS bws_core)
-target_compile_definitions(test_cli PRIVATE BWS_BINARY="$<TARGET_FILE:bws>")
-add_dependencies(test_cli bws)
+foreach(t test_cli test_estimation_cli)
+  bws_add_test(${t} SOURCES ${t}.cpp LIBS bws_core)
+  target_compile_definitions(${t} PRIVATE BWS_BINARY="$<TARGET_FILE:bws>")
+  add_dependencies(${t} bws)
+endforeach()

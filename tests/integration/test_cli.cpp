@@ -1,6 +1,6 @@
 // The `bws` program driven as a user drives it: exit codes, one-line errors,
 // --help on every subcommand, and byte-identical sessions for one seed.
-#include <gtest/gtest.h>
+#include "cli_runner.hpp"
 
 #include <array>
 #include <cstdio>
@@ -10,57 +10,8 @@
 #include <string>
 #include <sys/wait.h>
 
+using namespace bws_cli;
 namespace fs = std::filesystem;
-
-namespace {
-
-struct CliResult {
-  int code;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-CliResult run(const std::string& args) {
-  const fs::path err_file = fs::temp_directory_path() / ("bws_cli_err_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(BWS_BINARY) + " " + args + " 2>" + err_file.string();
-  CliResult r{};
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return {-1, "", "popen failed"};
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_file);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  fs::remove(err_file);
-  return r;
-}
-
-std::string last_line(const std::string& s) {
-  std::string t = s;
-  while (!t.empty() && t.back() == '\n') t.pop_back();
-  const auto nl = t.rfind('\n');
-  return nl == std::string::npos ? t : t.substr(nl + 1);
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("bws_cli_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-}  // namespace
 
 TEST(Cli, EverySubcommandHasHelp) {
   for (const char* c : {"simulate", "kinematics"}) {

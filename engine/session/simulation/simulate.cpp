@@ -16,6 +16,7 @@
 #include "kinematics/recording.hpp"
 #include "kinematics/segmentation.hpp"
 #include "session/capture/session_writer.hpp"
+#include "session/simulation/com_estimator.hpp"
 
 #include <cmath>
 #include <memory>
@@ -116,6 +117,11 @@ class SimulationRun {
       recording_.source = o.imu_csv;
       recording_.frames.reserve(static_cast<size_t>(o.duration_s * o.walker.rate_hz) + 1);
     }
+    if (!o.model_path.empty()) {
+      estimator_ = std::make_unique<ComEstimator>(o.model_path, o.walker.body.height_m, o.walker.body.leg_ratio,
+                                                  !o.realtime);
+      writer_.set_manifest("model", {{"path", o.model_path}, {"id", estimator_->model_id()}});
+    }
   }
 
   void step(uint64_t overruns) {
@@ -128,11 +134,15 @@ class SimulationRun {
     if (n_ % 10 == 0) publish_treadmill(utime);
     if (!opt_.imu_csv.empty()) recording_.frames.push_back(m.frame);
 
-    if (!estimator_) {
+    if (!calibrated()) {
       if (s.t_s < opt_.walker.stand_s - kCalibrationMarginS) standing_.push_back(m.frame);
       else calibrate(utime);
     }
-    if (estimator_) track(s, m.frame, utime);
+    if (calibrated()) track(s, m.frame, utime);
+    if (estimator_) {
+      if (const com_prediction_t* p = estimator_->poll(utime)) writer_.publish(*p);
+      if (s.walking) estimator_->score(s.t_s, s.com_height_m);
+    }
     for (int i = 0; i < s.n_events; ++i)
       if (s.events[i].kind == subject::GaitEvent::Kind::HipPeak) ++summary_.true_cycles[index(s.events[i].side)];
     overruns_ = overruns;
@@ -145,6 +155,20 @@ class SimulationRun {
     summary_.knee_flexion_rmse_deg = knee_rmse_.deg_value();
     summary_.overruns = overruns_;
     summary_.events_logged = writer_.event_count();
+    if (estimator_) {
+      summary_.predictions = estimator_->predictions();
+      summary_.prediction_rmse_mm = estimator_->rmse_mm();
+      summary_.prediction_max_error_mm = estimator_->max_error_mm();
+      summary_.handoff_median_ms = estimator_->median_latency_ms();
+      summary_.handoff_max_ms = estimator_->max_latency_ms();
+      writer_.set_manifest("estimation", {{"model", estimator_->model_id()},
+                                          {"predictions", summary_.predictions},
+                                          {"rmse_vs_truth_mm", summary_.prediction_rmse_mm},
+                                          {"max_error_vs_truth_mm", summary_.prediction_max_error_mm},
+                                          {"speed_clamped", estimator_->speed_clamped()},
+                                          {"handoff_ms_median", summary_.handoff_median_ms},
+                                          {"handoff_ms_max", summary_.handoff_max_ms}});
+    }
     summary_.session_dir = writer_.dir();
     writer_.set_manifest("results", {{"cycles_r", summary_.cycles[0]},
                                      {"cycles_l", summary_.cycles[1]},
@@ -162,6 +186,8 @@ class SimulationRun {
   }
 
  private:
+  bool calibrated() const { return angles_from_imu_ != nullptr; }
+
   static capture::SessionOptions writer_options(const SimulateOptions& o, std::time_t start_utc) {
     capture::SessionOptions w;
     w.out_dir = o.out_dir;
@@ -179,7 +205,7 @@ class SimulationRun {
     const kinematics::TimeWindow window{standing_.front().t_s, standing_.back().t_s + 1.0 / opt_.walker.rate_hz};
     const kinematics::Calibration cal =
         kinematics::calibrate_static(standing_, window, opt_.mounting, {}, std::nullopt, "simulated IMUs");
-    estimator_ = std::make_unique<kinematics::JointAngleEstimator>(cal.q_sb);
+    angles_from_imu_ = std::make_unique<kinematics::JointAngleEstimator>(cal.q_sb);
     segmenter_ = std::make_unique<kinematics::GaitSegmenter>(opt_.walker.rate_hz);
     summary_.warnings = cal.warnings;
     json q = json::object();
@@ -196,7 +222,7 @@ class SimulationRun {
   }
 
   void track(const subject::WalkerSample& s, const ImuFrame& frame, int64_t utime) {
-    estimator_->compute(frame, angles_);
+    angles_from_imu_->compute(frame, angles_);
     joint_angles_t j{};
     j.utime = utime;
     fill_angles(angles_.angles, j.hip_deg, j.knee_deg);
@@ -219,7 +245,13 @@ class SimulationRun {
       g.cycle_index = e.cycle;
       writer_.publish(g);
     }
-    for (int i = 0; i < segmenter_->n_cycles(); ++i) publish_cycle(segmenter_->cycle(i), utime);
+    for (int i = 0; i < segmenter_->n_cycles(); ++i) {
+      const kinematics::GaitCycle& c = segmenter_->cycle(i);
+      publish_cycle(c, utime);
+      // The LSTM is fed the non-paretic leg (for a healthy subject: the side
+      // opposite the nominal paretic one).
+      if (estimator_ && c.side != opt_.walker.paretic_side) estimator_->on_cycle(c, opt_.walker.speed_mps, utime);
+    }
   }
 
   void publish_cycle(const kinematics::GaitCycle& c, int64_t utime) {
@@ -320,7 +352,8 @@ class SimulationRun {
   capture::SessionWriter writer_;
   std::vector<ImuFrame> standing_;
   kinematics::ImuRecording recording_;
-  std::unique_ptr<kinematics::JointAngleEstimator> estimator_;
+  std::unique_ptr<kinematics::JointAngleEstimator> angles_from_imu_;
+  std::unique_ptr<ComEstimator> estimator_;
   std::unique_ptr<kinematics::GaitSegmenter> segmenter_;
   kinematics::AngleSample angles_{};
   SimulateSummary summary_;

@@ -36,6 +36,7 @@ struct SimulateOptions {
   std::string out_dir = "sessions";
   std::string imu_csv;       // if set, also write the IMU stream here (kinematics CSV format)
   bool realtime = false;     // recorded in the manifest; pacing comes from the Clock
+  std::string model_path;    // CoM-height LSTM; empty = no estimation hop
 };
 
 // The defaults `bws simulate` uses: the error model of the accuracy
@@ -51,6 +52,11 @@ struct SimulateSummary {
   double knee_flexion_rmse_deg = 0.0;
   std::vector<std::string> warnings;     // calibration warnings
   uint64_t overruns = 0;                 // real-time ticks that started late
+  // Estimation (when a model was given): the non-paretic side's cycles predict the next cycle.
+  int predictions = 0;
+  double prediction_rmse_mm = 0.0;       // predicted vs true CoM height over the predicted cycles
+  double prediction_max_error_mm = 0.0;
+  double handoff_median_ms = 0.0, handoff_max_ms = 0.0;  // submit -> prediction available (wall)
 };
 
 SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std::time_t start_utc);

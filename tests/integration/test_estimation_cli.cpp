@@ -1,0 +1,121 @@
+// The estimation commands end to end: a cohort, a model trained on it, its
+// evaluation, and `bws estimate` on angles that `bws kinematics` computed from
+// a simulated session, with the fixed output interface and matching cycles.
+#include "cli_runner.hpp"
+
+#include <map>
+#include <vector>
+
+using namespace bws_cli;
+
+namespace {
+
+std::vector<std::vector<std::string>> read_rows(const fs::path& p, std::vector<std::string>& header) {
+  std::ifstream f(p);
+  std::string line;
+  std::vector<std::vector<std::string>> rows;
+  auto split = [](const std::string& s) {
+    std::vector<std::string> v;
+    std::stringstream ss(s);
+    std::string c;
+    while (std::getline(ss, c, ',')) v.push_back(c);
+    if (!s.empty() && s.back() == ',') v.emplace_back();
+    return v;
+  };
+  std::getline(f, line);
+  header = split(line);
+  while (std::getline(f, line)) rows.push_back(split(line));
+  return rows;
+}
+
+size_t col(const std::vector<std::string>& header, const std::string& name) {
+  const auto it = std::find(header.begin(), header.end(), name);
+  EXPECT_NE(it, header.end()) << name;
+  return static_cast<size_t>(it - header.begin());
+}
+
+class EstimationCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fresh_dir("estimation");
+    const CliResult c = run("dataset cohort --healthy 3 --speeds 0.8,1.2 --cycles 12 --seed 3 --out " +
+                            (dir_ / "d.bwsds").string());
+    ASSERT_EQ(c.code, 0) << c.err;
+    const CliResult t = run("train " + (dir_ / "d.bwsds").string() + " --epochs 3 --units 16 --out " +
+                            (dir_ / "m.bwsm").string());
+    ASSERT_EQ(t.code, 0) << t.err;
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static fs::path dir_;
+};
+fs::path EstimationCli::dir_;
+
+}  // namespace
+
+TEST_F(EstimationCli, DatasetInfoAndEvalReportBothPredictors) {
+  const CliResult info = run("dataset info " + (dir_ / "d.bwsds").string());
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("72 cycle pairs, 3 subjects"), std::string::npos) << info.out;
+  const CliResult e = run("eval " + (dir_ / "m.bwsm").string() + " " + (dir_ / "d.bwsds").string());
+  ASSERT_EQ(e.code, 0) << e.err;
+  // Scored on the held-out subject only, against the template stored with the model.
+  EXPECT_NE(e.out.find("held-out test subjects"), std::string::npos) << e.out;
+  EXPECT_NE(e.out.find("template"), std::string::npos) << e.out;
+}
+
+TEST_F(EstimationCli, EstimateFollowsTheKinematicsCycles) {
+  const fs::path imu = dir_ / "imu.csv", angles = dir_ / "angles.csv", out = dir_ / "com.csv";
+  const CliResult sim = run("simulate --duration 25 --no-estimation --seed 4 --imu-csv " + imu.string() +
+                            " --out " + (dir_ / "sessions").string());
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const CliResult kin = run("kinematics " + imu.string() + " --out " + angles.string());
+  ASSERT_EQ(kin.code, 0) << kin.err;
+  const CliResult est = run("estimate " + angles.string() + " --side l --speed 1.0 --height 1.70 --leg-length 0.901 --model " +
+                            (dir_ / "m.bwsm").string() + " --out " + out.string());
+  ASSERT_EQ(est.code, 0) << est.err;
+
+  std::vector<std::string> kh, eh;
+  const auto krows = read_rows(angles, kh);
+  const auto erows = read_rows(out, eh);
+  ASSERT_EQ(eh, (std::vector<std::string>{"time_s", "cycle", "com_height_m"}));
+  ASSERT_GT(erows.size(), 1000u);
+  // Every output row is an input row from cycle 1 on, with the same cycle number.
+  std::map<std::string, std::string> cycle_at;
+  const size_t kt = col(kh, "time_s"), kc = col(kh, "cycle_l");
+  for (const auto& r : krows) cycle_at[r[kt]] = r[kc];
+  size_t from_cycle_1 = 0;
+  for (const auto& r : krows) from_cycle_1 += std::stoi(r[kc]) >= 1 ? 1 : 0;
+  EXPECT_EQ(erows.size(), from_cycle_1);
+  for (const auto& r : erows) {
+    ASSERT_EQ(r.size(), 3u);
+    const auto it = cycle_at.find(r[0]);
+    ASSERT_NE(it, cycle_at.end()) << r[0];
+    EXPECT_EQ(r[1], it->second) << "t=" << r[0];
+    const double h = std::stod(r[2]);
+    EXPECT_GT(h, 0.7);  // a mid-hip height for a 1.70 m subject
+    EXPECT_LT(h, 1.1);
+  }
+}
+
+TEST_F(EstimationCli, EstimateRefusesBadInputNamingTheFile) {
+  const fs::path bad = dir_ / "bad.csv";
+  std::ofstream(bad) << "time_s,hip_deg\n0,1\n0.01,2\n";
+  CliResult r = run("estimate " + bad.string() + " --speed 1 --height 1.7 --leg-length 0.9 --model " +
+                    (dir_ / "m.bwsm").string() + " --out " + (dir_ / "x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "bws estimate: " + bad.string() +
+                       ": needs columns time_s,hip_flexion_deg,knee_flexion_deg (or the `bws kinematics` columns "
+                       "hip_flexion_r_deg,knee_flexion_r_deg)\n");
+  std::ofstream(bad) << "time_s,hip_flexion_deg,knee_flexion_deg\n0,1,2\n0.01,2,3\n0.005,2,3\n";
+  r = run("estimate " + bad.string() + " --speed 1 --height 1.7 --leg-length 0.9 --model " +
+          (dir_ / "m.bwsm").string() + " --out " + (dir_ / "x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("not increasing"), std::string::npos) << r.err;
+  std::ofstream(bad) << "time_s,hip_flexion_deg,knee_flexion_deg\n0,1,2\n0.04,2,3\n0.08,2,3\n";
+  r = run("estimate " + bad.string() + " --speed 1 --height 1.7 --leg-length 0.9 --model " +
+          (dir_ / "m.bwsm").string() + " --out " + (dir_ / "x.csv").string());
+  EXPECT_EQ(r.err, "bws estimate: " + bad.string() + ": sampling rate 25.0 Hz is below the 50 Hz the segmentation needs\n");
+  r = run("estimate " + bad.string() + " --speed 1 --height 1.7 --leg-length 0.9 --model /nonexistent.bwsm --out x.csv");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("/nonexistent.bwsm"), std::string::npos) << r.err;
+}
