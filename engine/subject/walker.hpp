@@ -65,7 +65,7 @@ struct WalkerSample {
   std::array<double, 2> heel_load_n{}, forefoot_load_n{};
   std::array<double, 2> phase{};        // 0..1 since that side's heel strike (0 while standing)
   std::array<int, 2> cycle{{-1, -1}};   // hip-peak cycle index, -1 before the first peak
-  std::array<double, 2> foot_pitch_rad{};  // foot pitch to the belt, toe up positive
+  std::array<double, 2> foot_pitch_rad{};  // foot pitch to the belt, toe up positive (solved in stance)
   std::array<double, 2> load_share{};      // fraction of body load on each foot
   std::array<double, 2> leg_height_m{};    // mid-hip height each leg's chain gives; CoM = sum share * this
   std::array<double, 2> clearance_m{};     // swing foot: lowest point of the foot above the belt (0 in contact)
