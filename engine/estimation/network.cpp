@@ -279,6 +279,202 @@ size_t Network<T>::state_bytes() const {
   return n * sizeof(T);
 }
 
+// ---------------------------------------------------------------------------
+// InferenceKernel: batch-1 forward pass.
+//
+// Why Eigen's packet layer (internal::ploadu/pmadd/ptanh) and not Eigen
+// expressions: per step the product W_h h_{t-1}, the four gate activations
+// and the c/h update are fused per group of P units, with eight independent
+// accumulators held in registers over the whole k loop. Expression-level
+// Eigen evaluates GEMV, activations and update as separate passes over
+// memory, and its row-major GEMV reduces each row horizontally (2 x 120,
+// one core: 0.66 ms with Network<float>, 0.43 ms with this kernel). The
+// packet layer is still Eigen's portable SIMD (Packet8f with AVX2, Packet4f
+// with SSE), and ptanh is the rational tanh that Eigen's .tanh() uses in
+// training. The input projection of all steps stays an Eigen GEMM.
+// Tried and dropped: activations in a separate pass after all groups'
+// products (slower, 0.45 ms), GEMM row chunks aligned to Eigen's 24-row
+// micro-kernel (no change).
+namespace {
+using Packet = Eigen::internal::packet_traits<float>::type;
+constexpr int kP = Eigen::internal::packet_traits<float>::size;
+
+inline Packet ld(const float* p) { return Eigen::internal::ploadu<Packet>(p); }
+inline void st(float* p, const Packet& v) { Eigen::internal::pstoreu(p, v); }
+inline Packet madd(const Packet& a, const Packet& b, const Packet& c) { return Eigen::internal::pmadd(a, b, c); }
+inline Packet tanh_p(const Packet& x) { return Eigen::internal::ptanh(x); }
+// sigmoid(x) = 0.5 tanh(x / 2) + 0.5, the identity the training path uses.
+inline Packet sigmoid_p(const Packet& x) {
+  const Packet half = Eigen::internal::pset1<Packet>(0.5f);
+  return madd(tanh_p(Eigen::internal::pmul(x, half)), half, half);
+}
+}  // namespace
+
+struct InferenceKernel::Impl {
+  LstmArchitecture a;
+  Eigen::Index H = 0, Hp = 0;  // units, units padded to a multiple of kP
+  struct Layer {
+    Eigen::Index in = 0, in_p = 0;  // input size, padded (layers > 0 read Hp rows)
+    Eigen::Index chunk = 0;         // GEMM row chunk (see pack())
+    Buf<float> wx, wh, b;
+  };
+  std::vector<Layer> L;
+  Buf<float> wy, by;
+  Buf<float> gx, h, c;
+
+  // Packed row of gate q (0..3 = i, f, g, o) of unit u: groups of kP units,
+  // each group's rows ordered i[kP] f[kP] g[kP] o[kP].
+  Eigen::Index packed_row(int q, Eigen::Index u) const { return (u / kP) * 4 * kP + q * kP + u % kP; }
+
+  void pack(const float* params) {
+    const ParamLayout p = param_layout(a);
+    L.resize(static_cast<size_t>(a.layers));
+    for (int l = 0; l < a.layers; ++l) {
+      const auto& lo = p.layer[static_cast<size_t>(l)];
+      Layer& y = L[static_cast<size_t>(l)];
+      y.in = lo.in;
+      y.in_p = l == 0 ? lo.in : Hp;
+      // Eigen packs GEMM operands on the stack up to
+      // EIGEN_STACK_ALLOCATION_LIMIT (128 KB) and on the heap above it; row
+      // chunks of <= 64 KB of W_x keep run() away from malloc.
+      y.chunk = std::max<Eigen::Index>(kP, (16384 / y.in_p) / kP * kP);
+      y.wx.resize(4 * Hp, y.in_p);
+      y.wh.resize(4 * Hp, H);
+      y.b.resize(4 * Hp, 1);
+      y.wx.m().setZero();
+      y.wh.m().setZero();
+      y.b.m().setZero();
+      float* wh = y.wh.p.get();
+      for (int q = 0; q < 4; ++q)
+        for (Eigen::Index u = 0; u < H; ++u) {
+          const Eigen::Index r = q * H + u, rp = packed_row(q, u);
+          for (Eigen::Index k = 0; k < lo.in; ++k) y.wx.m()(rp, k) = params[lo.wx + static_cast<size_t>(r * lo.in + k)];
+          // W_h group g = u / kP: H columns of 4 kP floats each.
+          for (Eigen::Index k = 0; k < H; ++k)
+            wh[(u / kP) * H * 4 * kP + k * 4 * kP + q * kP + u % kP] = params[lo.wh + static_cast<size_t>(r * H + k)];
+          y.b.p.get()[rp] = params[lo.b + static_cast<size_t>(r)];
+        }
+    }
+    wy.resize(a.outputs, Hp);
+    wy.m().setZero();
+    by.resize(a.outputs, 1);
+    for (int o = 0; o < a.outputs; ++o) {
+      for (Eigen::Index u = 0; u < H; ++u) wy.p.get()[o * Hp + u] = params[p.wy + static_cast<size_t>(o * H + u)];
+      by.p.get()[o] = params[p.by + static_cast<size_t>(o)];
+    }
+  }
+
+  // One step of one layer: pre-activations g_t (input part, from the GEMM)
+  // + b + W_h h_prev (h_prev null at t = 0), activations, c and h update.
+  void step(const Layer& y, const float* g_t, const float* h_prev, float* h_t) {
+    using Eigen::internal::padd;
+    using Eigen::internal::pmul;
+    const Packet zero = Eigen::internal::pset1<Packet>(0.0f);
+    float* cc = c.p.get();
+    const float* bias = y.b.p.get();
+    for (Eigen::Index grp = 0; grp < Hp / kP; ++grp) {
+      const float* gb = g_t + grp * 4 * kP;
+      const float* bb = bias + grp * 4 * kP;
+      Packet a0 = padd(ld(gb), ld(bb)), a1 = padd(ld(gb + kP), ld(bb + kP));
+      Packet a2 = padd(ld(gb + 2 * kP), ld(bb + 2 * kP)), a3 = padd(ld(gb + 3 * kP), ld(bb + 3 * kP));
+      if (h_prev) {
+        // Two interleaved k streams: eight independent FMA chains, enough
+        // to cover the FMA latency; summed (a + e) in a fixed order.
+        Packet e0 = zero, e1 = zero, e2 = zero, e3 = zero;
+        const float* w = y.wh.p.get() + grp * H * 4 * kP;
+        Eigen::Index k = 0;
+        for (; k + 1 < H; k += 2, w += 8 * kP) {
+          const Packet x0 = Eigen::internal::pset1<Packet>(h_prev[k]);
+          const Packet x1 = Eigen::internal::pset1<Packet>(h_prev[k + 1]);
+          a0 = madd(ld(w), x0, a0);
+          a1 = madd(ld(w + kP), x0, a1);
+          a2 = madd(ld(w + 2 * kP), x0, a2);
+          a3 = madd(ld(w + 3 * kP), x0, a3);
+          e0 = madd(ld(w + 4 * kP), x1, e0);
+          e1 = madd(ld(w + 5 * kP), x1, e1);
+          e2 = madd(ld(w + 6 * kP), x1, e2);
+          e3 = madd(ld(w + 7 * kP), x1, e3);
+        }
+        if (k < H) {
+          const Packet x0 = Eigen::internal::pset1<Packet>(h_prev[k]);
+          a0 = madd(ld(w), x0, a0);
+          a1 = madd(ld(w + kP), x0, a1);
+          a2 = madd(ld(w + 2 * kP), x0, a2);
+          a3 = madd(ld(w + 3 * kP), x0, a3);
+        }
+        a0 = padd(a0, e0);
+        a1 = padd(a1, e1);
+        a2 = padd(a2, e2);
+        a3 = padd(a3, e3);
+      }
+      const Packet i = sigmoid_p(a0), f = sigmoid_p(a1), g = tanh_p(a2), o = sigmoid_p(a3);
+      // c is zeroed at the start of each layer, so t = 0 gives c = i g.
+      const Packet cn = madd(f, ld(cc + grp * kP), pmul(i, g));
+      st(cc + grp * kP, cn);
+      st(h_t + grp * kP, pmul(o, tanh_p(cn)));
+    }
+  }
+
+  void run(const float* inputs, float* outputs) {
+    const Eigen::Index S = a.steps;
+    auto G = gx.m();
+    for (int l = 0; l < a.layers; ++l) {
+      const Layer& y = L[static_cast<size_t>(l)];
+      // Input part of all steps at once (layer 0 reads the inputs, later
+      // layers the h of the layer below, which step() then overwrites).
+      const auto Wx = y.wx.m();
+      for (Eigen::Index r0 = 0; r0 < 4 * Hp; r0 += y.chunk) {
+        const Eigen::Index rc = std::min<Eigen::Index>(y.chunk, 4 * Hp - r0);
+        if (l == 0)
+          G.middleRows(r0, rc).noalias() = Wx.middleRows(r0, rc) * Eigen::Map<const Mat<float>>(inputs, y.in, S);
+        else
+          G.middleRows(r0, rc).noalias() = Wx.middleRows(r0, rc) * h.m();
+      }
+      c.m().setZero();
+      float* hb = h.p.get();
+      for (Eigen::Index t = 0; t < S; ++t)
+        step(y, gx.p.get() + t * 4 * Hp, t > 0 ? hb + (t - 1) * Hp : nullptr, hb + t * Hp);
+    }
+    // Head: y_t = W_y h_t + b_y, a packet dot product in a fixed order
+    // (padded units have h = 0 and zero weights).
+    const float* hb = h.p.get();
+    for (Eigen::Index t = 0; t < S; ++t)
+      for (int o = 0; o < a.outputs; ++o) {
+        Packet acc = Eigen::internal::pset1<Packet>(0.0f);
+        const float* w = wy.p.get() + o * Hp;
+        for (Eigen::Index u = 0; u < Hp; u += kP) acc = madd(ld(w + u), ld(hb + t * Hp + u), acc);
+        outputs[t * a.outputs + o] = Eigen::internal::predux(acc) + by.p.get()[o];
+      }
+  }
+};
+
+InferenceKernel::InferenceKernel(const LstmArchitecture& arch, const float* params) : impl_(std::make_unique<Impl>()) {
+  validate_architecture(arch);
+  Impl& k = *impl_;
+  k.a = arch;
+  k.H = arch.units;
+  k.Hp = (k.H + kP - 1) / kP * kP;
+  k.pack(params);
+  k.gx.resize(4 * k.Hp, arch.steps);
+  k.h.resize(k.Hp, arch.steps);
+  k.h.m().setZero();  // padded rows stay 0 (step() writes them as 0 too)
+  k.c.resize(k.Hp, 1);
+}
+
+InferenceKernel::~InferenceKernel() = default;
+
+void InferenceKernel::run(const float* inputs, float* outputs) { impl_->run(inputs, outputs); }
+
+size_t InferenceKernel::state_bytes() const {
+  return static_cast<size_t>(impl_->gx.size() + impl_->h.size() + impl_->c.size()) * sizeof(float);
+}
+
+size_t InferenceKernel::weight_bytes() const {
+  size_t n = static_cast<size_t>(impl_->wy.size() + impl_->by.size());
+  for (const auto& y : impl_->L) n += static_cast<size_t>(y.wx.size() + y.wh.size() + y.b.size());
+  return n * sizeof(float);
+}
+
 template class Network<float>;
 template class Network<double>;
 

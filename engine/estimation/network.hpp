@@ -45,6 +45,39 @@ class Network {
   std::unique_ptr<Impl> impl_;
 };
 
+// Batch-1 inference (LstmPredictor): the same equations as Network<float>
+// forward, in a layout built for one sequence at a time. The weights are
+// repacked at construction (a copy: `params` need not outlive the kernel):
+// units in groups of one SIMD packet (P = 8 floats with AVX2), and for each
+// group the four gates' rows of W_h interleaved column by column, so the
+// recurrent product streams one contiguous array per step and the gate
+// activations and the c/h update of a group follow its product directly.
+// Pre-activations are summed in a fixed order (no address-dependent
+// peeling), so results are deterministic; they differ from Network<float>
+// at float rounding level (another summation order), not bit for bit.
+// All buffers are allocated here; run() does not allocate (test_allocation).
+class InferenceKernel {
+ public:
+  InferenceKernel(const LstmArchitecture& arch, const float* params);
+  ~InferenceKernel();
+  InferenceKernel(const InferenceKernel&) = delete;
+  InferenceKernel& operator=(const InferenceKernel&) = delete;
+
+  // inputs: steps x arch.inputs, row-major, normalised; outputs: steps x
+  // arch.outputs, row-major, normalised (the layout of Network::forward with
+  // batch 1).
+  void run(const float* inputs, float* outputs);
+  // Activation buffers, and the repacked weights (units padded to a
+  // multiple of the packet size; equal to the flat vector's size when the
+  // units are a multiple of it, as for 2 x 120).
+  size_t state_bytes() const;
+  size_t weight_bytes() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 extern template class Network<float>;
 extern template class Network<double>;
 

@@ -13,7 +13,6 @@ LstmPredictor::LstmPredictor(const LstmModel& model) {
   require_cpu_features();
   model.validate("LstmPredictor");
   arch_ = model.arch;
-  params_ = model.params;
   in_mean_ = model.in_mean;
   in_inv_sd_.resize(in_mean_.size());
   for (size_t i = 0; i < in_mean_.size(); ++i) in_inv_sd_[i] = 1.0f / model.in_sd[i];
@@ -23,7 +22,7 @@ LstmPredictor::LstmPredictor(const LstmModel& model) {
   speed_max_ = model.speed_max_mps;
   xbuf_.resize(static_cast<size_t>(arch_.steps * arch_.inputs));
   ybuf_.resize(static_cast<size_t>(arch_.steps * arch_.outputs));
-  net_ = std::make_unique<Network<float>>(arch_, 1);
+  kernel_ = std::make_unique<InferenceKernel>(arch_, model.params.data());
 }
 
 LstmPredictor::~LstmPredictor() = default;
@@ -49,7 +48,7 @@ PredictInfo LstmPredictor::predict(const float* features, float* out) {
       }
       xbuf_[static_cast<size_t>(i * I + f)] = (v - in_mean_[static_cast<size_t>(f)]) * in_inv_sd_[static_cast<size_t>(f)];
     }
-  net_->forward(params_.data(), xbuf_.data(), 1, ybuf_.data());
+  kernel_->run(xbuf_.data(), ybuf_.data());
   for (int i = 0; i < S; ++i)
     for (int o = 0; o < O; ++o) {
       const auto k = static_cast<size_t>(i * O + o);
@@ -69,7 +68,9 @@ PredictInfo LstmPredictor::predict(const std::vector<float>& features, std::vect
 }
 
 size_t LstmPredictor::state_bytes() const {
-  return net_->state_bytes() + (xbuf_.size() + ybuf_.size()) * sizeof(float);
+  return kernel_->state_bytes() + (xbuf_.size() + ybuf_.size()) * sizeof(float);
 }
+
+size_t LstmPredictor::weight_bytes() const { return kernel_->weight_bytes(); }
 
 }  // namespace bws::estimation

@@ -17,8 +17,7 @@
 
 namespace bws::estimation {
 
-template <typename T>
-class Network;
+class InferenceKernel;
 
 struct PredictInfo {
   bool speed_clamped = false;
@@ -42,16 +41,17 @@ class LstmPredictor {
   const LstmArchitecture& architecture() const { return arch_; }
   float speed_min_mps() const { return speed_min_; }
   float speed_max_mps() const { return speed_max_; }
-  // Activation/scratch buffers (excludes weights), and the weights' bytes.
+  // Activation/scratch buffers (excludes weights), and the bytes of the
+  // weights as the kernel holds them (repacked; network.hpp).
   size_t state_bytes() const;
-  size_t weight_bytes() const { return params_.size() * sizeof(float); }
+  size_t weight_bytes() const;
 
  private:
   LstmArchitecture arch_;
-  std::vector<float> params_, in_mean_, in_inv_sd_, out_mean_, out_sd_;
+  std::vector<float> in_mean_, in_inv_sd_, out_mean_, out_sd_;
   float speed_min_ = 0, speed_max_ = 0;
   std::vector<float> xbuf_, ybuf_;
-  std::unique_ptr<Network<float>> net_;
+  std::unique_ptr<InferenceKernel> kernel_;
 };
 
 // Plain scalar reference (simple loops, no Eigen, std::tanh/std::exp): the

@@ -2,8 +2,8 @@
 // (fast path and scalar reference in the same run, with their ratio),
 // training throughput at batch 30 on 2 and 1 threads, inference state bytes,
 // and training peak RSS on 6600 synthetic cycles (--rss).
-//   ./build-lstm/tests/bench/bench_estimation               (benchmarks)
-//   ./build-lstm/tests/bench/bench_estimation --rss         (6600-cycle epoch, peak RSS)
+//   ./build-perf/tests/bench/bench_estimation               (benchmarks)
+//   ./build-perf/tests/bench/bench_estimation --rss         (6600-cycle epoch, peak RSS)
 #include "core/rng.hpp"
 #include "estimation/predictor.hpp"
 #include "estimation/training.hpp"

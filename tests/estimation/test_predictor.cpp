@@ -2,6 +2,7 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "estimation/features.hpp"
+#include "estimation/network.hpp"
 #include "estimation/predictor.hpp"
 
 #include <gtest/gtest.h>
@@ -37,15 +38,63 @@ TEST(Predictor, MatchesScalarReference) {
     const PredictInfo info = fast.predict(x.data(), a.data());
     EXPECT_FALSE(info.speed_clamped);
     ref.predict(x.data(), b.data());
-    // Tolerance: Eigen's float tanh (a rational approximation, a few ulp)
-    // and a different summation order against std::tanh/std::exp loops;
-    // outputs are ~0.5 with sd 0.01, so 2e-6 absolute is ~1e-4 of the sd.
+    // Tolerance: different activations (reference: std::tanh/std::exp;
+    // kernel: Eigen's rational ptanh, a few ulp) and another summation
+    // order. Measured max 6e-8 (1 ulp of an output ~0.53; outputs have sd
+    // 0.01); asserted 5e-7 (5e-5 of the sd).
     double max_diff = 0;
     for (int i = 0; i < kCyclePoints; ++i) max_diff = std::max(max_diff, double(std::fabs(a[static_cast<size_t>(i)] - b[static_cast<size_t>(i)])));
-    EXPECT_LT(max_diff, 2e-6) << "pair " << k;
+    EXPECT_LT(max_diff, 5e-7) << "pair " << k;
     // The output really depends on the input (not a constant).
     EXPECT_GT(std::fabs(a[10] - a[60]), 1e-5);
   }
+}
+
+// Units not a multiple of the packet size (13 -> padded to 16, with AVX2's
+// P = 8 and SSE's P = 4 alike), an odd unit count (the k loop's tail),
+// three layers, two outputs, a short sequence: the padding must not leak
+// into the result.
+TEST(Predictor, OddArchitectureMatchesScalarReference) {
+  const LstmArchitecture arch{4, 3, 13, 2, 17};
+  LstmModel m = LstmModel::zeros(arch);
+  Rng r(15);
+  m.init_gaussian(r, 0.4f);
+  m.out_mean = {0.5f, -1.0f};
+  m.out_sd = {0.1f, 2.0f};
+  LstmPredictor fast(m);
+  ReferencePredictor ref(m);
+  EXPECT_EQ(fast.weight_bytes(), (3u * 4 * 16 * 13 + 3u * 4 * 16 + 4u * 16 * 4 + 2u * 4 * 16 * 16 + 2u * 16 + 2u) * 4);
+  std::vector<float> x(17 * 4), a(34), b(34);
+  for (size_t k = 0; k < x.size(); ++k) x[k] = static_cast<float>(std::sin(0.7 * double(k)) * 2.0);
+  fast.predict(x.data(), a.data());
+  ref.predict(x.data(), b.data());
+  double max_diff = 0;
+  for (size_t k = 0; k < a.size(); ++k) max_diff = std::max(max_diff, double(std::fabs(a[k] - b[k])));
+  // Outputs of order 1 (sd 0.1 and 2): measured max 1.8e-7, asserted 2e-6.
+  EXPECT_LT(max_diff, 2e-6);
+  EXPECT_GT(std::fabs(a[1] - a[33]), 1e-3);  // not a constant
+}
+
+// The inference kernel against the training forward pass (Network<float>,
+// batch 1) on normalised data: same equations, different summation order
+// and layout, so equal to float rounding (measured max 9.7e-8 on normalised
+// outputs of spread > 1e-2; asserted 1e-6).
+TEST(Predictor, KernelMatchesTrainingForward) {
+  const LstmModel m = default_model(16);
+  InferenceKernel kernel(m.arch, m.params.data());
+  Network<float> net(m.arch, 1);
+  std::vector<float> x(400), a(100), b(100);
+  for (size_t k = 0; k < x.size(); ++k) x[k] = static_cast<float>(std::cos(0.31 * double(k)));
+  kernel.run(x.data(), a.data());
+  net.forward(m.params.data(), x.data(), 1, b.data());
+  double max_diff = 0, spread = 0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    max_diff = std::max(max_diff, double(std::fabs(a[k] - b[k])));
+    spread = std::max(spread, double(std::fabs(a[k] - a[0])));
+  }
+  EXPECT_LT(max_diff, 1e-6);
+  EXPECT_GT(spread, 1e-2);
+  EXPECT_EQ(kernel.state_bytes(), (480u * 100 + 120 * 100 + 120) * 4);
 }
 
 TEST(Predictor, DeterministicAndStateUnder1MB) {
