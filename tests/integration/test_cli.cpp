@@ -61,7 +61,11 @@ TEST(Cli, SimulateWritesASessionAndIsByteIdenticalForOneSeed) {
     ++csv_files;
     EXPECT_EQ(slurp(e.path()), slurp(sb / "csv" / e.path().filename())) << e.path();
   }
-  EXPECT_GE(csv_files, 6);
+  EXPECT_GE(csv_files, 9);
+  // The shipped default model runs the estimation hop without any training first.
+  EXPECT_TRUE(fs::exists(sa / "csv" / "BWS_COM_PREDICTION.csv"));
+  EXPECT_NE(slurp(sa / "manifest.json").find("default.bwsm@sha256:"), std::string::npos);
+  EXPECT_NE(ra.out.find("CoM predictions: "), std::string::npos) << ra.out;
   // A different seed gives a different log.
   const fs::path c = fresh_dir("c");
   const CliResult rc = run("simulate --duration 20 --seed 8 --profile hemiplegic --severity III --speed 0.8 --out " + c.string());
