@@ -12,7 +12,7 @@
 namespace bws::app {
 
 int cmd_simulate(const std::vector<std::string>& argv) {
-  const auto e = session::default_imu_errors();
+  const auto e = subject::ImuErrorModel::measurement_default();
   const Args args("simulate",
                   "Runs the virtual walker and its five simulated IMUs (waist, thighs, shanks) through\n"
                   "standing calibration, joint angles and gait segmentation, and writes a session folder\n"

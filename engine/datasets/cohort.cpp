@@ -55,13 +55,7 @@ json options_json(const CohortOptions& o) {
           {"standing_flexion_sd_deg", o.standing_flexion_sd_deg},
           {"stand_s", o.stand_s},
           {"skip_walking_s", o.skip_walking_s},
-          {"imu_errors",
-           {{"white_noise_deg_rms", o.imu.white_noise_deg_rms},
-            {"misalignment_deg", o.imu.misalignment_deg},
-            {"drift_deg_per_min", o.imu.drift_deg_per_min},
-            {"dropout_prob", o.imu.dropout_prob},
-            {"duplicate_prob", o.imu.duplicate_prob},
-            {"timestamp_jitter_ms", o.imu.timestamp_jitter_ms}}},
+          {"imu_errors", o.imu.to_json()},
           {"angles", o.true_angles ? "walker truth" : "IMU pipeline (static calibration, heading from walking)"},
           {"seed", o.seed}};
 }
@@ -130,14 +124,6 @@ Walk walk(const CohortOptions& opt, const subject::WalkerConfig& cfg, uint64_t w
 }
 
 }  // namespace
-
-subject::ImuErrorModel CohortOptions::default_imu_errors() {
-  subject::ImuErrorModel e;
-  e.white_noise_deg_rms = 0.5;
-  e.misalignment_deg = 5.0;
-  e.drift_deg_per_min = 0.5;
-  return e;
-}
 
 void CohortOptions::validate() const {
   auto need = [](bool ok, const std::string& what) {

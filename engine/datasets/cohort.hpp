@@ -47,12 +47,11 @@ struct CohortOptions {
   double standing_flexion_sd_deg = 0; // per-subject hip/knee flexion offset during calibration (0 = neutral)
   double stand_s = 3.0;               // standing (calibration) window before each walk
   double skip_walking_s = 3.0;        // cycles starting earlier in the walk are not used (start-up ramp)
-  subject::ImuErrorModel imu = default_imu_errors();
+  subject::ImuErrorModel imu = subject::ImuErrorModel::measurement_default();
   bool true_angles = false;  // inputs from the walker's true angles instead of the IMU pipeline
   uint64_t seed = 1;
   int threads = 2;
 
-  static subject::ImuErrorModel default_imu_errors();  // 0.5 deg RMS noise, 5 deg misalignment, 0.5 deg/min drift
   void validate() const;                               // throws bws::Error naming the bad field
 };
 

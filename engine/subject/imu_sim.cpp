@@ -7,6 +7,21 @@
 #include <sstream>
 
 namespace bws::subject {
+
+ImuErrorModel ImuErrorModel::measurement_default() {
+  ImuErrorModel e;
+  e.white_noise_deg_rms = 0.5;
+  e.misalignment_deg = 5.0;
+  e.drift_deg_per_min = 0.5;
+  return e;
+}
+
+nlohmann::json ImuErrorModel::to_json() const {
+  return {{"white_noise_deg_rms", white_noise_deg_rms}, {"misalignment_deg", misalignment_deg},
+          {"drift_deg_per_min", drift_deg_per_min},     {"dropout_prob", dropout_prob},
+          {"duplicate_prob", duplicate_prob},           {"timestamp_jitter_ms", timestamp_jitter_ms}};
+}
+
 namespace {
 
 void check(const char* field, double v, double lo, double hi) {

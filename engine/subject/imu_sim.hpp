@@ -25,6 +25,7 @@
 #include "subject/walker.hpp"
 
 #include <array>
+#include <nlohmann/json.hpp>
 
 namespace bws::subject {
 
@@ -36,6 +37,10 @@ struct ImuErrorModel {
   double duplicate_prob = 0;
   double timestamp_jitter_ms = 0;
   void validate() const;  // throws bws::Error naming the bad field and value
+  // The error model of the accuracy benchmark and of the default
+  // simulations and cohorts: 0.5 deg RMS noise, 5 deg misalignment, 0.5 deg/min drift.
+  static ImuErrorModel measurement_default();
+  nlohmann::json to_json() const;  // every field, for manifests and dataset headers
 };
 
 class ImuSimulator {

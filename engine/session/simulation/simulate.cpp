@@ -54,13 +54,7 @@ json options_json(const SimulateOptions& o) {
       {"rate_hz", w.rate_hz},
       {"duration_s", o.duration_s},
       {"realtime", o.realtime},
-      {"imu_errors",
-       {{"white_noise_deg_rms", o.imu.white_noise_deg_rms},
-        {"misalignment_deg", o.imu.misalignment_deg},
-        {"drift_deg_per_min", o.imu.drift_deg_per_min},
-        {"dropout_prob", o.imu.dropout_prob},
-        {"duplicate_prob", o.imu.duplicate_prob},
-        {"timestamp_jitter_ms", o.imu.timestamp_jitter_ms}}},
+      {"imu_errors", o.imu.to_json()},
       {"nominal_mounting", mounting},
   };
 }
@@ -365,14 +359,6 @@ class SimulationRun {
 };
 
 }  // namespace
-
-subject::ImuErrorModel default_imu_errors() {
-  subject::ImuErrorModel e;
-  e.white_noise_deg_rms = 0.5;
-  e.misalignment_deg = 5.0;
-  e.drift_deg_per_min = 0.5;
-  return e;
-}
 
 SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std::time_t start_utc) {
   options.walker.validate();

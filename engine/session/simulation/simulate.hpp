@@ -29,7 +29,7 @@ namespace bws::session {
 
 struct SimulateOptions {
   subject::WalkerConfig walker;
-  subject::ImuErrorModel imu;
+  subject::ImuErrorModel imu = subject::ImuErrorModel::measurement_default();
   MountingConfig mounting = MountingConfig::paper_default();
   uint64_t seed = 1;
   double duration_s = 60.0;  // whole session, standing window included
@@ -38,10 +38,6 @@ struct SimulateOptions {
   bool realtime = false;     // recorded in the manifest; pacing comes from the Clock
   std::string model_path;    // CoM-height LSTM; empty = no estimation hop
 };
-
-// The defaults `bws simulate` uses: the error model of the accuracy
-// benchmark (0.5 deg RMS noise, 5 deg misalignment, 0.5 deg/min drift).
-subject::ImuErrorModel default_imu_errors();
 
 struct SimulateSummary {
   std::string session_dir;
