@@ -1,6 +1,6 @@
 #pragma once
 // Command-line parsing shared by every `bws` subcommand: each declares its
-// options once (name, value placeholder, help text, default), and gets --help,
+// options once (name, value name, help text, default), and gets --help,
 // unknown-option and bad-value errors in one consistent shape:
 //   bws simulate: --speed expects a number, got 'fast'
 
@@ -14,7 +14,7 @@ namespace bws::app {
 
 struct OptionSpec {
   std::string name;         // without the leading "--"
-  std::string value;        // placeholder such as "M/S"; empty for a flag
+  std::string value;        // value name shown in --help, e.g. "M/S"; empty for a flag
   std::string help;
   std::string default_value;  // shown in --help; empty = no default
 };
