@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 
 namespace bws::app {
@@ -105,7 +106,8 @@ int cmd_simulate(const std::vector<std::string>& argv) {
                 s.predictions, s.prediction_rmse_mm, s.prediction_max_error_mm, s.handoff_median_ms, s.handoff_max_ms);
   if (o.realtime) std::printf("real-time overruns: %llu\n", static_cast<unsigned long long>(s.overruns));
   if (!o.imu_csv.empty()) std::printf("IMU CSV: %s\n", o.imu_csv.c_str());
-  std::printf("%s\n", s.session_dir.c_str());
+  // An absolute path, so the last line can be pasted from any directory.
+  std::printf("%s\n", std::filesystem::absolute(s.session_dir).lexically_normal().c_str());
   return 0;
 }
 
