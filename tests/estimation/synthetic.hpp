@@ -4,10 +4,26 @@
 // bws::Rng. Each subject gets its own leg ratio and phase offset.
 #include "core/rng.hpp"
 #include "estimation/dataset.hpp"
+#include "estimation/model.hpp"
 
 #include <cmath>
 
 namespace bws::estimation::test {
+
+// An untrained model with plausible normalisation: Gaussian weights (sd
+// init_sd) from Rng(seed), inputs and outputs scaled like real cycles.
+inline LstmModel random_model(uint64_t seed, LstmArchitecture arch = {}, float init_sd = 0.1f) {
+  LstmModel m = LstmModel::zeros(arch);
+  Rng r(seed);
+  m.init_gaussian(r, init_sd);
+  m.in_mean = {0.52f, 1.1f, 10.0f, 30.0f};
+  m.in_sd = {0.02f, 0.45f, 15.0f, 20.0f};
+  m.out_mean = {0.53f};
+  m.out_sd = {0.01f};
+  m.speed_min_mps = 0.4f;
+  m.speed_max_mps = 1.8f;
+  return m;
+}
 
 inline Dataset synthetic_dataset(int subjects, int pairs_per_subject, uint64_t seed) {
   Dataset d;

@@ -67,21 +67,8 @@ void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcep
 namespace bws::estimation {
 namespace {
 
-LstmModel default_model() {
-  LstmModel m = LstmModel::zeros(LstmArchitecture{});  // 2 x 120
-  Rng r(41);
-  m.init_gaussian(r, 0.1f);
-  m.in_mean = {0.52f, 1.1f, 10.0f, 30.0f};
-  m.in_sd = {0.02f, 0.45f, 15.0f, 20.0f};
-  m.out_mean = {0.53f};
-  m.out_sd = {0.01f};
-  m.speed_min_mps = 0.4f;
-  m.speed_max_mps = 1.8f;
-  return m;
-}
-
 TEST(Allocation, PredictAllocatesNothing) {
-  const LstmModel m = default_model();
+  const LstmModel m = test::random_model(41);
   LstmPredictor p(m);
   const Dataset d = test::synthetic_dataset(1, 3, 10);
   std::vector<float> x(400), y(100);
@@ -102,7 +89,7 @@ TEST(Allocation, PredictAllocatesNothing) {
 }
 
 TEST(Allocation, WorkerSubmitAndPollAllocateNothing) {
-  const LstmModel m = default_model();
+  const LstmModel m = test::random_model(41);
   EstimatorWorker w(m);
   Prediction got = w.make_prediction();
   std::vector<float> x(400, 1.0f);

@@ -14,21 +14,8 @@
 namespace bws::estimation {
 namespace {
 
-LstmModel default_model(uint64_t seed) {
-  LstmModel m = LstmModel::zeros(LstmArchitecture{});
-  Rng r(seed);
-  m.init_gaussian(r, 0.1f);
-  m.in_mean = {0.52f, 1.1f, 10.0f, 30.0f};
-  m.in_sd = {0.02f, 0.45f, 15.0f, 20.0f};
-  m.out_mean = {0.53f};
-  m.out_sd = {0.01f};
-  m.speed_min_mps = 0.4f;
-  m.speed_max_mps = 1.8f;
-  return m;
-}
-
 TEST(Predictor, MatchesScalarReference) {
-  const LstmModel m = default_model(11);
+  const LstmModel m = test::random_model(11);
   LstmPredictor fast(m);
   ReferencePredictor ref(m);
   const Dataset d = test::synthetic_dataset(2, 3, 5);
@@ -80,7 +67,7 @@ TEST(Predictor, OddArchitectureMatchesScalarReference) {
 // and layout, so equal to float rounding (measured max 9.7e-8 on normalised
 // outputs of spread > 1e-2; asserted 1e-6).
 TEST(Predictor, KernelMatchesTrainingForward) {
-  const LstmModel m = default_model(16);
+  const LstmModel m = test::random_model(16);
   InferenceKernel kernel(m.arch, m.params.data());
   Network<float> net(m.arch, 1);
   std::vector<float> x(400), a(100), b(100);
@@ -98,7 +85,7 @@ TEST(Predictor, KernelMatchesTrainingForward) {
 }
 
 TEST(Predictor, DeterministicAndStateUnder1MB) {
-  const LstmModel m = default_model(12);
+  const LstmModel m = test::random_model(12);
   LstmPredictor p1(m), p2(m);
   const Dataset d = test::synthetic_dataset(1, 1, 6);
   std::vector<float> x(400), a(100), b(100), c(100);
@@ -113,7 +100,7 @@ TEST(Predictor, DeterministicAndStateUnder1MB) {
 }
 
 TEST(Predictor, SpeedOutsideTrainedRangeIsClamped) {
-  const LstmModel m = default_model(13);
+  const LstmModel m = test::random_model(13);
   LstmPredictor p(m);
   const Dataset d = test::synthetic_dataset(1, 1, 7);
   std::vector<float> x(400), a(100), b(100);
@@ -129,7 +116,7 @@ TEST(Predictor, SpeedOutsideTrainedRangeIsClamped) {
 }
 
 TEST(Predictor, BadInput) {
-  const LstmModel m = default_model(14);
+  const LstmModel m = test::random_model(14);
   LstmPredictor p(m);
   std::vector<float> x(400, 1.0f), y;
   x[17 * 4 + 3] = std::nanf("");

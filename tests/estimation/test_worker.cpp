@@ -16,13 +16,8 @@ namespace {
 LstmModel worker_model() {
   LstmArchitecture a;
   a.units = 32;
-  LstmModel m = LstmModel::zeros(a);
-  Rng r(31);
-  m.init_gaussian(r, 0.2f);
-  m.in_mean = {0.52f, 1.1f, 10.0f, 30.0f};
-  m.in_sd = {0.02f, 0.45f, 15.0f, 20.0f};
-  m.out_mean = {0.53f};
-  m.out_sd = {0.01f};
+  LstmModel m = test::random_model(31, a, 0.2f);
+  m.speed_min_mps = m.speed_max_mps = 0;  // no trained range: the worker tests never clamp
   return m;
 }
 
