@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
@@ -70,6 +71,11 @@ std::string Args::help_text() const {
   }
   o << "  --help                      show this help\n";
   return o.str();
+}
+
+bool Args::print_help_if_requested() const {
+  if (help_) std::fputs(help_text().c_str(), stdout);
+  return help_;
 }
 
 bool Args::flag(const std::string& name) const {

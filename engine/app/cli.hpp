@@ -31,6 +31,8 @@ class Args {
        std::vector<std::string> positional_names, const std::vector<std::string>& argv);
 
   bool help_requested() const { return help_; }
+  // Prints the help to stdout when --help was given; callers then return 0.
+  bool print_help_if_requested() const;
   std::string help_text() const;
 
   bool flag(const std::string& name) const;

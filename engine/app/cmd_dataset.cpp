@@ -64,10 +64,7 @@ int cohort(const std::vector<std::string>& argv) {
                       {"csv", "FILE", "also export one row per pair as CSV", ""},
                   },
                   {}, argv);
-  if (args.help_requested()) {
-    std::fputs(args.help_text().c_str(), stdout);
-    return 0;
-  }
+  if (args.print_help_if_requested()) return 0;
   if (!args.has("out")) throw UsageError("dataset cohort: --out FILE.bwsds is required");
   datasets::CohortOptions o;
   o.healthy = static_cast<int>(args.integer("healthy"));
@@ -100,10 +97,7 @@ int from_session(const std::vector<std::string>& argv) {
                    {"subject", "N", "subject id to give the pairs", "0"},
                    {"side", "r|l", "side to use (default: the non-paretic side in the manifest)", ""}},
                   {"SESSION"}, argv);
-  if (args.help_requested()) {
-    std::fputs(args.help_text().c_str(), stdout);
-    return 0;
-  }
+  if (args.print_help_if_requested()) return 0;
   if (!args.has("out")) throw UsageError("dataset from-session: --out FILE.bwsds is required");
   datasets::SessionOptions o;
   o.subject = static_cast<int32_t>(args.integer("subject"));
@@ -130,10 +124,7 @@ int from_kinematics(const std::vector<std::string>& argv) {
                    {"side", "r|l", "the non-paretic side", "r"},
                    {"subject", "N", "subject id", "0"}},
                   {"ANGLES"}, argv);
-  if (args.help_requested()) {
-    std::fputs(args.help_text().c_str(), stdout);
-    return 0;
-  }
+  if (args.print_help_if_requested()) return 0;
   for (const char* r : {"reference", "out", "height", "leg-length", "speed"})
     if (!args.has(r)) throw UsageError(std::string("dataset from-kinematics: --") + r + " is required");
   datasets::RecordedSubject s;
@@ -154,10 +145,7 @@ int from_kinematics(const std::vector<std::string>& argv) {
 int info(const std::vector<std::string>& argv) {
   const Args args("dataset info", "Checks a dataset file and prints its contents and provenance.",
                   {{"csv", "FILE", "also export one row per pair as CSV", ""}}, {"FILE"}, argv);
-  if (args.help_requested()) {
-    std::fputs(args.help_text().c_str(), stdout);
-    return 0;
-  }
+  if (args.print_help_if_requested()) return 0;
   const estimation::Dataset d = estimation::load_dataset(args.positional(0));
   std::printf("sha256 %s\nheader %s\n", estimation::dataset_hash(args.positional(0)).c_str(), d.header_json.c_str());
   if (args.has("csv")) estimation::write_dataset_csv(args.str("csv"), d);

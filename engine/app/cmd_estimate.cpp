@@ -89,10 +89,7 @@ int cmd_estimate(const std::vector<std::string>& argv) {
                       {"out", "OUT.csv", "output CSV", ""},
                   },
                   {"FILE"}, argv);
-  if (args.help_requested()) {
-    std::fputs(args.help_text().c_str(), stdout);
-    return 0;
-  }
+  if (args.print_help_if_requested()) return 0;
   for (const char* required : {"speed", "height", "leg-length", "out"})
     if (!args.has(required)) throw UsageError(std::string("estimate: --") + required + " is required");
   const double speed = args.number_in("speed", 0.05, 5.0);

@@ -24,10 +24,7 @@ int cmd_eval(const std::vector<std::string>& argv) {
                       {"json", "FILE", "also write the figures as JSON", ""},
                   },
                   {"MODEL", "DATASET"}, argv);
-  if (args.help_requested()) {
-    std::fputs(args.help_text().c_str(), stdout);
-    return 0;
-  }
+  if (args.print_help_if_requested()) return 0;
   const estimation::LstmModel model = estimation::load_model(args.positional(0));
   estimation::Dataset d = estimation::load_dataset(args.positional(1));
   const nlohmann::json prov = nlohmann::json::parse(model.provenance_json);

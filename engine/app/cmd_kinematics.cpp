@@ -49,10 +49,7 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
                        ""},
                   },
                   {"FILE"}, argv);
-  if (args.help_requested()) {
-    std::fputs(args.help_text().c_str(), stdout);
-    return 0;
-  }
+  if (args.print_help_if_requested()) return 0;
   if (!args.has("out")) throw UsageError("kinematics: --out OUT.csv is required");
   kinematics::KinematicsOptions opt;
   if (args.has("calibration-window")) opt.calibration_window = parse_window(args.str("calibration-window"));

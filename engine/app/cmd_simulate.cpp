@@ -45,10 +45,7 @@ int cmd_simulate(const std::vector<std::string>& argv) {
                       {"realtime", "", "pace the session at 100 Hz on the wall clock instead of as fast as possible", ""},
                   },
                   {}, argv);
-  if (args.help_requested()) {
-    std::fputs(args.help_text().c_str(), stdout);
-    return 0;
-  }
+  if (args.print_help_if_requested()) return 0;
   session::SimulateOptions o;
   auto& w = o.walker;
   w.speed_mps = args.number_in("speed", 0.4, 1.8);

@@ -54,10 +54,7 @@ int cmd_train(const std::vector<std::string>& argv) {
           {"cv", "K", "k-fold cross-validation by subject instead (prints per-fold figures)", ""},
       },
       {"DATASET"}, argv);
-  if (args.help_requested()) {
-    std::fputs(args.help_text().c_str(), stdout);
-    return 0;
-  }
+  if (args.print_help_if_requested()) return 0;
   if (!args.has("out") && !args.has("cv")) throw UsageError("train: --out MODEL.bwsm is required");
   const std::string& dataset_path = args.positional(0);
   const estimation::Dataset d = estimation::load_dataset(dataset_path);
