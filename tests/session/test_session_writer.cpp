@@ -219,6 +219,25 @@ TEST(SessionWriter, RefusesToOverwriteAnExistingSession) {
   EXPECT_EQ(slurp(tmp.path() / "sim-20240131T120000Z-seed7/events.lcmlog"), before);
 }
 
+TEST(SessionWriter, TakesTheNextFreeNameWhenAsked) {
+  TempDir tmp;
+  SessionOptions o = options(tmp.path());
+  o.new_name_if_taken = true;
+  std::string first_log;
+  {
+    SessionWriter w(o);
+    write_session(w, 3);
+    w.finish("completed", kEnd);
+    first_log = slurp(w.dir() + "/events.lcmlog");
+  }
+  SessionWriter second(o);
+  EXPECT_EQ(second.id(), "sim-20240131T120000Z-seed7-2");
+  EXPECT_EQ(second.dir(), (tmp.path() / "sim-20240131T120000Z-seed7-2").string());
+  SessionWriter third(o);
+  EXPECT_EQ(third.id(), "sim-20240131T120000Z-seed7-3");
+  EXPECT_EQ(slurp(tmp.path() / "sim-20240131T120000Z-seed7/events.lcmlog"), first_log);
+}
+
 TEST(SessionWriter, UncreatableFolderNamesThePath) {
   TempDir tmp;
   std::ofstream(tmp.path() / "file") << "x";

@@ -69,13 +69,16 @@ SessionWriter::SessionWriter(const SessionOptions& options) : options_(options) 
   if (ec) {
     throw Error("cannot create session output folder " + options_.out_dir + ": " + ec.message());
   }
-  dir_ = (fs::path(options_.out_dir) / id_).string();
-  // mkdir, not create_directories: EEXIST must refuse, never reuse a folder.
-  if (::mkdir(dir_.c_str(), 0755) != 0) {
-    if (errno == EEXIST) {
+  // mkdir, not create_directories: EEXIST refuses (or moves on to the next
+  // name), an existing folder is never reused.
+  const std::string base_id = id_;
+  for (int n = 2;; ++n) {
+    dir_ = (fs::path(options_.out_dir) / id_).string();
+    if (::mkdir(dir_.c_str(), 0755) == 0) break;
+    if (errno != EEXIST) throw Error(sys_error("cannot create session folder", dir_, errno));
+    if (!options_.new_name_if_taken || n > 99)
       throw Error("session folder " + dir_ + " already exists; refusing to overwrite it");
-    }
-    throw Error(sys_error("cannot create session folder", dir_, errno));
+    id_ = base_id + "-" + std::to_string(n);
   }
   const std::string csv_dir = dir_ + "/csv";
   if (::mkdir(csv_dir.c_str(), 0755) != 0) {

@@ -46,6 +46,10 @@ struct SessionOptions {
   std::string software_version;      // empty: the build's version (BWS_SOFTWARE_VERSION)
   int64_t flush_interval_us = 100000;  // session time between flushes [us]
   int flush_max_events = 1000;          // ... or this many events, whichever first
+  // A folder of the same name (same kind, second and seed) exists: false
+  // refuses; true takes the next free "<id>-2", "<id>-3", ... (interactive
+  // runs started twice in one second). Existing folders are never reused.
+  bool new_name_if_taken = false;
   bool fsync_on_flush = true;           // also push flushed data to the device
   int64_t sync_interval_ns = 100000000; // ... but fsync periodic flushes at most this often, wall time
 };

@@ -19,6 +19,7 @@
 #include "session/simulation/com_estimator.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <optional>
 
@@ -28,6 +29,12 @@ namespace {
 using nlohmann::json;
 
 constexpr double kCalibrationMarginS = 0.2;  // leave the last moments before gait onset out
+
+std::string fmt_seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g s", s);
+  return buf;
+}
 
 int64_t to_us(double t_s) { return static_cast<int64_t>(std::llround(t_s * 1e6)); }
 
@@ -188,14 +195,15 @@ class SimulationRun {
     w.kind = "sim";
     w.seed = o.seed;
     w.start_utc = start_utc;
+    w.new_name_if_taken = true;  // two runs in the same second get two folders
     w.parameters = options_json(o);
     return w;
   }
 
   void calibrate(int64_t utime) {
     if (standing_.size() < 2)
-      throw Error("simulate: the standing window (" + std::to_string(opt_.walker.stand_s) +
-                  " s) is too short to calibrate; use --stand of at least 1.5 s");
+      throw Error("the standing window (" + fmt_seconds(opt_.walker.stand_s) +
+                  ") is too short to calibrate; use --stand of at least 1.5 s");
     const kinematics::TimeWindow window{standing_.front().t_s, standing_.back().t_s + 1.0 / opt_.walker.rate_hz};
     const kinematics::Calibration cal =
         kinematics::calibrate_static(standing_, window, opt_.mounting, {}, std::nullopt, "simulated IMUs");
@@ -364,8 +372,8 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
   options.walker.validate();
   options.imu.validate();
   if (!(options.duration_s > options.walker.stand_s))
-    throw Error("simulate: --duration (" + std::to_string(options.duration_s) +
-                " s) must be longer than the standing window (" + std::to_string(options.walker.stand_s) + " s)");
+    throw Error("--duration (" + fmt_seconds(options.duration_s) + ") must be longer than the standing window (" +
+                fmt_seconds(options.walker.stand_s) + ")");
   SimulationRun run(options, start_utc);
   const int64_t period_ns = static_cast<int64_t>(std::llround(1e9 / options.walker.rate_hz));
   PeriodicSchedule schedule(clock, period_ns);
