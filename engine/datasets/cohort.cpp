@@ -96,13 +96,7 @@ Walk walk(const CohortOptions& opt, const subject::WalkerConfig& cfg, uint64_t w
     out.com.t.push_back(s.t_s);
     out.com.v.push_back(s.com_height_m);
     if (opt.true_angles) {
-      kinematics::AngleSample& a = angles[i];
-      a.t_s = s.t_s;
-      a.q_wb = s.q_wb;
-      a.segment_valid.fill(true);
-      a.angles = s.angles;
-      a.hip_valid = {true, true};
-      a.knee_valid = {true, true};
+      angles[i] = truth_sample(s);
     } else {
       frames.push_back(imu.measure(s).frame);
     }

@@ -8,6 +8,17 @@
 #include <cstdio>
 
 namespace bws::datasets {
+
+kinematics::AngleSample truth_sample(const subject::WalkerSample& s) {
+  kinematics::AngleSample a;
+  a.t_s = s.t_s;
+  a.q_wb = s.q_wb;
+  a.segment_valid.fill(true);
+  a.angles = s.angles;
+  a.hip_valid = {true, true};
+  a.knee_valid = {true, true};
+  return a;
+}
 namespace {
 std::string num(double v) {
   char b[64];

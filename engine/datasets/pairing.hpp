@@ -19,6 +19,7 @@
 #include "core/types.hpp"
 #include "estimation/dataset.hpp"
 #include "kinematics/segmentation.hpp"
+#include "subject/walker.hpp"
 
 #include <functional>
 #include <limits>
@@ -26,6 +27,10 @@
 #include <vector>
 
 namespace bws::datasets {
+
+// The walker's true segment orientations and angles as the pipeline's sample
+// (every joint valid): the `true angles` input of cohorts and tests.
+kinematics::AngleSample truth_sample(const subject::WalkerSample& s);
 
 // A sampled signal with strictly increasing times (checked by check_series).
 struct Series {

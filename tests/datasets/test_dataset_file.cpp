@@ -3,6 +3,8 @@
 #include "core/rng.hpp"
 #include "estimation/dataset.hpp"
 
+#include "error_text.hpp"
+
 #include <gtest/gtest.h>
 #include <sodium.h>
 
@@ -14,6 +16,8 @@
 
 namespace bws::estimation {
 namespace {
+
+using bws::datasets::test::message;
 
 Dataset synthetic(int n) {
   Rng r(42);
@@ -58,15 +62,6 @@ void reseal(std::vector<unsigned char>& b) {
 size_t header_bytes(const std::vector<unsigned char>& b) {
   return b[10] | (b[11] << 8) | (b[12] << 16) | (static_cast<size_t>(b[13]) << 24);
 }
-std::string message(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
 TEST(DatasetFile, RoundTripIsBitIdentical) {
   const Dataset d = synthetic(7);
   const std::string a = tmp("rt_a.bwsds"), b = tmp("rt_b.bwsds");

@@ -8,6 +8,8 @@
 #include "kinematics/segmentation.hpp"
 #include "subject/walker.hpp"
 
+#include "error_text.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,14 +18,7 @@
 namespace bws::datasets {
 namespace {
 
-std::string message(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::message;
 
 kinematics::GaitCycle cycle(Side s, int index, double t0, double t1) {
   kinematics::GaitCycle c;
@@ -108,14 +103,7 @@ TEST(Pairing, AgainstWalkerTruth) {
     const auto& s = w.step();
     com.t.push_back(s.t_s);
     com.v.push_back(s.com_height_m);
-    kinematics::AngleSample a;
-    a.t_s = s.t_s;
-    a.q_wb = s.q_wb;
-    a.segment_valid.fill(true);
-    a.angles = s.angles;
-    a.hip_valid = {true, true};
-    a.knee_valid = {true, true};
-    samples.push_back(a);
+    samples.push_back(truth_sample(s));
   }
   const auto cycles = kinematics::segment_offline(samples, 100.0).cycles;
   PairContext ctx;
