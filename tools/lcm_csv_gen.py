@@ -164,9 +164,10 @@ def gen_channels(msgs):
     o += ["}};", "}  // namespace channels", "",
           "// Msg -> its channel: channel_of<imu_sample_t>::name == \"BWS_IMU\".",
           "template <class Msg>", "struct channel_of;"]
-    for m in msgs:
+    for i, m in enumerate(msgs):
         o += [f"template <>", f"struct channel_of<{m.name}> {{",
-              f"  static constexpr const char* name = channels::{m.channel};", "};"]
+              f"  static constexpr const char* name = channels::{m.channel};",
+              f"  static constexpr int index = {i};  // position in channels::kAll", "};"]
     o += ["template <class Msg>", "inline constexpr const char* channel_of_v = channel_of<Msg>::name;",
           "", "}  // namespace bws", "",
           "// X(CHANNEL, type) for every channel, for code that must visit all of them.",

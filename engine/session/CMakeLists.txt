@@ -1,5 +1,10 @@
 # session: the loop, supervisor, protocol host, capture and replay.
 add_subdirectory(capture)
+foreach(dir supervisor control)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
 
 # simulation: the `bws simulate` session (walker + simulated IMUs through kinematics).
 add_library(bws_simulation simulation/simulate.cpp simulation/com_estimator.cpp)

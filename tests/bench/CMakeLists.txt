@@ -25,3 +25,10 @@ bws_add_program(eval_estimation_real bws_datasets bws_estimation)
 
 # Estimation: LSTM inference latency (fast vs scalar reference), training throughput, memory.
 bws_add_program(bench_estimation bws_estimation benchmark::benchmark)
+
+# Benchmarks of the later areas live in their own folders.
+foreach(dir motion planning identification hardware supervisor control)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

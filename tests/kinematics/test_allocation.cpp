@@ -3,6 +3,7 @@
 #include "kinematics/angles.hpp"
 #include "kinematics/segmentation.hpp"
 #include "synthetic.hpp"
+#include "support/counting_allocator.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,43 +12,7 @@
 #include <memory>
 #include <new>
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-// The replacements below allocate with malloc and release with free, a
-// matched pair. GCC (seen with -O2 -fsanitize=address,undefined) inlines a
-// sized delete into a caller whose pointer came from `operator new` and
-// reports free() on it as mismatched; that warning does not apply to a
-// replaced global operator new, so it is silenced for these definitions only.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-// The nothrow forms must be replaced too: libstdc++'s std::stable_sort takes
-// its buffer from operator new(n, nothrow) and returns it through the sized
-// delete above, so an unreplaced nothrow new (ASan's) paired with our free()
-// is an alloc-dealloc mismatch under AddressSanitizer.
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+using bws::test::g_allocations;
 
 namespace bws::kinematics {
 namespace {

@@ -1,2 +1,7 @@
 # session tests: capture (the session-folder writer).
 bws_add_test(test_capture SOURCES test_session_writer.cpp LIBS bws_capture)
+foreach(dir supervisor control)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -2,6 +2,8 @@
 // determinism, flush bound, and the error paths (existing folder, uncreatable
 // folder, disk full, time going backwards, wrong type on a channel).
 #include <gtest/gtest.h>
+
+#include "support/temp_dir.hpp"
 #include <lcm/lcm-cpp.hpp>
 #include <sys/mount.h>
 #include <sys/wait.h>
@@ -36,21 +38,7 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-class TempDir {
- public:
-  TempDir() {
-    char tmpl[] = "/tmp/bws-capture-XXXXXX";
-    path_ = ::mkdtemp(tmpl);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using bws::test::TempDir;
 
 SessionOptions options(const fs::path& out) {
   SessionOptions o;

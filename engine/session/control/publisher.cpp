@@ -1,0 +1,88 @@
+#include "session/control/publisher.hpp"
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <chrono>
+
+namespace bws::control {
+namespace {
+
+// Decodes one message of type Msg and records it. The decoded object is reused
+// (this runs on the publisher thread only), so steady state allocates nothing
+// beyond what the writer's CSV formatting needs.
+template <class Msg>
+void record_as(capture::SessionWriter& writer, const MessageRing::View& v) {
+  static thread_local Msg msg;
+  if (msg.decode(v.data, 0, v.size) != v.size)
+    throw Error(std::string("capture ring: a ") + Msg::getTypeName() + " message did not decode (" +
+                std::to_string(v.size) + " bytes)");
+  writer.publish(channel_of<Msg>::name, msg, v.utime);
+}
+
+using RecordFn = void (*)(capture::SessionWriter&, const MessageRing::View&);
+constexpr RecordFn kRecord[] = {
+#define BWS_RECORD_FN(CHANNEL, type) &record_as<type>,
+    BWS_FOR_EACH_CHANNEL(BWS_RECORD_FN)
+#undef BWS_RECORD_FN
+};
+
+}  // namespace
+
+Publisher::Publisher(MessageRing& ring, capture::SessionWriter& writer, const std::string& live_url)
+    : ring_(ring), writer_(writer) {
+  if (!live_url.empty()) {
+    live_ = std::make_unique<lcm::LCM>(live_url);
+    if (!live_->good()) throw Error("live LCM '" + live_url + "' could not be opened (for udpm: is there a multicast route?)");
+  }
+}
+
+Publisher::~Publisher() { stop(); }
+
+void Publisher::start() {
+  if (running_.exchange(true)) return;
+  thread_ = std::thread([this] { run(); });
+}
+
+void Publisher::stop() {
+  if (!running_.exchange(false)) return;
+  if (thread_.joinable()) thread_.join();
+}
+
+void Publisher::run() {
+  // Poll: the control thread never signals (a wake-up is a syscall on its
+  // path). 1 ms of latency here is far inside the 100 ms capture bound.
+  while (running_.load(std::memory_order_acquire)) {
+    drain();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  drain();
+}
+
+void Publisher::drain() {
+  MessageRing::View v;
+  while (ring_.peek(v)) {
+    handle(v);
+    ring_.release();
+  }
+}
+
+void Publisher::handle(const MessageRing::View& v) {
+  const auto& info = channels::kAll[static_cast<size_t>(v.channel)];
+  if (live_) live_->publish(std::string(info.channel), v.data, static_cast<unsigned>(v.size));
+  if (failed()) return;
+  try {
+    kRecord[v.channel](writer_, v);
+    recorded_.fetch_add(1, std::memory_order_relaxed);
+  } catch (const std::exception& e) {
+    std::lock_guard<std::mutex> lock(error_mutex_);
+    error_ = e.what();
+    failed_.store(true, std::memory_order_release);
+  }
+}
+
+std::string Publisher::error() const {
+  std::lock_guard<std::mutex> lock(error_mutex_);
+  return error_;
+}
+
+}  // namespace bws::control

@@ -1,0 +1,6 @@
+# Tests of hardware/: one folder per hardware folder.
+foreach(dir can canopen devices sim)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
