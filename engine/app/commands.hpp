@@ -14,5 +14,6 @@ int cmd_dataset(const std::vector<std::string>& args);
 int cmd_train(const std::vector<std::string>& args);
 int cmd_eval(const std::vector<std::string>& args);
 int cmd_estimate(const std::vector<std::string>& args);
+int cmd_can(const std::vector<std::string>& args);
 
 }  // namespace bws::app

@@ -28,6 +28,7 @@ const Command kCommands[] = {
     {"train", "train the CoM-height LSTM", bws::app::cmd_train},
     {"eval", "accuracy of a model on a dataset, against the template baseline", bws::app::cmd_eval},
     {"estimate", "next-cycle CoM height from hip and knee angles (CSV in, CSV out)", bws::app::cmd_estimate},
+    {"can", "CAN commissioning: decoded CANopen trace, SDO read/write", bws::app::cmd_can},
 };
 
 void print_usage(std::FILE* out) {

@@ -13,6 +13,8 @@
 #include "bws/channels.hpp"
 
 #include <atomic>
+#include <cstring>
+#include <type_traits>
 #include <cstdint>
 #include <vector>
 
@@ -43,10 +45,32 @@ class MessageRing {
   bool push(const Msg& msg) {
     return push(msg, msg.utime);
   }
+  // A plain record that is turned into messages on the publisher thread (for
+  // example a supervisor transition, whose BWS_SAFETY text is formatted
+  // there), kept in order with the messages around it. kind >= 0 selects the
+  // publisher's record handler.
+  template <class Record>
+  bool push_record(int kind, const Record& record, int64_t utime) {
+    static_assert(std::is_trivially_copyable_v<Record>, "records are copied as bytes");
+    Slot* slot = claim(static_cast<int>(sizeof(Record)));
+    if (!slot) return false;
+    std::memcpy(slot->data, &record, sizeof(Record));
+    commit(slot, kRecordChannel - kind, static_cast<int>(sizeof(Record)), utime);
+    return true;
+  }
 
   // Consumer side.
+  static constexpr int kRecordChannel = -1;  // channel = kRecordChannel - kind for records
   struct View {
-    int channel = -1;  // index into channels::kAll
+    int channel = -1;  // index into channels::kAll, or kRecordChannel - kind for a record
+    bool is_record() const { return channel <= kRecordChannel; }
+    int record_kind() const { return kRecordChannel - channel; }
+    template <class Record>
+    Record record() const {
+      Record r;
+      std::memcpy(&r, data, sizeof(Record));
+      return r;
+    }
     int size = 0;
     int64_t utime = 0;
     const uint8_t* data = nullptr;

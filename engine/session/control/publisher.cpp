@@ -66,18 +66,31 @@ void Publisher::drain() {
   }
 }
 
+void Publisher::on_record(int kind, RecordHandler handler) {
+  BWS_DEMAND(kind >= 0 && !running_.load());
+  if (handlers_.size() <= static_cast<size_t>(kind)) handlers_.resize(static_cast<size_t>(kind) + 1);
+  handlers_[static_cast<size_t>(kind)] = std::move(handler);
+}
+
 void Publisher::handle(const MessageRing::View& v) {
-  const auto& info = channels::kAll[static_cast<size_t>(v.channel)];
-  if (live_) live_->publish(std::string(info.channel), v.data, static_cast<unsigned>(v.size));
-  if (failed()) return;
-  try {
-    kRecord[v.channel](writer_, v);
-    recorded_.fetch_add(1, std::memory_order_relaxed);
-  } catch (const std::exception& e) {
-    std::lock_guard<std::mutex> lock(error_mutex_);
-    error_ = e.what();
-    failed_.store(true, std::memory_order_release);
+  if (v.is_record()) {
+    const auto kind = static_cast<size_t>(v.record_kind());
+    BWS_DEMAND(kind < handlers_.size() && handlers_[kind]);  // a record nobody formats is a wiring bug
+    handlers_[kind](*this, v);
+    return;
   }
+  republish(channels::kAll[static_cast<size_t>(v.channel)].channel.data(), v.data, v.size);
+  record_guarded([&] { kRecord[v.channel](writer_, v); });
+}
+
+void Publisher::republish(const char* channel, const uint8_t* data, int size) {
+  if (live_) live_->publish(channel, data, static_cast<unsigned>(size));
+}
+
+void Publisher::fail(const std::string& what) {
+  std::lock_guard<std::mutex> lock(error_mutex_);
+  if (error_.empty()) error_ = what;
+  failed_.store(true, std::memory_order_release);
 }
 
 std::string Publisher::error() const {

@@ -14,6 +14,8 @@
 #include "session/control/message_ring.hpp"
 
 #include <atomic>
+#include <functional>
+#include <vector>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -39,6 +41,22 @@ class Publisher {
   // Single-threaded use (tests, or a caller that owns the thread): drain now.
   void drain();
 
+  // Records pushed with MessageRing::push_record(kind, ...) are handed to the
+  // handler for their kind, on the publisher thread, in ring order; it turns
+  // them into messages with emit(). Register before start().
+  using RecordHandler = std::function<void(Publisher&, const MessageRing::View&)>;
+  void on_record(int kind, RecordHandler handler);
+  // Records msg (capture, and live LCM when enabled). Publisher thread only.
+  template <class Msg>
+  void emit(const Msg& msg, int64_t utime) {
+    if (live_) {
+      encoded_.resize(static_cast<size_t>(msg.getEncodedSize()));
+      msg.encode(encoded_.data(), 0, static_cast<int>(encoded_.size()));
+      republish(channel_of<Msg>::name, encoded_.data(), static_cast<int>(encoded_.size()));
+    }
+    record_guarded([&] { writer_.publish(channel_of<Msg>::name, msg, utime); });
+  }
+
   bool failed() const { return failed_.load(std::memory_order_acquire); }
   std::string error() const;
   int64_t recorded() const { return recorded_.load(std::memory_order_relaxed); }
@@ -47,10 +65,24 @@ class Publisher {
  private:
   void run();
   void handle(const MessageRing::View& v);
+  void republish(const char* channel, const uint8_t* data, int size);
+  template <class F>
+  void record_guarded(F&& record) {
+    if (failed()) return;
+    try {
+      record();
+      recorded_.fetch_add(1, std::memory_order_relaxed);
+    } catch (const std::exception& e) {
+      fail(e.what());
+    }
+  }
+  void fail(const std::string& what);
 
   MessageRing& ring_;
   capture::SessionWriter& writer_;
   std::unique_ptr<lcm::LCM> live_;
+  std::vector<RecordHandler> handlers_;
+  std::vector<uint8_t> encoded_;
   std::thread thread_;
   std::atomic<bool> running_{false};
   std::atomic<bool> failed_{false};

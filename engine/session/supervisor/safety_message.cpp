@@ -1,5 +1,7 @@
 #include "session/supervisor/safety_message.hpp"
 
+#include "bws/lift_command_t.hpp"
+
 #include "core/error.hpp"
 
 #include <cmath>
@@ -105,6 +107,38 @@ bws::safety_state_t format_transition(const Transition& tr, const DeviceConfig& 
                    : std::string("resume refused: ") + fault_name(tr.fault) + " still active";
       break;
   }
+  return m;
+}
+
+namespace {
+std::string limit_names(int32_t bits) {
+  using L = bws::lift_command_t;
+  static constexpr struct {
+    int32_t bit;
+    const char* name;
+  } kNames[] = {{L::LIMIT_POSITION, "position"}, {L::LIMIT_SPEED, "speed"}, {L::LIMIT_ACCEL, "acceleration"},
+                {L::LIMIT_JERK, "jerk"}, {L::LIMIT_FORCE, "harness force"}};
+  std::string out;
+  for (const auto& n : kNames) {
+    if (!(bits & n.bit)) continue;
+    out += out.empty() ? "" : ", ";
+    out += n.name;
+  }
+  return out.empty() ? "none" : out;
+}
+}  // namespace
+
+bws::safety_state_t format_envelope_clip(int64_t t_us, SafeState state, int32_t lift_limited, int32_t treadmill_limited,
+                                         const DeviceConfig& config) {
+  bws::safety_state_t m{};
+  m.utime = t_us;
+  m.state = m.previous_state = static_cast<int8_t>(state);
+  m.cause = bws::safety_state_t::CAUSE_ENVELOPE;
+  fill_limits(m, config);
+  if (lift_limited == 0 && treadmill_limited == 0)
+    m.text = "envelope no longer limiting";
+  else
+    m.text = "envelope limiting lift " + limit_names(lift_limited) + "; treadmill " + limit_names(treadmill_limited);
   return m;
 }
 

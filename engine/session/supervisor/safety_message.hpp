@@ -24,6 +24,13 @@ bws::safety_state_t format_transition(const Transition& transition, const Device
 // the faults still active ("hold after lift heartbeat lost; active: none, resume allowed").
 bws::safety_state_t format_state(const StateSnapshot& snapshot, const DeviceConfig& config);
 
+// The envelope started or stopped limiting commands (runtime requests beyond
+// the device limits are clipped, never passed on): cause CAUSE_ENVELOPE, text
+// such as "envelope limiting lift speed, acceleration; treadmill none" or
+// "envelope no longer limiting". Bits are lift_command_t LIMIT_*.
+bws::safety_state_t format_envelope_clip(int64_t t_us, SafeState state, int32_t lift_limited, int32_t treadmill_limited,
+                                         const DeviceConfig& config);
+
 // When the periodic state message is due, on absolute deadlines (start + k / rate),
 // so it neither drifts nor bursts after a pause in the loop.
 class StateReportSchedule {

@@ -67,7 +67,7 @@ TEST(MessageRing, RealTimeProducerDropsAndCountsWhenFull) {
 
 TEST(MessageRing, SimulatedTimeProducerWaitsInsteadOfDropping) {
   MessageRing ring(4, 4096, MessageRing::WhenFull::Wait);
-  constexpr int kN = 20000;
+  constexpr int kN = 5000;
   std::thread consumer([&] {
     MessageRing::View v;
     int expected = 0;

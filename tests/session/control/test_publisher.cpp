@@ -113,6 +113,52 @@ TEST(Publisher, RepublishesOnALiveLcm) {
   EXPECT_EQ(sink.last, 321.5);
 }
 
+TEST(Publisher, RecordsAreFormattedOnThePublisherSideInRingOrder) {
+  test::TempDir tmp("bws-publisher");
+  std::string log_path;
+  struct Mark {
+    int phase;
+    double value;
+  };
+  {
+    capture::SessionWriter writer(options(tmp.path()));
+    log_path = writer.dir() + "/events.lcmlog";
+    MessageRing ring(8, 4096, MessageRing::WhenFull::Wait);
+    Publisher pub(ring, writer);
+    pub.on_record(0, [](Publisher& p, const MessageRing::View& v) {
+      const Mark m = v.record<Mark>();
+      protocol_event_t e{};
+      e.utime = v.utime;
+      e.phase_index = m.phase;
+      e.text = "value " + std::to_string(m.value);  // formatting happens here, not in the producer
+      p.emit(e, v.utime);
+    });
+    harness_force_t f{};
+    f.utime = 10;
+    ring.push(f);
+    ring.push_record(0, Mark{3, 2.5}, 20);
+    f.utime = 30;
+    ring.push(f);
+    pub.drain();
+    EXPECT_FALSE(pub.failed()) << pub.error();
+    EXPECT_EQ(pub.recorded(), 3);
+    writer.finish("completed", 1706702500);
+  }
+  lcm::LogFile log(log_path, "r");
+  std::vector<std::string> order;
+  while (const lcm::LogEvent* e = log.readNextEvent()) {
+    order.push_back(e->channel);
+    if (e->channel == "BWS_PROTOCOL") {
+      protocol_event_t p;
+      p.decode(e->data, 0, e->datalen);
+      EXPECT_EQ(p.phase_index, 3);
+      EXPECT_EQ(p.text, "value 2.500000");
+      EXPECT_EQ(e->timestamp, 20);
+    }
+  }
+  EXPECT_EQ(order, (std::vector<std::string>{"BWS_FORCE", "BWS_PROTOCOL", "BWS_FORCE"}));
+}
+
 TEST(Publisher, RefusesALiveUrlThatCannotOpen) {
   test::TempDir tmp("bws-publisher");
   capture::SessionWriter writer(options(tmp.path()));
