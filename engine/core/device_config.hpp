@@ -27,7 +27,7 @@ struct HarnessConfig {
   double force_min_n = 20.0;       // harness force band while a patient is attached [N]
   double force_max_n = 600.0;
   double rest_length_m = 0.45;     // attachment height minus pelvis height at zero harness force [m]
-  double slack_margin_m = 0.02;    // planned moves stay this far above the slack point [m]
+  double slack_margin_m = 0.002;   // planned moves stay this far above the slack point [m] (2 mm = 16 N at 8 kN/m, below the pretension stretch)
   double pretension_n = 40.0;      // harness pretension before walking [N]
 };
 

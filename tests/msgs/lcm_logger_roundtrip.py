@@ -28,6 +28,17 @@ def skip(reason):
     sys.exit(SKIP)
 
 
+def channel_count():
+    """Channels declared in engine/msgs/*.lcm (one `// @channel` line each)."""
+    msgs = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "engine", "msgs")
+    n = 0
+    for name in os.listdir(msgs):
+        if name.endswith(".lcm"):
+            with open(os.path.join(msgs, name)) as f:
+                n += sum(line.strip().startswith("// @channel") for line in f)
+    return n
+
+
 def fail(reason):
     print("FAIL: " + reason)
     sys.exit(1)
@@ -101,8 +112,9 @@ def inside(publisher, logger, workdir):
                 headers[channel[1:]] = cells
             else:
                 expected.append((channel, cells))
-        if len(expected) != 14 * ROUNDS:
-            fail("publisher reported %d messages, expected %d" % (len(expected), 14 * ROUNDS))
+        per_round = channel_count()
+        if len(expected) != per_round * ROUNDS:
+            fail("publisher reported %d messages, expected %d" % (len(expected), per_round * ROUNDS))
 
         def all_logged():
             # lcm-logger flushes only when an event arrives after its flush
