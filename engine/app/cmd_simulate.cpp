@@ -3,14 +3,39 @@
 #include "app/commands.hpp"
 #include "core/clock.hpp"
 #include "kinematics/mounting_file.hpp"
+#include "core/device_config.hpp"
+#include "core/error.hpp"
+#include "hardware/can/bus_spec.hpp"
+#include "hardware/sim/sim_rig.hpp"
+#include "hardware/simcan/can_rig.hpp"
+#include "hardware/simcan/udp_rig.hpp"
 #include "session/simulation/simulate.hpp"
+#include "session/supervisor/shutdown.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 
 namespace bws::app {
+namespace {
+
+void print_lift_summary(const nlohmann::json& j) {
+  auto num = [&](const char* key) { return j[key].is_number() ? j[key].get<double>() : std::nan(""); };
+  std::printf("lift: %s, r %.2f, beta %.2f; safety state at the end: %s\n", j["strategy"].get<std::string>().c_str(),
+              num("support_ratio"), num("beta"), j["final_safety_state"].get<std::string>().c_str());
+  if (j["vcha_lift_error_rms_mm"].is_number())
+    std::printf("VCHA lift error vs commanded trajectory: %.2f mm RMS (max %.2f mm)\n", num("vcha_lift_error_rms_mm"),
+                num("vcha_lift_error_max_mm"));
+  if (j["true_force_error_rms_pct_bw"].is_number())
+    std::printf("constant-BWS force error: %.2f %% of body weight RMS\n", num("true_force_error_rms_pct_bw"));
+  if (j.contains("lift_drop_after_fault_mm"))
+    std::printf("after the first fault: lift fell at most %.2f mm, harness force at least %.1f N\n",
+                num("lift_drop_after_fault_mm"), num("min_force_after_fault_n"));
+}
+
+}  // namespace
 
 int cmd_simulate(const std::vector<std::string>& argv) {
   const auto e = subject::ImuErrorModel::measurement_default();
@@ -42,7 +67,20 @@ int cmd_simulate(const std::vector<std::string>& argv) {
                       {"no-estimation", "", "run without the LSTM", ""},
                       {"imu-csv", "PATH", "also write the IMU stream as the CSV `bws kinematics` reads", ""},
                       {"out", "DIR", "where session folders go", "./sessions"},
-                      {"realtime", "", "pace the session at 100 Hz on the wall clock instead of as fast as possible", ""},
+                      {"realtime", "", "pace the session on the wall clock instead of as fast as possible", ""},
+                      {"lift", "STRATEGY", "run the lift and the simulated plant at the device's control rate: "
+                                           "constant (constant BWS at --support-ratio) | vcha | blend (--beta)", ""},
+                      {"support-ratio", "R", "share of body weight constant BWS holds", "0.2"},
+                      {"beta", "B", "blend: 0 = constant BWS, 1 = VCHA", "0.5"},
+                      {"height-offset", "M", "VCHA lift trajectory offset", "0"},
+                      {"device", "FILE.json", "device config (limits, watchdogs); default: the reference lift, "
+                                              "hardware/devices/reference_lift.json", ""},
+                      {"drive", "KIND", "the lift's world: sim (devices straight on the plant) | virtual (the CANopen "
+                                        "drivers over an in-process CAN bus) | udp:BASE[:SLOT] (the drivers over the UDP "
+                                        "bridge against `bws sim-drive`, docs/sim-drive.md)", "sim"},
+                      {"fault", "NAME@S[,...]", "inject faults at session times, e.g. load_cell_stuck@20,"
+                                                "lift_drive_fault@30 (`--fault list` names them)", ""},
+                      {"live-lcm", "URL", "also publish every message live, e.g. udpm://239.255.76.67:7667?ttl=0", ""},
                   },
                   {}, argv);
   if (args.print_help_if_requested()) return 0;
@@ -89,6 +127,65 @@ int cmd_simulate(const std::vector<std::string>& argv) {
     }
   }
 
+  o.live_lcm_url = args.str("live-lcm");
+  if (args.has("lift")) {
+    session::LiftSessionOptions lift;
+    try {
+      lift.strategy = session::parse_strategy(args.str("lift"));
+    } catch (const Error& err) {
+      throw UsageError(std::string("simulate: --lift: ") + err.what());
+    }
+    lift.support_ratio = args.number_in("support-ratio", 0.0, 1.0);
+    lift.beta = args.number_in("beta", 0.0, 1.0);
+    lift.height_offset_m = args.number_in("height-offset", -0.2, 0.2);
+    if (args.has("device")) lift.device = load_device_config(args.str("device"));
+    const std::string drive = args.str("drive");
+    if (drive == "sim") {
+      lift.make_plant = sim::make_sim_rig;
+    } else if (drive == "virtual") {
+      lift.make_plant = simcan::make_can_rig;
+    } else if (drive.rfind("udp:", 0) == 0) {
+      try {
+        lift.make_plant = simcan::udp_rig_factory(can::parse_bus_spec(drive));
+      } catch (const Error& err) {
+        throw UsageError(std::string("simulate: --drive: ") + err.what());
+      }
+    } else {
+      throw UsageError("simulate: --drive must be sim, virtual or udp:BASE[:SLOT], got '" + drive + "'");
+    }
+    if (args.has("fault")) {
+      std::string list = args.str("fault");
+      if (list == "list") {
+        session::PlantSetup probe;
+        std::printf("session faults: imu_dropout prediction_missing script_error operator_pause operator_stop\nplant faults:");
+        const auto names = drive == "sim" ? sim::make_sim_rig(probe)->fault_names() : simcan::can_rig_fault_names();
+        for (const auto& n : names) std::printf(" %s", n.c_str());
+        std::printf("\n");
+        return 0;
+      }
+      size_t start = 0;
+      while (start <= list.size()) {
+        const size_t comma = list.find(',', start);
+        const std::string item = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        try {
+          lift.faults.push_back(session::parse_scheduled_fault(item));
+        } catch (const Error& err) {
+          throw UsageError(std::string("simulate: --fault: ") + err.what());
+        }
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+      }
+    }
+    if (lift.strategy != session::Strategy::ConstantBws && o.model_path.empty())
+      throw UsageError(std::string("simulate: --lift ") + session::strategy_name(lift.strategy) +
+                       " follows the CoM prediction and needs a model (--model)");
+    o.lift = lift;
+  } else {
+    for (const char* name : {"fault", "device", "drive"})
+      if (args.has(name)) throw UsageError(std::string("simulate: --") + name + " needs --lift");
+  }
+  supervisor::install_shutdown_handlers();  // SIGINT/SIGTERM: hold, then end the session cleanly
+
   SimClock sim_clock;
   SteadyClock wall_clock;
   Clock& clock = o.realtime ? static_cast<Clock&>(wall_clock) : static_cast<Clock&>(sim_clock);
@@ -102,6 +199,8 @@ int cmd_simulate(const std::vector<std::string>& argv) {
     std::printf("CoM predictions: %d cycles, RMSE vs truth %.2f mm (max %.2f mm), hand-over median %.2f ms, max %.2f ms\n",
                 s.predictions, s.prediction_rmse_mm, s.prediction_max_error_mm, s.handoff_median_ms, s.handoff_max_ms);
   if (o.realtime) std::printf("real-time overruns: %llu\n", static_cast<unsigned long long>(s.overruns));
+  if (!s.lift.is_null()) print_lift_summary(s.lift);
+  if (s.outcome == "interrupted") std::printf("interrupted: the lift held, the session ended cleanly\n");
   if (!o.imu_csv.empty()) std::printf("IMU CSV: %s\n", o.imu_csv.c_str());
   // An absolute path, so the last line can be pasted from any directory.
   std::printf("%s\n", std::filesystem::absolute(s.session_dir).lexically_normal().c_str());

@@ -1,12 +1,12 @@
 # session: the loop, supervisor, protocol host, capture and replay.
 add_subdirectory(capture)
-foreach(dir supervisor control)
+foreach(dir supervisor control lift)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()
 
 # simulation: the `bws simulate` session (walker + simulated IMUs through kinematics).
-add_library(bws_simulation simulation/simulate.cpp simulation/com_estimator.cpp)
+add_library(bws_simulation simulation/simulate.cpp simulation/com_estimator.cpp simulation/lift_session.cpp)
 target_include_directories(bws_simulation PUBLIC ${PROJECT_SOURCE_DIR}/engine)
-target_link_libraries(bws_simulation PUBLIC bws_subject bws_kinematics bws_estimation bws_capture bws_msgs bws_core)
+target_link_libraries(bws_simulation PUBLIC bws_lift_loop bws_subject bws_kinematics bws_estimation bws_capture bws_control bws_msgs bws_core)

@@ -4,3 +4,12 @@ foreach(t test_cli test_estimation_cli)
   target_compile_definitions(${t} PRIVATE BWS_BINARY="$<TARGET_FILE:bws>")
   add_dependencies(${t} bws)
 endforeach()
+
+# Inbound LCM never commands the lift: the same seeded session is byte-identical
+# with and without a flood of every message type on its live udpm bus.
+add_test(NAME integration.inbound_lcm_ignored
+  COMMAND ${BWS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/inbound_lcm_ignored.py
+          $<TARGET_FILE:bws> $<TARGET_FILE:bws_publish_pattern> ${BWS_LCM_LOGGER} ${CMAKE_CURRENT_BINARY_DIR}/inbound)
+set_tests_properties(integration.inbound_lcm_ignored PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python:${BWS_PYTHON_DIR}:${PROJECT_SOURCE_DIR}/tests/support;PYTHONDONTWRITEBYTECODE=1"
+  SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -3,7 +3,7 @@
 # the CSV generator's error messages.
 bws_add_test(test_msgs SOURCES test_msgs.cpp LIBS bws_msgs bws_core)
 
-set(py_path "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python:${BWS_PYTHON_DIR}")
+set(py_path "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python:${BWS_PYTHON_DIR}:${PROJECT_SOURCE_DIR}/tests/support")
 
 add_test(NAME msgs.bwslog_unit
   COMMAND ${BWS_PYTHON3} -m unittest -v test_bwslog

@@ -12,20 +12,14 @@ reason printed."""
 import csv
 import math
 import os
-import shutil
 import signal
 import subprocess
 import sys
-import time
 
-SKIP = 77
+from netns import fail, in_private_netns, rerun_in_private_netns, setup_loopback_multicast, skip, wait_for
+
 URL = "udpm://239.255.76.67:7667?ttl=0"
 ROUNDS = 3
-
-
-def skip(reason):
-    print("SKIP: " + reason)
-    sys.exit(SKIP)
 
 
 def channel_count():
@@ -37,32 +31,6 @@ def channel_count():
             with open(os.path.join(msgs, name)) as f:
                 n += sum(line.strip().startswith("// @channel") for line in f)
     return n
-
-
-def fail(reason):
-    print("FAIL: " + reason)
-    sys.exit(1)
-
-
-def outside(argv):
-    """Re-runs this script inside a new network namespace."""
-    if shutil.which("unshare") is None:
-        skip("unshare(1) not found")
-    probe = subprocess.run(["unshare", "-n", "true"], capture_output=True, text=True)
-    if probe.returncode != 0:
-        skip("cannot create a network namespace (needs root): " + probe.stderr.strip())
-    env = dict(os.environ, BWS_IN_NETNS="1")
-    return subprocess.run(["unshare", "-n", sys.executable] + argv, env=env).returncode
-
-
-def wait_for(pred, what, limit_s=20.0):
-    """Polls pred; generous limit so a slow machine only fails if truly stuck."""
-    deadline = time.monotonic() + limit_s
-    while time.monotonic() < deadline:
-        if pred():
-            return
-        time.sleep(0.05)
-    fail("timed out waiting for " + what)
 
 
 def same(value, cell):
@@ -79,12 +47,7 @@ def same(value, cell):
 def inside(publisher, logger, workdir):
     import bwslog  # PYTHONPATH holds tools/python and <build>/python
 
-    for cmd in (["ip", "link", "set", "lo", "up"],
-                ["ip", "link", "set", "lo", "multicast", "on"],
-                ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"]):
-        r = subprocess.run(cmd, capture_output=True, text=True)
-        if r.returncode != 0:
-            skip("cannot set up loopback multicast (%s): %s" % (" ".join(cmd), r.stderr.strip()))
+    setup_loopback_multicast()
     os.makedirs(workdir, exist_ok=True)
     log = os.path.join(workdir, "logger.lcmlog")
     expected_path = os.path.join(workdir, "expected.txt")
@@ -159,8 +122,8 @@ def main():
     publisher, logger, workdir = sys.argv[1:]
     if not logger or not os.path.exists(logger):
         skip("lcm-logger not installed (Debian package liblcm-bin)")
-    if os.environ.get("BWS_IN_NETNS") != "1":
-        return outside(sys.argv)
+    if not in_private_netns():
+        return rerun_in_private_netns(sys.argv)
     return inside(publisher, logger, workdir)
 
 

@@ -44,6 +44,8 @@ class ComEstimator {
   double max_latency_ms() const { return max_latency_s_ * 1e3; }
   double median_latency_ms() const;
   int speed_clamped() const { return speed_clamped_; }
+  // Where the cycle of the latest prediction starts (the end of the cycle it came from) [s].
+  double active_start_s() const { return active_start_s_; }
 
  private:
   void take(const estimation::Prediction& p, int64_t utime);

@@ -16,8 +16,15 @@
 #include "kinematics/recording.hpp"
 #include "kinematics/segmentation.hpp"
 #include "session/capture/session_writer.hpp"
+#include "bws/loop_stats_t.hpp"
+#include "session/control/lateness.hpp"
+#include "session/control/message_ring.hpp"
+#include "session/control/publisher.hpp"
 #include "session/simulation/com_estimator.hpp"
+#include "session/supervisor/shutdown.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -29,6 +36,9 @@ namespace {
 using nlohmann::json;
 
 constexpr double kCalibrationMarginS = 0.2;  // leave the last moments before gait onset out
+constexpr double kInterruptSettleS = 2.0;      // hold time after SIGINT/SIGTERM before the session ends
+constexpr int kRingSlots = 8192;               // ~8 s of messages at 1 kHz control
+constexpr int kRingSlotBytes = 4096;           // above the largest message (MessageRing::largest_fixed_message)
 
 std::string fmt_seconds(double s) {
   char buf[32];
@@ -112,7 +122,12 @@ class SimulationRun {
       : opt_(o),
         walker_(o.walker, Rng(o.seed).fork(1).next_u64()),
         imu_(o.mounting, o.imu, Rng(o.seed).fork(2).next_u64()),
-        writer_(writer_options(o, start_utc)) {
+        writer_(writer_options(o, start_utc)),
+        // Batch runs wait for the publisher instead of dropping (the log must not
+        // depend on disk speed); real-time runs drop and count.
+        ring_(kRingSlots, kRingSlotBytes,
+              o.realtime ? control::MessageRing::WhenFull::Drop : control::MessageRing::WhenFull::Wait),
+        publisher_(ring_, writer_, o.live_lcm_url) {
     standing_.reserve(static_cast<size_t>(o.walker.stand_s * o.walker.rate_hz) + 1);
     if (!o.imu_csv.empty()) {
       recording_.source = o.imu_csv;
@@ -123,6 +138,63 @@ class SimulationRun {
                                                   !o.realtime);
       writer_.set_manifest("model", {{"path", o.model_path}, {"id", estimator_->model_id()}});
     }
+    if (o.lift) {
+      LiftSubject subject;
+      subject.mass_kg = o.walker.body.mass_kg;
+      subject.height_m = o.walker.body.height_m;
+      subject.standing_pelvis_m = walker_.body().leg_length_m;
+      subject.stand_s = o.walker.stand_s;
+      subject.speed_mps = o.walker.speed_mps;
+      lift_ = std::make_unique<LiftSession>(*o.lift, subject, Rng(o.seed).fork(3).next_u64(), ring_);
+      install_safety_formatters(publisher_, o.lift->device);
+      writer_.set_manifest("device_config", {{"name", o.lift->device.name}, {"source", o.lift->device.source}});
+    }
+    publisher_.start();
+  }
+
+  // Control ticks per walker sample (1 without a lift).
+  int ticks_per_sample() const {
+    if (!lift_) return 1;
+    const double ratio = lift_->control_rate_hz() / opt_.walker.rate_hz;
+    const int n = static_cast<int>(std::lround(ratio));
+    if (n < 1 || std::abs(ratio - n) > 1e-9)
+      throw Error("the control rate (" + std::to_string(lift_->control_rate_hz()) +
+                  " Hz) must be a whole multiple of the walker rate (" + std::to_string(opt_.walker.rate_hz) + " Hz)");
+    return n;
+  }
+
+  void start_lift() {
+    if (lift_) lift_->start(0);
+  }
+
+  // A control tick between walker samples (lift only).
+  void control_tick(int64_t utime) {
+    if (lift_) lift_->tick(utime);
+    last_utime_ = utime;
+  }
+
+  bool capture_failed() const { return publisher_.failed(); }
+
+  // BWS_LOOP, once per second of session time: lateness over the window,
+  // overruns and the ring's health.
+  void publish_loop_stats(int64_t utime, const PeriodicSchedule& schedule, control::LatenessHistogram& lateness,
+                          double tick_max_us) {
+    loop_stats_t m{};
+    m.utime = utime;
+    m.period_s = static_cast<double>(schedule.period_ns()) * 1e-9;
+    m.ticks = static_cast<int64_t>(schedule.ticks());
+    m.overruns = static_cast<int64_t>(schedule.overruns());
+    m.lateness_p50_us = lateness.quantile_us(0.5);
+    m.lateness_p99_us = lateness.quantile_us(0.99);
+    m.lateness_max_us = lateness.max_us();
+    m.tick_max_us = tick_max_us;
+    m.ring_dropped = ring_.dropped();
+    // In batch runs ring occupancy depends on thread timing, so it stays out
+    // of the log, which must be identical for the same inputs.
+    m.ring_high_water = opt_.realtime ? ring_.high_water() : 0;
+    m.ring_capacity = ring_.capacity();
+    ring_.push(m);
+    lateness.reset();
   }
 
   void step(uint64_t overruns) {
@@ -132,7 +204,7 @@ class SimulationRun {
     publish_imu(m, utime);
     publish_truth(s, utime);
     publish_foot(s, utime);
-    if (n_ % 10 == 0) publish_treadmill(utime);
+    if (n_ % 10 == 0 && !lift_) publish_treadmill(utime);  // with a lift, the lift loop reports the belt
     if (!opt_.imu_csv.empty()) recording_.frames.push_back(m.frame);
 
     if (!calibrated()) {
@@ -141,8 +213,16 @@ class SimulationRun {
     }
     if (calibrated()) track(s, m.frame, utime);
     if (estimator_) {
-      if (const com_prediction_t* p = estimator_->poll(utime)) writer_.publish(*p);
+      if (const com_prediction_t* p = estimator_->poll(utime)) {
+        ring_.push(*p);
+        if (lift_) lift_->on_prediction(*p, estimator_->active_start_s(), utime);
+      }
       if (s.walking) estimator_->score(s.t_s, s.com_height_m);
+    }
+    if (lift_) {
+      lift_->on_walker_sample(s.t_s, s.com_height_m);
+      lift_->on_imu_samples(utime, m.frame.valid);
+      lift_->tick(utime);
     }
     for (int i = 0; i < s.n_events; ++i)
       if (s.events[i].kind == subject::GaitEvent::Kind::HipPeak) ++summary_.true_cycles[index(s.events[i].side)];
@@ -150,8 +230,22 @@ class SimulationRun {
     ++n_;
   }
 
-  SimulateSummary finish(std::time_t end_utc) {
+  // SIGINT / SIGTERM: the operator's pause; the session holds, then ends.
+  void pause() {
+    if (lift_) lift_->pause();
+  }
+  bool holding() const { return !lift_ || lift_->safety_state() >= supervisor::SafeState::Hold; }
+
+  SimulateSummary finish(std::time_t end_utc, const std::string& outcome) {
+    if (lift_) lift_->end(last_utime_);
     protocol_event("end", protocol_event_t::KIND_SESSION_END, "simulation complete", last_utime_);
+    publisher_.stop();  // everything pushed is recorded before the manifest is final
+    summary_.ring_dropped = ring_.dropped();
+    if (lift_) {
+      summary_.lift = lift_->summary();
+      writer_.set_manifest("lift", summary_.lift);
+    }
+    if (publisher_.failed()) summary_.capture_error = publisher_.error();
     summary_.hip_flexion_rmse_deg = hip_rmse_.deg_value();
     summary_.knee_flexion_rmse_deg = knee_rmse_.deg_value();
     summary_.overruns = overruns_;
@@ -177,8 +271,12 @@ class SimulationRun {
                                      {"true_hip_peaks_l", summary_.true_cycles[1]},
                                      {"hip_flexion_rmse_deg", summary_.hip_flexion_rmse_deg},
                                      {"knee_flexion_rmse_deg", summary_.knee_flexion_rmse_deg},
-                                     {"realtime_overruns", overruns_}});
-    writer_.finish("completed", end_utc);
+                                     {"realtime_overruns", overruns_},
+                                     {"ring_dropped", summary_.ring_dropped},
+                                     {"ring_high_water", ring_.high_water()}});
+    if (!summary_.capture_error.empty()) throw Error("capture failed: " + summary_.capture_error);
+    summary_.outcome = outcome;
+    writer_.finish(outcome, end_utc);
     if (!opt_.imu_csv.empty()) {
       kinematics::check_timing(recording_);
       kinematics::write_imu_csv(opt_.imu_csv, recording_);
@@ -229,7 +327,7 @@ class SimulationRun {
     j.utime = utime;
     fill_angles(angles_.angles, j.hip_deg, j.knee_deg);
     for (int k = 0; k < 2; ++k) j.valid[k] = angles_.hip_valid[k] && angles_.knee_valid[k];
-    writer_.publish(j);
+    ring_.push(j);
     if (s.walking) {
       for (int k = 0; k < 2; ++k) {
         if (angles_.hip_valid[k]) hip_rmse_.add(angles_.angles.hip[k].flexion - s.angles.hip[k].flexion);
@@ -245,7 +343,7 @@ class SimulationRun {
       g.kind = event_kind(e.kind);
       g.t_s = e.t_s;
       g.cycle_index = e.cycle;
-      writer_.publish(g);
+      ring_.push(g);
     }
     for (int i = 0; i < segmenter_->n_cycles(); ++i) {
       const kinematics::GaitCycle& c = segmenter_->cycle(i);
@@ -253,6 +351,8 @@ class SimulationRun {
       // The LSTM is fed the non-paretic leg (for a healthy subject: the side
       // opposite the nominal paretic one).
       if (estimator_ && c.side != opt_.walker.paretic_side) estimator_->on_cycle(c, opt_.walker.speed_mps, utime);
+      // The predicted leg's cycle ended: the prediction-missing watchdog counts from here.
+      if (lift_ && c.side != opt_.walker.paretic_side) lift_->on_cycle_end(utime);
     }
   }
 
@@ -272,7 +372,7 @@ class SimulationRun {
       g.hip_flexion_deg[i] = deg(c.hip_flexion[i]);
       g.knee_flexion_deg[i] = deg(c.knee_flexion[i]);
     }
-    writer_.publish(g);
+    ring_.push(g);
     ++summary_.cycles[index(c.side)];
   }
 
@@ -292,7 +392,7 @@ class SimulationRun {
       // The paper's IMUs send orientation only; rates and forces are not simulated.
       for (int a = 0; a < 3; ++a) x.gyro_radps[a] = x.accel_mps2[a] = std::nan("");
       x.status = m.frame.valid[k] ? 0 : imu_sample_t::STATUS_DROPPED;
-      writer_.publish(x);
+      ring_.push(x);
     }
     last_utime_ = utime;
   }
@@ -310,7 +410,7 @@ class SimulationRun {
     }
     for (int i = 0; i < s.n_events; ++i)
       t.events[index(s.events[i].side)] = static_cast<int8_t>(t.events[index(s.events[i].side)] | truth_event_bit(s.events[i].kind));
-    writer_.publish(t);
+    ring_.push(t);
   }
 
   void publish_foot(const subject::WalkerSample& s, int64_t utime) {
@@ -326,7 +426,7 @@ class SimulationRun {
       f.forefoot_contact[k] = s.forefoot_load_n[k] > threshold_n;
       f.stance[k] = f.heel_contact[k] || f.forefoot_contact[k];
     }
-    writer_.publish(f);
+    ring_.push(f);
   }
 
   void publish_treadmill(int64_t utime) {
@@ -334,7 +434,7 @@ class SimulationRun {
     t.utime = utime;
     t.commanded_speed_mps = t.actual_speed_mps = opt_.walker.speed_mps;
     t.running = true;
-    writer_.publish(t);
+    ring_.push(t);
   }
 
   void protocol_event(const std::string& phase, int8_t kind, const std::string& text, int64_t utime) {
@@ -345,13 +445,16 @@ class SimulationRun {
     p.kind = kind;
     p.text = text;
     if (kind == protocol_event_t::KIND_PHASE_START) p.phase_index = ++phase_index_;
-    writer_.publish(p);
+    ring_.push(p);
   }
 
   const SimulateOptions& opt_;
   subject::VirtualWalker walker_;
   subject::ImuSimulator imu_;
   capture::SessionWriter writer_;
+  control::MessageRing ring_;
+  control::Publisher publisher_;
+  std::unique_ptr<LiftSession> lift_;
   std::vector<ImuFrame> standing_;
   kinematics::ImuRecording recording_;
   std::unique_ptr<kinematics::JointAngleEstimator> angles_from_imu_;
@@ -375,14 +478,41 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
     throw Error("--duration (" + fmt_seconds(options.duration_s) + ") must be longer than the standing window (" +
                 fmt_seconds(options.walker.stand_s) + ")");
   SimulationRun run(options, start_utc);
-  const int64_t period_ns = static_cast<int64_t>(std::llround(1e9 / options.walker.rate_hz));
+  const int per_sample = run.ticks_per_sample();
+  const double control_hz = options.walker.rate_hz * per_sample;
+  const int64_t period_ns = static_cast<int64_t>(std::llround(1e9 / control_hz));
   PeriodicSchedule schedule(clock, period_ns);
-  const int64_t n = static_cast<int64_t>(std::floor(options.duration_s * options.walker.rate_hz));
-  for (int64_t i = 0; i < n; ++i) {
-    if (i > 0) schedule.wait_next();
-    run.step(schedule.overruns());
+  const int64_t n = static_cast<int64_t>(std::floor(options.duration_s * options.walker.rate_hz)) * per_sample;
+  run.start_lift();
+  // An interrupt pauses (hold), lets the lift come to rest for kInterruptSettleS
+  // of session time, and ends the session cleanly: never mid-motion.
+  int64_t stop_at = n;
+  bool interrupted = false;
+  // Loop health is measured on the wall clock in real time; in batch runs the
+  // simulated clock never runs late, so the figures are zeros by construction.
+  control::LatenessHistogram lateness;
+  const int64_t stats_every = static_cast<int64_t>(std::llround(control_hz));
+  double tick_max_us = 0.0;
+  for (int64_t i = 0; i < stop_at; ++i) {
+    if (i > 0) lateness.add(schedule.wait_next());
+    const auto tick_start = options.realtime ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+    if (!interrupted && supervisor::shutdown_requested()) {
+      interrupted = true;
+      run.pause();
+      stop_at = std::min(n, i + static_cast<int64_t>(std::ceil(kInterruptSettleS * control_hz)));
+    }
+    const int64_t utime = static_cast<int64_t>(std::llround(static_cast<double>(i) * 1e6 / control_hz));
+    if (i % per_sample == 0) run.step(schedule.overruns());
+    else run.control_tick(utime);
+    if (options.realtime)
+      tick_max_us = std::max(
+          tick_max_us, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - tick_start).count());
+    if (i > 0 && i % stats_every == 0) {
+      run.publish_loop_stats(utime, schedule, lateness, tick_max_us);
+      tick_max_us = 0.0;
+    }
   }
-  return run.finish(std::time(nullptr));
+  return run.finish(std::time(nullptr), interrupted ? "interrupted" : "completed");
 }
 
 }  // namespace bws::session

@@ -5,23 +5,28 @@
 // Inputs : SimulateOptions (walker, IMU error model, mounting, seed, duration),
 //          a Clock (SimClock: as fast as possible; SteadyClock: real time) and
 //          the wall-clock start time (only for the folder name and manifest).
-// Outputs: a session folder (capture::SessionWriter) with, per 100 Hz sample,
+// Outputs: a session folder (capture::SessionWriter, fed through the
+//          MessageRing and its publisher thread) with, per 100 Hz sample,
 //          BWS_IMU (x5), BWS_TRUTH, BWS_FOOT; BWS_JOINTS from calibration on;
 //          BWS_GAIT_EVENT / BWS_GAIT_CYCLE as detected; BWS_TREADMILL at 10 Hz;
 //          BWS_PROTOCOL at the session's milestones (standing calibration,
-//          walking, end). Optionally the IMU stream as the documented CSV that
+//          walking, end); with a lift, the lift/force/treadmill channels,
+//          BWS_LIFT_PLAN and BWS_SAFETY (lift_session.hpp). Optionally the IMU stream as the documented CSV that
 //          `bws kinematics` reads.
 // The pipeline is the one a live session runs: the standing calibration is
 // taken from the first stand_s seconds as they arrive, then each sample is
 // turned into angles and pushed through the online segmenter.
 
 #include "core/clock.hpp"
+#include "session/simulation/lift_session.hpp"
 #include "core/mounting.hpp"
 #include "subject/imu_sim.hpp"
 #include "subject/walker.hpp"
 
 #include <array>
 #include <ctime>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +42,11 @@ struct SimulateOptions {
   std::string imu_csv;       // if set, also write the IMU stream here (kinematics CSV format)
   bool realtime = false;     // recorded in the manifest; pacing comes from the Clock
   std::string model_path;    // CoM-height LSTM; empty = no estimation hop
+  // The lift, its controller and the simulated plant; absent = sensing only.
+  // With a lift the session runs at the device's control rate (1 kHz) and the
+  // walker and IMUs at rate_hz, which must divide it.
+  std::optional<LiftSessionOptions> lift;
+  std::string live_lcm_url;  // also publish every message live on this LCM URL ("" = capture only)
 };
 
 struct SimulateSummary {
@@ -53,6 +63,10 @@ struct SimulateSummary {
   double prediction_rmse_mm = 0.0;       // predicted vs true CoM height over the predicted cycles
   double prediction_max_error_mm = 0.0;
   double handoff_median_ms = 0.0, handoff_max_ms = 0.0;  // submit -> prediction available (wall)
+  nlohmann::json lift;                   // LiftSession::summary(), null without a lift
+  int64_t ring_dropped = 0;              // messages the capture ring dropped (real time only)
+  std::string capture_error;             // non-empty: capture failed (the session held and ended)
+  std::string outcome;                   // "completed" or "interrupted" (SIGINT/SIGTERM)
 };
 
 SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std::time_t start_utc);

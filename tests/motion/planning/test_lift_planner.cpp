@@ -147,8 +147,12 @@ TEST(LiftPlanner, SameSeedGivesIdenticalBytesInAnyOrder) {
 TEST(LiftPlanner, RestartsAreDeterministicToo) {
   // A per-attempt budget far below the median need (to_rest: ~130 iterations)
   // makes the first attempts fail; a later attempt, with its own seed-derived
-  // streams, succeeds, and does so identically every time.
+  // streams, succeeds, and does so identically every time. The budget is
+  // sized for the gentler 3 m/s^2 / 60 m/s^3 limits, under which a move needs
+  // more iterations than 20.
   DeviceConfig c;
+  c.lift.accel_max_mps2 = 3.0;
+  c.lift.jerk_max_mps3 = 60.0;
   PlannerOptions o;
   o.max_iterations = 20;
   o.attempts = 100;

@@ -1,0 +1,142 @@
+#pragma once
+// The BWS lift controller: ONE control law covering constant BWS, VCHA and
+// their blend, plus the planned, hold and quick-stop modes (docs/motion.md).
+//
+// Inputs per tick:  time, the harness force (load cell), the VCHA trajectory
+//   sample, a planned-move sample (planned mode), and the envelope's output of
+//   the previous tick (commit()).
+// Output per tick:  a desired lift state (z, ż, z̈) for the safety envelope,
+//   the force target, the β and r in effect; fill() writes lift_command_t.
+//
+// The law (both parts run all the time):
+//   z_ref = β·z_V + (1-β)·z_a
+//   M·v̇_a + D·v_a = (1-w(β))·(r·m·g - F_f)              admittance, force error
+//   ż_a   = (1-w(β))·v_a + w(β)·(ż_cmd + K_t·(z_cmd - z_a)) + K_bc·(z_cmd - z_ref)
+// z_V: trajectory sample; F_f: load cell through a critically damped second-
+// order low-pass (two poles at force_filter_hz); z_cmd: what the
+// envelope commanded; w(β): quintic smoothstep from 0 at β ≤ β_track to 1 at
+// β = 1, so at β = 1 the force error is not integrated and z_a follows the lift
+// (anti-windup); K_bc: back-calculation of envelope clipping. β and r move
+// toward their targets at bounded rates, so every change is bumpless.
+//
+// Control thread: update()/commit()/fill() do not allocate or throw.
+
+#include "bws/lift_command_t.hpp"
+#include "core/device_config.hpp"
+#include "motion/braking.hpp"
+#include "motion/lift_trajectory.hpp"
+#include "motion/safety_envelope.hpp"
+
+#include <cstdint>
+
+namespace bws::motion {
+
+// Values match lift_command_t::MODE_*.
+enum class LiftMode : int8_t { Idle = 0, ConstantForce = 1, Vcha = 2, Blend = 3, Planned = 4, Hold = 5, QuickStop = 6 };
+const char* lift_mode_name(LiftMode mode);
+
+// The admittance (M, D) is designed from the harness stiffness k: the loop
+// M s^2 + D s + k gets a natural frequency w_n and damping ratio zeta, so
+// M = k / w_n^2 and D = 2 zeta k / w_n. Defaults: w_n = 70 rad/s, zeta = 0.7,
+// chosen on the reference plant (hardware/sim, 4 ms drive delay, 15 Hz servo):
+// 35 rad/s left 3.6-4.9 % of body weight of force ripple at 0.8-1.2 m/s,
+// 70 rad/s 1.5-2.6 % with the 25 Hz load-cell filter (tests/bench/control/
+// eval_tracking); the field defaults below are that design for k = 10 kN/m. The identification engineer calls admittance_for() with the
+// identified k (or sets M, D from an identified model).
+struct ControllerGains {
+  double harness_stiffness_npm = 10000.0;  // k: also sets the pretension stretch [N/m]
+  double admittance_mass_kg = 10000.0 / (70.0 * 70.0);    // M [kg]
+  double admittance_damping_nspm = 2.0 * 0.7 * 10000.0 / 70.0;  // D [N s/m]
+  double force_filter_hz = 25.0;           // load-cell filter: two poles at this frequency [Hz]
+  double tracking_gain = 20.0;             // K_t: admittance follows the lift near β = 1 [1/s]
+  double back_calculation_gain = 50.0;     // K_bc: envelope clipping fed back [1/s]
+  double tracking_blend_start = 0.9;       // β_track [1]
+  double beta_rate_per_s = 0.5;            // max |dβ/dt| [1/s]
+  double ratio_rate_per_s = 0.2;           // max |dr/dt| [1/s]
+  // Hold braking (quick stop uses the envelope limits). The jerk must be able
+  // to remove, quickly, the acceleration constant BWS may have when a fault
+  // strikes (up to the device's 8 m/s^2): at 10 m/s^3 a hold from -2.6 m/s^2
+  // took 0.26 s just to stop accelerating and the lift sank 66 mm.
+  double hold_accel_mps2 = 2.0;
+  double hold_jerk_mps3 = 100.0;
+  double body_mass_kg = 75.0;              // m of the subject [kg]
+  double gravity_mps2 = 9.81;
+};
+// Throws bws::Error naming the field.
+void validate(const ControllerGains& gains);
+
+inline constexpr double kDefaultAdmittanceBandwidth = 70.0;  // w_n [rad/s]
+inline constexpr double kDefaultAdmittanceDamping = 0.7;     // zeta [1]
+// `base` with k, M and D set for the given harness stiffness.
+ControllerGains admittance_for(double harness_stiffness_npm, double bandwidth_rad_s = kDefaultAdmittanceBandwidth,
+                               double damping_ratio = kDefaultAdmittanceDamping, const ControllerGains& base = {});
+
+struct ControllerInput {
+  double t_s = 0.0;
+  double force_n = 0.0;
+  bool force_valid = false;
+  TrajectorySample vcha;     // trajectory sample at t_s
+  LiftRequest planned;       // planned-move sample at t_s (planned mode)
+  bool planned_valid = false;
+};
+
+struct ControllerOutput {
+  LiftRequest desired;          // to the envelope
+  LiftMode mode = LiftMode::Idle;
+  double beta = 0.0;            // β in effect
+  double support_ratio = 0.0;   // r in effect
+  double force_target_n = 0.0;  // r m g
+  double force_filtered_n = 0.0;
+  bool vcha_missing = false;    // β > 0 but no trajectory: the VCHA part held the lift position
+};
+
+class BwsController {
+ public:
+  // lift: the envelope's limits (quick stop brakes with them); period_s: control period.
+  BwsController(const ControllerGains& gains, const LiftLimits& lift, double period_s);
+
+  // Starts at rest at the lift's position in Idle; β = 0, the admittance at the lift.
+  void reset(const MotionState& lift, double support_ratio = 0.0);
+
+  // Commands from the session (protocol, console, supervisor). β and r are
+  // clamped to [0, 1]; a non-finite value or an unknown mode is ignored and
+  // false is returned.
+  bool set_mode(LiftMode mode);
+  bool set_beta(double beta);             // blend target for LiftMode::Blend
+  bool set_support_ratio(double ratio);
+
+  ControllerOutput update(const ControllerInput& in);
+  // What the envelope made of this tick's request.
+  void commit(const LiftEnvelopeResult& envelope);
+  void fill(lift_command_t& msg, int64_t utime, const ControllerOutput& out, const LiftEnvelopeResult& env) const;
+
+  LiftMode mode() const { return mode_; }
+  double admittance_position() const { return z_a_; }
+  const ControllerGains& gains() const { return gains_; }
+
+ private:
+  static bool law_mode(LiftMode m) {
+    return m == LiftMode::ConstantForce || m == LiftMode::Vcha || m == LiftMode::Blend;
+  }
+  double beta_target() const;
+  LiftRequest run_law(const ControllerInput& in, double beta_rate, double force_error, ControllerOutput& out);
+
+  ControllerGains gains_;
+  LiftLimits lift_;
+  double dt_;
+  double filter_alpha_;
+  LiftMode mode_ = LiftMode::Idle;
+  LiftMode last_mode_ = LiftMode::Idle;
+  double beta_user_ = 0.0, beta_ = 0.0;
+  double ratio_target_ = 0.0, ratio_ = 0.0;
+  double force_stage_ = 0.0, force_f_ = 0.0;  // the two filter stages
+  bool force_init_ = false;
+  double z_a_ = 0.0, v_a_ = 0.0;
+  double z_ref_ = 0.0;
+  MotionState cmd_;       // last commanded (envelope output)
+  RestProfile brake_;     // hold / quick stop / idle
+  double brake_t0_ = 0.0;
+  bool braking_ = false;
+};
+
+}  // namespace bws::motion

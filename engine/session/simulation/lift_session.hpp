@@ -1,0 +1,117 @@
+#pragma once
+// The lift part of a simulated session: the workflow around the control loop
+// (DESIGN.md §6, issue "motion"): the lift starts parked with the harness
+// barely taut; an OMPL-planned move takes it to the start of tracking (the
+// harness pretension for the chosen support); constant BWS holds the subject
+// through the standing calibration; when walking starts, the chosen strategy
+// runs (constant BWS at r, VCHA, or the blend β), the belt ramps up; at the
+// end the lift holds. Faults can be injected at given times.
+//
+// Inputs : the plant (PlantLink: devices, physics, truth, fault switches),
+//          walker samples, IMU arrivals, cycle ends and CoM predictions from
+//          the sensing side, control ticks.
+// Outputs: everything through the LiftLoop's ring; BWS_LIFT_PLAN per plan;
+//          a summary for the manifest (tracking and force errors vs truth,
+//          safety transitions, refused predictions).
+
+#include "core/device_config.hpp"
+#include "motion/bws_controller.hpp"
+#include "motion/planning/lift_planner.hpp"
+#include "session/lift/lift_loop.hpp"
+#include "session/simulation/plant_link.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace bws::session {
+
+enum class Strategy { ConstantBws, Vcha, Blend };
+const char* strategy_name(Strategy s);
+Strategy parse_strategy(const std::string& name);  // "constant", "vcha", "blend"; throws bws::Error
+
+struct ScheduledFault {
+  double t_s = 0.0;
+  std::string name;  // a PlantLink fault, or one of the session's: imu_dropout, prediction_missing, script_error
+};
+// "NAME@T" -> {T, NAME}; throws bws::Error naming the text.
+ScheduledFault parse_scheduled_fault(const std::string& text);
+
+struct LiftSessionOptions {
+  Strategy strategy = Strategy::ConstantBws;
+  double support_ratio = 0.2;   // r (constant BWS part)
+  double beta = 0.5;            // β for the blend
+  double height_offset_m = 0.0; // VCHA trajectory offset
+  DeviceConfig device;          // validated by the caller (load_device_config) or the built-in reference
+  motion::ControllerGains gains;  // body mass is set from the subject
+  double publish_rate_hz = 100.0;
+  std::vector<ScheduledFault> faults;
+  PlantFactory make_plant;      // required
+};
+
+// What the workflow needs of the subject.
+struct LiftSubject {
+  double mass_kg = 75.0;
+  double height_m = 1.70;
+  double standing_pelvis_m = 0.95;
+  double stand_s = 3.0;        // walking starts here
+  double speed_mps = 1.0;      // belt speed while walking
+};
+
+class LiftSession {
+ public:
+  LiftSession(const LiftSessionOptions& options, const LiftSubject& subject, uint64_t seed,
+              control::MessageRing& ring);
+  ~LiftSession();
+
+  double control_rate_hz() const { return options_.device.control.rate_hz; }
+  // Devices up, the first planned move made. Session thread, before the first tick.
+  void start(int64_t t_us);
+  void on_walker_sample(double t_s, double com_height_m);
+  void on_imu_samples(int64_t t_us, const std::array<bool, kNumSegments>& valid);
+  void on_cycle_end(int64_t t_us);
+  void on_prediction(const com_prediction_t& prediction, double cycle_start_s, int64_t t_us);
+  // One control tick at t_us, then the world advances one period.
+  void tick(int64_t t_us);
+  // Operator requests (SIGINT/SIGTERM come here as pause).
+  void pause() { loop_->operator_pause(); }
+  void stop() { loop_->operator_stop(); }
+  void end(int64_t t_us);  // the session is ending: hold
+
+  supervisor::SafeState safety_state() const { return loop_->safety_state(); }
+  const LiftLoop& loop() const { return *loop_; }
+  const PlantLink& plant() const { return *plant_; }
+  nlohmann::json summary() const;
+
+ private:
+  void apply_due_faults(double t_s);
+  void plan_pretension(int64_t t_us);
+
+  LiftSessionOptions options_;
+  LiftSubject subject_;
+  uint64_t seed_;
+  control::MessageRing& ring_;
+  std::unique_ptr<PlantLink> plant_;
+  std::unique_ptr<LiftLoop> loop_;
+  std::unique_ptr<planning::LiftPlanner> planner_;
+  double period_s_;
+  size_t next_fault_ = 0;
+  bool imus_dropped_ = false, predictions_dropped_ = false;
+  bool walking_ = false, ending_ = false;
+  int32_t plans_ = 0;
+  double plan_ms_ = 0.0;  // planning time of the pretension move (wall, for the record)
+  // Scoring against the plant's truth.
+  double sum_sq_force_truth_ = 0.0;
+  long n_force_truth_ = 0;
+  double min_force_n_ = 1e300;
+  double lowest_lift_drop_m_ = 0.0;  // most the lift fell below its position at a fault
+  double fault_lift_m_ = 0.0;
+  bool faulted_ = false;
+  double min_force_after_fault_n_ = 1e300;
+  std::vector<std::string> applied_faults_;
+};
+
+}  // namespace bws::session
