@@ -31,8 +31,9 @@ void print_lift_summary(const nlohmann::json& j) {
   if (j["true_force_error_rms_pct_bw"].is_number())
     std::printf("constant-BWS force error: %.2f %% of body weight RMS\n", num("true_force_error_rms_pct_bw"));
   if (j.contains("lift_drop_after_fault_mm"))
-    std::printf("after the first fault: lift fell at most %.2f mm, harness force at least %.1f N\n",
-                num("lift_drop_after_fault_mm"), num("min_force_after_fault_n"));
+    std::printf("after the first fault: lift fell at most %.2f mm below its pre-fault gait trough (%.2f mm below its "
+                "position at the fault), harness force at least %.1f N\n",
+                num("lift_drop_after_fault_mm"), num("lift_drop_below_fault_position_mm"), num("min_force_after_fault_n"));
 }
 
 }  // namespace

@@ -17,7 +17,7 @@ struct LiftLimits {
   double position_max_m = 1.60;    // highest [m]
   double speed_max_mps = 0.50;     // [m/s]
   double accel_max_mps2 = 8.0;     // [m/s^2] (following the CoM at 1.2 m/s needs ~0.5 g peaks)
-  double jerk_max_mps3 = 150.0;    // [m/s^3]
+  double jerk_max_mps3 = 300.0;    // [m/s^3]
   double rated_force_n = 1500.0;   // lift drive continuous rating [N]
   double park_position_m = 1.40;   // where the lift waits with no patient [m]
   double end_stop_margin_m = 0.02; // planned moves keep this far from the end stops [m]

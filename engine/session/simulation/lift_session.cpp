@@ -167,6 +167,9 @@ void LiftSession::apply_due_faults(double t_s) {
     if (!faulted_) {
       faulted_ = true;
       fault_lift_m_ = plant_->true_lift_position_m();
+      fault_floor_m_ = fault_lift_m_;
+      for (double z : floor_bucket_m_)
+        if (z > 0.0) fault_floor_m_ = std::min(fault_floor_m_, z);
     }
   }
 }
@@ -188,8 +191,20 @@ void LiftSession::tick(int64_t t_us) {
       ++n_force_truth_;
     }
   }
+  const double z = plant_->true_lift_position_m();
+  if (!faulted_) {
+    // Sliding minimum over the last 2 s in 100 ms buckets (no allocation).
+    const int64_t bucket = t_us / 100000;
+    auto& slot = floor_bucket_m_[static_cast<size_t>(bucket % kFloorBuckets)];
+    if (bucket != floor_bucket_index_) {
+      slot = z;
+      floor_bucket_index_ = bucket;
+    }
+    slot = std::min(slot, z);
+  }
   if (faulted_) {
-    lowest_lift_drop_m_ = std::max(lowest_lift_drop_m_, fault_lift_m_ - plant_->true_lift_position_m());
+    lowest_lift_drop_m_ = std::max(lowest_lift_drop_m_, fault_floor_m_ - z);
+    lowest_below_fault_m_ = std::max(lowest_below_fault_m_, fault_lift_m_ - z);
     min_force_after_fault_n_ = std::min(min_force_after_fault_n_, f);
   }
 }
@@ -226,7 +241,8 @@ nlohmann::json LiftSession::summary() const {
       {"faults", applied_faults_},
   };
   if (faulted_) {
-    j["lift_drop_after_fault_mm"] = lowest_lift_drop_m_ * 1e3;
+    j["lift_drop_after_fault_mm"] = lowest_lift_drop_m_ * 1e3;  // below the gait trough of the 2 s before the fault
+    j["lift_drop_below_fault_position_mm"] = lowest_below_fault_m_ * 1e3;
     j["min_force_after_fault_n"] = min_force_after_fault_n_;
   }
   return j;

@@ -107,8 +107,16 @@ class LiftSession {
   double sum_sq_force_truth_ = 0.0;
   long n_force_truth_ = 0;
   double min_force_n_ = 1e300;
-  double lowest_lift_drop_m_ = 0.0;  // most the lift fell below its position at a fault
-  double fault_lift_m_ = 0.0;
+  // How far the lift fell after the first fault. Force control moves the lift
+  // with the pelvis (±2 cm per step), so the reference is the lowest the lift
+  // went in the last kGaitFloorS before the fault (the gait trough), and the
+  // drop below the position at the fault itself is reported alongside.
+  static constexpr int kFloorBuckets = 20;  // 20 x 100 ms
+  std::array<double, kFloorBuckets> floor_bucket_m_{};
+  int64_t floor_bucket_index_ = -1;
+  double lowest_lift_drop_m_ = 0.0;        // below the pre-fault gait floor
+  double lowest_below_fault_m_ = 0.0;      // below the position at the fault
+  double fault_lift_m_ = 0.0, fault_floor_m_ = 0.0;
   bool faulted_ = false;
   double min_force_after_fault_n_ = 1e300;
   std::vector<std::string> applied_faults_;
