@@ -9,6 +9,7 @@
 #include "hardware/sim/sim_rig.hpp"
 #include "hardware/simcan/can_rig.hpp"
 #include "hardware/simcan/udp_rig.hpp"
+#include "session/lift/gains_file.hpp"
 #include "session/simulation/simulate.hpp"
 #include "session/supervisor/shutdown.hpp"
 
@@ -74,6 +75,7 @@ int cmd_simulate(const std::vector<std::string>& argv) {
                       {"support-ratio", "R", "share of body weight constant BWS holds", "0.2"},
                       {"beta", "B", "blend: 0 = constant BWS, 1 = VCHA", "0.5"},
                       {"height-offset", "M", "VCHA lift trajectory offset", "0"},
+                      {"gains", "GAINS.json", "controller gains from `bws identify` (default: designed for 10 kN/m)", ""},
                       {"device", "FILE.json", "device config (limits, watchdogs); default: the reference lift, "
                                               "hardware/devices/reference_lift.json", ""},
                       {"drive", "KIND", "the lift's world: sim (devices straight on the plant) | virtual (the CANopen "
@@ -140,6 +142,7 @@ int cmd_simulate(const std::vector<std::string>& argv) {
     lift.beta = args.number_in("beta", 0.0, 1.0);
     lift.height_offset_m = args.number_in("height-offset", -0.2, 0.2);
     if (args.has("device")) lift.device = load_device_config(args.str("device"));
+    if (args.has("gains")) lift.gains = session::read_gains_file(args.str("gains"));
     const std::string drive = args.str("drive");
     if (drive == "sim") {
       lift.make_plant = sim::make_sim_rig;

@@ -15,6 +15,7 @@ int cmd_train(const std::vector<std::string>& args);
 int cmd_eval(const std::vector<std::string>& args);
 int cmd_estimate(const std::vector<std::string>& args);
 int cmd_can(const std::vector<std::string>& args);
+int cmd_identify(const std::vector<std::string>& args);
 int cmd_sim_drive(const std::vector<std::string>& args);
 
 }  // namespace bws::app

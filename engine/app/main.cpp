@@ -28,6 +28,7 @@ const Command kCommands[] = {
     {"train", "train the CoM-height LSTM", bws::app::cmd_train},
     {"eval", "accuracy of a model on a dataset, against the template baseline", bws::app::cmd_eval},
     {"estimate", "next-cycle CoM height from hip and knee angles (CSV in, CSV out)", bws::app::cmd_estimate},
+    {"identify", "harness/lift identification (Ceres) from step and sweep responses, and the gains", bws::app::cmd_identify},
     {"can", "CAN commissioning: decoded CANopen trace, SDO read/write", bws::app::cmd_can},
     {"sim-drive", "the simulated lift, treadmill and load cell as a separate process on the UDP CAN bridge",
      bws::app::cmd_sim_drive},

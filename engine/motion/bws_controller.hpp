@@ -37,16 +37,19 @@ const char* lift_mode_name(LiftMode mode);
 
 // The admittance (M, D) is designed from the harness stiffness k: the loop
 // M s^2 + D s + k gets a natural frequency w_n and damping ratio zeta, so
-// M = k / w_n^2 and D = 2 zeta k / w_n. Defaults: w_n = 70 rad/s, zeta = 0.7,
-// chosen on the reference plant (hardware/sim, 4 ms drive delay, 15 Hz servo):
-// 35 rad/s left 3.6-4.9 % of body weight of force ripple at 0.8-1.2 m/s,
-// 70 rad/s 1.5-2.6 % with the 25 Hz load-cell filter (tests/bench/control/
-// eval_tracking); the field defaults below are that design for k = 10 kN/m. The identification engineer calls admittance_for() with the
+// M = k / w_n^2 and D = 2 zeta k / w_n. Defaults: w_n = 55 rad/s, zeta = 0.8,
+// chosen on the reference plant (hardware/sim, 4 ms drive delay, 15 Hz servo)
+// with the identified k: 35 rad/s left 3.6-4.9 % of body weight of force
+// ripple at 0.8-1.2 m/s, 55 rad/s 1.6-2.9 %, 62.5 rad/s 1.5-2.6 %, and at
+// 67 rad/s the loop starts to ring (jerk-limited on most ticks, 3.4-4.2 %):
+// 55 keeps a margin to that edge (tests/bench/control/eval_tracking). The
+// field defaults below are that design for a nominal k = 10 kN/m; `bws
+// identify` writes the design for the identified k. The identification engineer calls admittance_for() with the
 // identified k (or sets M, D from an identified model).
 struct ControllerGains {
   double harness_stiffness_npm = 10000.0;  // k: also sets the pretension stretch [N/m]
-  double admittance_mass_kg = 10000.0 / (70.0 * 70.0);    // M [kg]
-  double admittance_damping_nspm = 2.0 * 0.7 * 10000.0 / 70.0;  // D [N s/m]
+  double admittance_mass_kg = 10000.0 / (55.0 * 55.0);    // M [kg]
+  double admittance_damping_nspm = 2.0 * 0.8 * 10000.0 / 55.0;  // D [N s/m]
   double force_filter_hz = 25.0;           // load-cell filter: two poles at this frequency [Hz]
   double tracking_gain = 20.0;             // K_t: admittance follows the lift near β = 1 [1/s]
   double back_calculation_gain = 50.0;     // K_bc: envelope clipping fed back [1/s]
@@ -65,8 +68,8 @@ struct ControllerGains {
 // Throws bws::Error naming the field.
 void validate(const ControllerGains& gains);
 
-inline constexpr double kDefaultAdmittanceBandwidth = 70.0;  // w_n [rad/s]
-inline constexpr double kDefaultAdmittanceDamping = 0.7;     // zeta [1]
+inline constexpr double kDefaultAdmittanceBandwidth = 55.0;  // w_n [rad/s]
+inline constexpr double kDefaultAdmittanceDamping = 0.8;     // zeta [1]
 // `base` with k, M and D set for the given harness stiffness.
 ControllerGains admittance_for(double harness_stiffness_npm, double bandwidth_rad_s = kDefaultAdmittanceBandwidth,
                                double damping_ratio = kDefaultAdmittanceDamping, const ControllerGains& base = {});

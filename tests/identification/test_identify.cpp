@@ -2,7 +2,7 @@
 // 5 % under the load cell's noise (the target of docs/identification.md).
 #include "identification/identify.hpp"
 #include "identification/lift_model.hpp"
-#include "plant_experiment.hpp"
+#include "hardware/sim/identification_experiment.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,9 +15,9 @@ namespace {
 double rel(double est, double truth) { return std::fabs(est - truth) / truth; }
 
 TEST(Identify, RecoversTheReferencePlantWithinFivePercent) {
-  test::Experiment e;
+  sim::Experiment e;
   e.plant.seed = 1;
-  const std::vector<ResponseRecord> records{test::run_step(e), test::run_sweep(e)};
+  const std::vector<ResponseRecord> records{sim::run_step(e), sim::run_sweep(e)};
   const IdentifiedPlant m = identify(records);
   const sim::PlantParameters& t = e.plant;
   EXPECT_LT(rel(m.harness.stiffness_n_per_m, t.harness.stiffness_n_per_m), 0.05) << m.harness.stiffness_n_per_m;
@@ -33,8 +33,8 @@ TEST(Identify, RecoversTheReferencePlantWithinFivePercent) {
 }
 
 TEST(Identify, HuberLossKeepsTheHarnessFitThroughForceSpikes) {
-  test::Experiment e;
-  ResponseRecord r = test::run_sweep(e);
+  sim::Experiment e;
+  ResponseRecord r = sim::run_sweep(e);
   for (size_t i = 300; i < r.t_s.size(); i += 97) r.measured_force_n[i] += 150.0;  // 1 % glitches
   IdentificationOptions plain, robust;
   robust.huber_n = 3.0;
@@ -48,9 +48,9 @@ TEST(Identify, HuberLossKeepsTheHarnessFitThroughForceSpikes) {
 }
 
 TEST(LiftModel, SimulationWithTheTrueParametersReproducesTheEncoder) {
-  test::Experiment e;
+  sim::Experiment e;
   e.plant.load_cell.noise_sd_n = 0.0;
-  const ResponseRecord r = test::run_step(e);
+  const ResponseRecord r = sim::run_step(e);
   const sim::LiftParameters& l = e.plant.lift;
   const double p[kNumLiftParams] = {l.transport_delay_s,
                                     l.servo_bandwidth_hz,

@@ -156,7 +156,7 @@ ForceFigures constant_bws_error(double stiffness_npm) {
 TEST(Controller, ConstantBwsRegulatesTheSupportForce) {
   // Over the harness range the brief names. The passive harness (lift held)
   // sees k * 1 cm of force amplitude from the pelvis (RMS k * 1 cm / sqrt 2);
-  // the admittance loop designed for w_n = 70 rad/s, zeta = 0.7 (defaults) has
+  // the admittance loop designed for w_n = 55 rad/s, zeta = 0.8 (defaults) has
   // |S| below 0.6 at the 11.4 rad/s double bump, whatever k is.
   for (double k : {5000.0, 10000.0, 20000.0}) {
     const ForceFigures f = constant_bws_error(k);

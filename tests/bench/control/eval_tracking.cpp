@@ -4,10 +4,12 @@
 // a healthy and a hemiplegic subject. A benchmark program, not a test: it
 // prints figures.
 //
-//   eval_tracking [--duration S] [--seeds N] [--mass KG] [--model PATH]
+//   eval_tracking [--duration S] [--seeds N] [--mass KG] [--model PATH] [--gains GAINS.json]
+//                 [--device FILE.json] [--force-filter HZ]
 //                 [--admittance-mass KG] [--admittance-damping NS/M] [--stiffness N/M]
 #include "core/device_config.hpp"
 #include "hardware/sim/sim_rig.hpp"
+#include "session/lift/gains_file.hpp"
 #include "session/simulation/simulate.hpp"
 #include "support/temp_dir.hpp"
 
@@ -37,7 +39,8 @@ int main(int argc, char** argv) {
   const int seeds = static_cast<int>(arg(argc, argv, "--seeds", 2));
   const double mass = arg(argc, argv, "--mass", 75.0);
   const std::string model = sarg(argc, argv, "--model", BWS_DEFAULT_MODEL);
-  motion::ControllerGains gains;
+  const std::string gains_file = sarg(argc, argv, "--gains", "");
+  motion::ControllerGains gains = gains_file.empty() ? motion::ControllerGains{} : session::read_gains_file(gains_file);
   gains.admittance_mass_kg = arg(argc, argv, "--admittance-mass", gains.admittance_mass_kg);
   gains.admittance_damping_nspm = arg(argc, argv, "--admittance-damping", gains.admittance_damping_nspm);
   gains.harness_stiffness_npm = arg(argc, argv, "--stiffness", gains.harness_stiffness_npm);

@@ -6,7 +6,7 @@
 //   eval_identification [n_seeds=5] [--no-pelvis] [--noise SIGMA_N] [--mass KG] [--delay MS]
 #include "identification/gains.hpp"
 #include "identification/identify.hpp"
-#include "../../identification/plant_experiment.hpp"
+#include "hardware/sim/identification_experiment.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
       n_seeds = std::atoi(argv[i]);
     }
   }
-  id::test::Experiment e;
+  bws::sim::Experiment e;
   e.with_pelvis = with_pelvis;
   if (noise_n >= 0.0) e.plant.load_cell.noise_sd_n = noise_n;
   if (mass_kg > 0.0) e.plant.body.mass_kg = mass_kg;
@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
   double worst_k = 0, worst_c = 0, worst_d = 0;
   for (int seed = 1; seed <= n_seeds; ++seed) {
     e.plant.seed = static_cast<uint64_t>(seed);
-    const std::vector<id::ResponseRecord> records{id::test::run_step(e), id::test::run_sweep(e)};
+    const std::vector<id::ResponseRecord> records{bws::sim::run_step(e), bws::sim::run_sweep(e)};
     const auto t0 = std::chrono::steady_clock::now();
     const id::IdentifiedPlant m = id::identify(records);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,4 +1,4 @@
-#include "plant_experiment.hpp"
+#include "hardware/sim/identification_experiment.hpp"
 
 #include "core/device_config.hpp"
 #include "hardware/sim/plant.hpp"
@@ -7,7 +7,7 @@
 #include <cmath>
 #include <functional>
 
-namespace bws::identification::test {
+namespace bws::sim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -15,7 +15,7 @@ constexpr double kDt = 1e-3;
 
 // Runs the plant: settle at the start height, then record duration_s while the
 // target follows z0 + offset(t) (t from the record start), with its derivative as feed-forward.
-ResponseRecord run(const Experiment& e, const char* name, double duration_s,
+identification::ResponseRecord run(const Experiment& e, const char* name, double duration_s,
                    const std::function<double(double)>& offset, bool feed_forward) {
   const double z0 = lift_height_for_support(e.plant, e.support_force_n);
   sim::Plant plant(e.plant, DeviceConfig{}, z0);
@@ -25,7 +25,7 @@ ResponseRecord run(const Experiment& e, const char* name, double duration_s,
     plant.lift().set_target(z0, 0.0);
     plant.step(kDt);
   }
-  ResponseRecord r;
+  identification::ResponseRecord r;
   r.name = name;
   const auto n = static_cast<size_t>(std::lround(duration_s / kDt));
   for (size_t i = 0; i < n; ++i) {
@@ -53,12 +53,12 @@ double lift_height_for_support(const sim::PlantParameters& p, double support_for
   return p.body.standing_com_height_m + p.harness.rest_length_m + support_force_n / series;
 }
 
-ResponseRecord run_step(const Experiment& e) {
+identification::ResponseRecord run_step(const Experiment& e) {
   const double lead = e.lead_s, step = e.step_m;
   return run(e, "step", e.step_record_s, [lead, step](double t) { return t >= lead ? step : 0.0; }, false);
 }
 
-ResponseRecord run_sweep(const Experiment& e) {
+identification::ResponseRecord run_sweep(const Experiment& e) {
   const double lead = e.lead_s, f0 = e.sweep_f0_hz, T = e.sweep_s;
   const double rate = std::log(e.sweep_f1_hz / f0) / T;
   const double a0 = e.sweep_amplitude_m, amax = e.sweep_accel_mps2;
@@ -74,4 +74,4 @@ ResponseRecord run_sweep(const Experiment& e) {
   return run(e, "sweep", lead + T + 0.3, offset, true);
 }
 
-}  // namespace bws::identification::test
+}  // namespace bws::sim

@@ -8,7 +8,7 @@
 #include "hardware/sim/plant_parameters.hpp"
 #include "identification/response_record.hpp"
 
-namespace bws::identification::test {
+namespace bws::sim {
 
 struct Experiment {
   sim::PlantParameters plant = sim::PlantParameters::reference();
@@ -27,7 +27,7 @@ struct Experiment {
 // The lift height at which the standing subject's harness carries support_force_n.
 double lift_height_for_support(const sim::PlantParameters& p, double support_force_n);
 
-ResponseRecord run_step(const Experiment& e);
-ResponseRecord run_sweep(const Experiment& e);
+identification::ResponseRecord run_step(const Experiment& e);
+identification::ResponseRecord run_sweep(const Experiment& e);
 
-}  // namespace bws::identification::test
+}  // namespace bws::sim

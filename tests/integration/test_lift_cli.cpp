@@ -1,0 +1,98 @@
+// `bws simulate --lift`, `bws identify` and their bad input, driven as a user
+// drives them: the lift session's manifest figures, the identification's
+// gains file feeding a session, and one-line errors that name what is wrong.
+#include "cli_runner.hpp"
+
+#include <nlohmann/json.hpp>
+
+using namespace bws_cli;
+
+namespace {
+
+nlohmann::json manifest(const std::string& stdout_text) {
+  return nlohmann::json::parse(slurp(fs::path(last_line(stdout_text)) / "manifest.json"));
+}
+
+}  // namespace
+
+TEST(LiftCli, ConstantBwsSessionHoldsTheSupportAndRecordsTheLiftChannels) {
+  const fs::path out = fresh_dir("lift_cli_constant");
+  const CliResult r = run("simulate --lift constant --support-ratio 0.4 --profile hemiplegic --duration 12 --out " +
+                          out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json m = manifest(r.out);
+  const auto& lift = m["lift"];
+  EXPECT_EQ(lift["strategy"], "constant");
+  EXPECT_EQ(lift["final_safety_state"], "normal");
+  EXPECT_EQ(lift["plans"], 1);  // the pretension move
+  // Body weight 70 kg x 9.81: the force error stays within a few per cent (docs/lift-session.md).
+  EXPECT_LT(lift["true_force_error_rms_pct_bw"].get<double>(), 4.0);
+  EXPECT_GT(lift["min_harness_force_walking_n"].get<double>(), 0.5 * 0.4 * 70 * 9.81);
+  const fs::path csv = fs::path(last_line(r.out)) / "csv";
+  for (const char* ch : {"BWS_LIFT_CMD", "BWS_LIFT_STATE", "BWS_FORCE", "BWS_LIFT_PLAN", "BWS_SAFETY", "BWS_LOOP"})
+    EXPECT_TRUE(fs::exists(csv / (std::string(ch) + ".csv"))) << ch;
+}
+
+TEST(LiftCli, AFaultHoldsTheLiftAndIsRecordedWithItsCause) {
+  const fs::path out = fresh_dir("lift_cli_fault");
+  const CliResult r = run("simulate --lift constant --support-ratio 0.4 --duration 8 --fault load_cell_stuck@5 --out " +
+                          out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json m = manifest(r.out);
+  EXPECT_EQ(m["lift"]["final_safety_state"], "hold");
+  EXPECT_LE(m["lift"]["lift_drop_after_fault_mm"].get<double>(), 10.0);
+  const std::string safety = slurp(fs::path(last_line(r.out)) / "csv" / "BWS_SAFETY.csv");
+  EXPECT_NE(safety.find("load cell stuck at"), std::string::npos);
+}
+
+TEST(LiftCli, IdentifiedGainsFeedASession) {
+  const fs::path out = fresh_dir("lift_cli_identify");
+  const std::string gains = (out / "gains.json").string();
+  CliResult r = run("identify --sim --out " + gains);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json g = nlohmann::json::parse(slurp(gains));
+  // The reference plant's harness is 8000 N/m, 400 N s/m, 4 ms (docs/plant.md); 5 % is the target.
+  EXPECT_NEAR(g["identified"]["harness_stiffness_npm"].get<double>(), 8000.0, 400.0);
+  EXPECT_NEAR(g["identified"]["harness_damping_nspm"].get<double>(), 400.0, 20.0);
+  EXPECT_NEAR(g["identified"]["delay_s"].get<double>(), 0.004, 0.0002);
+  EXPECT_DOUBLE_EQ(g["controller"]["harness_stiffness_npm"].get<double>(),
+                   g["identified"]["harness_stiffness_npm"].get<double>());
+  r = run("simulate --lift constant --duration 6 --gains " + gains + " --out " + out.string());
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
+TEST(LiftCli, BadInputGetsOneLineThatNamesIt) {
+  const fs::path out = fresh_dir("lift_cli_bad");
+  CliResult r = run("simulate --lift sideways --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bws simulate: --lift: unknown BWS strategy 'sideways' (expected constant, vcha or blend)\n");
+  r = run("simulate --lift constant --fault gremlins@3 --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unknown fault 'gremlins'"), std::string::npos) << r.err;
+  r = run("simulate --lift constant --fault load_cell_stuck --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("must read NAME@SECONDS"), std::string::npos) << r.err;
+  r = run("simulate --fault load_cell_stuck@3 --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bws simulate: --fault needs --lift\n");
+  const std::string bad_gains = (out / "bad.json").string();
+  std::ofstream(bad_gains) << R"({"format": "bws-gains-1", "controller": {"harness_stiffness_npm": -3}})";
+  r = run("simulate --lift constant --gains " + bad_gains + " --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "bws simulate: " + bad_gains +
+                       ": controller.harness_stiffness_npm must be a positive number, got -3\n");
+  const std::string bad_device = (out / "device.json").string();
+  std::ofstream(bad_device) << R"({"name": "x"})";
+  r = run("simulate --lift constant --device " + bad_device + " --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(bad_device), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("missing key"), std::string::npos) << r.err;
+  r = run("identify --sim --record x.csv");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bws identify: give either --record FILE[,FILE] or --sim\n");
+  const std::string record = (out / "record.csv").string();
+  std::ofstream(record) << "t_s,commanded_position_m\n0,1\n";
+  r = run("identify --record " + record);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "bws identify: " + record + ":1: missing column 'commanded_velocity_mps' (header: t_s,commanded_position_m)\n");
+}
