@@ -53,6 +53,8 @@ void validate(const ControllerGains& g) {
   require_positive(g.ratio_rate_per_s, "ratio_rate_per_s");
   require_positive(g.hold_accel_mps2, "hold_accel_mps2");
   require_positive(g.hold_jerk_mps3, "hold_jerk_mps3");
+  if (!(std::isfinite(g.slack_guard_n) && g.slack_guard_n >= 0.0))
+    throw Error("controller gains: slack_guard_n must be >= 0, got " + std::to_string(g.slack_guard_n));
   require_positive(g.body_mass_kg, "body_mass_kg");
   require_positive(g.gravity_mps2, "gravity_mps2");
   if (!(g.tracking_blend_start >= 0.0 && g.tracking_blend_start < 1.0))
@@ -85,6 +87,8 @@ void BwsController::reset(const MotionState& lift, double support_ratio) {
   z_a_ = lift.z;
   v_a_ = 0.0;
   z_ref_ = lift.z;
+  z_g_ = lift.z;
+  v_g_ = 0.0;
   beta_ = 0.0;
   ratio_ = ratio_target_ = std::clamp(support_ratio, 0.0, 1.0);
   force_init_ = false;
@@ -142,6 +146,30 @@ LiftRequest BwsController::run_law(const ControllerInput& in, double beta_rate, 
     av = in.vcha.a;
   } else if (b > 0.0) {
     out.vcha_missing = true;
+  }
+  // Slack guard: VCHA follows the *predicted* CoM with only the pretension
+  // stretch, so a pelvis above the prediction slackens the harness. The guard
+  // is a second admittance (the force loop's M and D) that regulates the
+  // filtered force to slack_guard_n and may only ever *raise* the VCHA path:
+  // while the force is above the guard it rides on the path (z_g = zv, same
+  // velocity), so it takes over at once, bumplessly, when the force falls.
+  if (g.slack_guard_n > 0.0 && force_init_ && std::isfinite(force_f_) && b > 0.0) {
+    const double ag = ((g.slack_guard_n - force_f_) - g.admittance_damping_nspm * (v_g_ - vv)) /
+                      g.admittance_mass_kg;
+    v_g_ += ag * dt_;
+    z_g_ += v_g_ * dt_;
+    if (z_g_ <= zv) {
+      z_g_ = zv;
+      v_g_ = vv;
+    } else {
+      zv = z_g_;
+      vv = v_g_;
+      av = ag;
+      out.slack_guard = true;
+    }
+  } else {
+    z_g_ = zv;
+    v_g_ = vv;
   }
 
   LiftRequest r;

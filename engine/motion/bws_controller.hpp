@@ -60,6 +60,17 @@ struct ControllerGains {
   // to remove, quickly, the acceleration constant BWS may have when a fault
   // strikes (up to the device's 8 m/s^2): at 10 m/s^3 a hold from -2.6 m/s^2
   // took 0.26 s just to stop accelerating and the lift sank 66 mm.
+  // Slack guard of the VCHA part (see run_law): the filtered harness force
+  // VCHA may not go below; the path is raised by a force admittance until
+  // the force is back. 0 disables. VCHA follows the prediction by position,
+  // and a stiff harness (10 kN/m) turns a few mm of prediction error into
+  // slack: without the guard the true force reached 0 N (532 of 1500 samples
+  // under 20 N in 15 s of a hemiplegic III walk at r = 0.4). The guard has to
+  // sit well above the force loop's own error to act in time: at 40 N the
+  // true minimum was still 0 N, at 100 N it is 39-41 N (healthy and
+  // hemiplegic, 20 s; docs/motion.md), i.e. the harness stays at about its
+  // pretension.
+  double slack_guard_n = 100.0;
   double hold_accel_mps2 = 2.0;
   double hold_jerk_mps3 = 100.0;
   double body_mass_kg = 75.0;              // m of the subject [kg]
@@ -91,6 +102,7 @@ struct ControllerOutput {
   double force_target_n = 0.0;  // r m g
   double force_filtered_n = 0.0;
   bool vcha_missing = false;    // β > 0 but no trajectory: the VCHA part held the lift position
+  bool slack_guard = false;     // the slack guard raised the VCHA path this tick (force below slack_guard_n)
 };
 
 class BwsController {
@@ -135,6 +147,7 @@ class BwsController {
   double force_stage_ = 0.0, force_f_ = 0.0;  // the two filter stages
   bool force_init_ = false;
   double z_a_ = 0.0, v_a_ = 0.0;
+  double z_g_ = 0.0, v_g_ = 0.0;  // slack guard: its raised VCHA path [m], [m/s]
   double z_ref_ = 0.0;
   MotionState cmd_;       // last commanded (envelope output)
   RestProfile brake_;     // hold / quick stop / idle

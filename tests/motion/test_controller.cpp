@@ -67,19 +67,24 @@ constexpr double kG = 9.81;
 
 // One closed loop: trajectory -> controller -> envelope -> plant.
 struct Loop {
-  explicit Loop(const test::PlantParams& pp = {}, uint64_t seed = 1)
+  explicit Loop(const test::PlantParams& pp = {}, uint64_t seed = 1, double slack_guard_n = -1.0)
       : rng(seed),
         plant(pp, rng),
         env(DeviceConfig{}, kDt),
         traj(trajectory_config(DeviceConfig{}, pp.stiffness_npm)),
-        ctl(gains_for(pp), DeviceConfig{}.lift, kDt) {
+        ctl(gains_for(pp, slack_guard_n), DeviceConfig{}.lift, kDt) {
     // Start with the harness at pretension over the standing pelvis.
     const double z0 = pp.pelvis_mean_m + pp.rest_length_m + 40.0 / pp.stiffness_npm;
     plant.place(z0);
     env.reset(MotionState{z0, 0.0, 0.0});
     ctl.reset(MotionState{z0, 0.0, 0.0});
   }
-  static ControllerGains gains_for(const test::PlantParams& pp) { return admittance_for(pp.stiffness_npm); }
+  // slack_guard_n < 0: the default guard.
+  static ControllerGains gains_for(const test::PlantParams& pp, double slack_guard_n = -1.0) {
+    ControllerGains g = admittance_for(pp.stiffness_npm);
+    if (slack_guard_n >= 0.0) g.slack_guard_n = slack_guard_n;
+    return g;
+  }
   // Predictions that match the plant's pelvis exactly (a perfect estimator).
   void predict_cycles_until(double t_end) {
     const PlantParams_ pp{plant.params()};
@@ -171,29 +176,53 @@ TEST(Controller, ConstantBwsRegulatesTheSupportForce) {
   }
 }
 
-TEST(Controller, VchaTracksTheTrajectoryAndKeepsThePretension) {
-  Loop loop;
+// VCHA with a perfect prediction, on its own (guard off) and with the slack
+// guard: the lift follows the pelvis, so the harness force is flat, at the
+// pretension without the guard and at the guard's force with it.
+struct VchaRun {
+  double track_rms_m, fmin, fmax, beta;
+};
+VchaRun run_vcha(double slack_guard_n) {
+  Loop loop({}, 1, slack_guard_n);
   loop.ctl.set_support_ratio(0.2);
   loop.ctl.set_mode(LiftMode::Vcha);
-  std::vector<double> track, force;
+  std::vector<double> track;
+  double fmin = 1e9, fmax = -1e9;
   for (int k = 0; k < 12000; ++k) {
     loop.predict_cycles_until(loop.t + 0.5);
     loop.step();
     if (k >= 6000) {  // beta has ramped to 1 after 2 s
       track.push_back(loop.res.commanded.z - loop.out.desired.position_m);
-      force.push_back(loop.plant.true_force(loop.t));
+      const double f = loop.plant.true_force(loop.t);
+      fmin = std::min(fmin, f), fmax = std::max(fmax, f);
     }
   }
-  EXPECT_DOUBLE_EQ(loop.out.beta, 1.0);
-  EXPECT_LT(rms(track), 1e-4);  // envelope output follows the VCHA set-point to 0.1 mm
-  // The lift follows the pelvis: the harness keeps about its pretension (40 N),
-  // one tick of drive delay costs k * v * dt ~ 1.1 N.
-  double fmin = 1e9, fmax = -1e9;
-  for (double f : force) fmin = std::min(fmin, f), fmax = std::max(fmax, f);
-  EXPECT_GT(fmin, 30.0);
-  EXPECT_LT(fmax, 50.0);
-  std::cout << "[ figure ] VCHA beta=1: envelope vs set-point RMS " << rms(track) * 1e3 << " mm, harness force "
-            << fmin << ".." << fmax << " N (pretension 40 N)\n";
+  return {rms(track), fmin, fmax, loop.out.beta};
+}
+
+TEST(Controller, VchaTracksTheTrajectoryAndKeepsThePretension) {
+  const VchaRun r = run_vcha(0.0);
+  EXPECT_DOUBLE_EQ(r.beta, 1.0);
+  EXPECT_LT(r.track_rms_m, 1e-4);  // envelope output follows the VCHA set-point to 0.1 mm
+  // The harness keeps about its pretension (40 N); one tick of drive delay
+  // costs k * v * dt ~ 1.1 N.
+  EXPECT_GT(r.fmin, 30.0);
+  EXPECT_LT(r.fmax, 50.0);
+  std::cout << "[ figure ] VCHA beta=1, no guard: envelope vs set-point RMS " << r.track_rms_m * 1e3
+            << " mm, harness force " << r.fmin << ".." << r.fmax << " N (pretension 40 N)\n";
+}
+
+TEST(Controller, VchaSlackGuardHoldsTheHarnessAtItsForce) {
+  const double guard = ControllerGains{}.slack_guard_n;
+  ASSERT_GT(guard, 40.0);  // above the pretension, or this test shows nothing
+  const VchaRun r = run_vcha(guard);
+  EXPECT_DOUBLE_EQ(r.beta, 1.0);
+  // The guard's path lies above the trajectory; it takes over and regulates
+  // the force to the guard within the force loop's ripple (measured ±5.2 N, allowed 8 N).
+  EXPECT_GT(r.fmin, guard - 8.0);
+  EXPECT_LT(r.fmax, guard + 8.0);
+  std::cout << "[ figure ] VCHA beta=1, slack guard " << guard << " N: harness force " << r.fmin << ".." << r.fmax
+            << " N\n";
 }
 
 TEST(Controller, BetaAndRatioStepsAreBumpless) {

@@ -137,15 +137,28 @@ TEST_P(LiftFault, ReachesItsSafeStateInTimeAndKeepsThePatientSupported) {
 
   // The patient: against the plant's truth (LiftSession::summary()).
   ASSERT_TRUE(run.lift.contains("lift_drop_after_fault_mm")) << run.lift.dump();
-  const double support_n = o.support_ratio * run.body_mass_kg * kGravity;
+  // The configured support: constant BWS holds r·m·g by force; VCHA supports
+  // by position and promises only a taut harness, the device's pretension,
+  // which its slack guard keeps (docs/faults.md, "configured support").
+  const double support_n = c.strategy == Strategy::ConstantBws ? o.support_ratio * run.body_mass_kg * kGravity
+                                                               : run.device.harness.pretension_n;
   const double min_force_n = run.lift["min_force_after_fault_n"].get<double>();
   // The measured figures, one line per fault (docs/faults.md quotes them).
-  std::printf("[ figures  ] %s %s: %s after %.1f ms (deadline %.1f ms after the fault), lift drop %.1f mm, "
-              "min force %.1f N (floor %.1f N)\n",
+  std::printf("[ figures  ] %s %s: %s after %.1f ms (deadline %.1f ms after the fault), lift drop %.1f mm "
+              "(below the fault position %.1f mm), min force %.1f N (floor %.1f N)\n",
               c.fault, o.can_bus ? "can" : "sim", first->text.c_str(), (first->utime - run.fault_us) * 1e-3,
-              (deadline_us - run.fault_us) * 1e-3, run.lift["lift_drop_after_fault_mm"].get<double>(), min_force_n,
-              kMinSupportShare * support_n);
+              (deadline_us - run.fault_us) * 1e-3, run.lift["lift_drop_after_fault_mm"].get<double>(),
+              run.lift.value("lift_drop_below_fault_position_mm", -1.0), min_force_n, kMinSupportShare * support_n);
+  // lift_drop_after_fault_mm is counted from the gait trough of the 2 s before
+  // the fault (force control moves the lift with the pelvis, ±2 cm a step).
+  // Where the state holds the lift by position (hold, stop) it must not fall
+  // below its position at the fault either: the requirement's own words.
   EXPECT_LE(run.lift["lift_drop_after_fault_mm"].get<double>(), kMaxDropMm);
+  ASSERT_TRUE(run.lift.contains("lift_drop_below_fault_position_mm")) << run.lift.dump();
+  const double below_fault_mm = run.lift["lift_drop_below_fault_position_mm"].get<double>();
+  if (c.state >= safety_state_t::STATE_HOLD) {
+    EXPECT_LE(below_fault_mm, kMaxDropMm) << "below the lift's position at the fault";
+  }
   EXPECT_GE(min_force_n, kMinSupportShare * support_n)
       << "support " << support_n << " N; measured minimum between fault and reaction "
       << run.min_measured_force_n(run.fault_us, first->utime) << " N, after the reaction "
