@@ -1,1 +1,3 @@
-# bindings/lua: the embedded Lua 5.4 protocol host arrives with the scripting issue.
+# bindings/: script engines. They depend only on engine/core; the session's
+# protocol host (engine/session/protocol) is what runs them.
+add_subdirectory(lua)

@@ -17,5 +17,10 @@ int cmd_estimate(const std::vector<std::string>& args);
 int cmd_can(const std::vector<std::string>& args);
 int cmd_identify(const std::vector<std::string>& args);
 int cmd_sim_drive(const std::vector<std::string>& args);
+int cmd_protocol(const std::vector<std::string>& args);
+int cmd_run(const std::vector<std::string>& args);
+int cmd_check(const std::vector<std::string>& args);
+int cmd_sessions(const std::vector<std::string>& args);
+int cmd_export(const std::vector<std::string>& args);
 
 }  // namespace bws::app

@@ -32,6 +32,13 @@ const Command kCommands[] = {
     {"can", "CAN commissioning: decoded CANopen trace, SDO read/write", bws::app::cmd_can},
     {"sim-drive", "the simulated lift, treadmill and load cell as a separate process on the UDP CAN bridge",
      bws::app::cmd_sim_drive},
+    {"run", "run a protocol script as a session (--sim: virtual walker and simulated plant)", bws::app::cmd_run},
+    {"check", "run a protocol against the simulator as fast as possible: does it end, is anything clipped", bws::app::cmd_check},
+    {"protocol", "approve, verify and key protocol files for the clinic (Ed25519)", bws::app::cmd_protocol},
+    {"sessions", "list recorded sessions; verify a session's log, manifest, CSV files and input hashes",
+     bws::app::cmd_sessions},
+    {"export", "CSV per channel or OpenSim .mot joint angles, regenerated from a session's event log",
+     bws::app::cmd_export},
 };
 
 void print_usage(std::FILE* out) {

@@ -1,5 +1,5 @@
 # core: vocabulary types, rotation maths, seeded randomness, errors.
-add_library(bws_core types.cpp rotation.cpp rng.cpp error.cpp mounting.cpp clock.cpp devices.cpp device_config.cpp)
+add_library(bws_core types.cpp rotation.cpp rng.cpp error.cpp mounting.cpp clock.cpp devices.cpp device_config.cpp subject_file.cpp strict_json.cpp)
 target_include_directories(bws_core PUBLIC ${PROJECT_SOURCE_DIR}/engine)
 target_link_libraries(bws_core PUBLIC Eigen3::Eigen)
 

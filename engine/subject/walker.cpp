@@ -78,7 +78,25 @@ VirtualWalker::VirtualWalker(const WalkerConfig& cfg, uint64_t seed)
       curves_(NormativeCurves::get()),
       var_rng_(Rng(seed).fork(1)),
       dt_(1.0 / cfg.rate_hz) {
-  const double v = cfg_.speed_mps;
+  set_gait_for_speed(cfg_.speed_mps);
+  phase0_ = {0.0, 0.5};
+
+  const bool hemi = cfg_.profile == Profile::Hemiplegic;
+  const bool severe = cfg_.severity == Lovett::III;
+  const double k = cfg_.variability;
+  if (!hemi) {
+    sd_period_ = 0.025; sd_amp_ = 0.03; sd_offset_ = rad(0.8); sd_stance_ = 0.005;
+  } else if (!severe) {
+    sd_period_ = 0.040; sd_amp_ = 0.05; sd_offset_ = rad(1.2); sd_stance_ = 0.008;
+  } else {
+    sd_period_ = 0.055; sd_amp_ = 0.07; sd_offset_ = rad(1.6); sd_stance_ = 0.010;
+  }
+  sd_period_ *= k; sd_amp_ *= k; sd_offset_ *= k; sd_stance_ *= k;
+
+  for (int64_t s = 0; s <= 2; ++s) draw_stride(s);
+}
+
+void VirtualWalker::set_gait_for_speed(double v) {
   // Cadence from a constant walk ratio (step length / cadence; Sekiya & Nagasaki
   // 1998): v = WR * N^2 / 60. WR scales with leg length; its value is this
   // model's choice (docs/walker.md).
@@ -113,19 +131,13 @@ VirtualWalker::VirtualWalker(const WalkerConfig& cfg, uint64_t seed)
     }
   }
   for (double& s : stance_) s = stance_limit(s);
-  phase0_ = {0.0, 0.5};
+}
 
-  const double k = cfg_.variability;
-  if (!hemi) {
-    sd_period_ = 0.025; sd_amp_ = 0.03; sd_offset_ = rad(0.8); sd_stance_ = 0.005;
-  } else if (!severe) {
-    sd_period_ = 0.040; sd_amp_ = 0.05; sd_offset_ = rad(1.2); sd_stance_ = 0.008;
-  } else {
-    sd_period_ = 0.055; sd_amp_ = 0.07; sd_offset_ = rad(1.6); sd_stance_ = 0.010;
-  }
-  sd_period_ *= k; sd_amp_ *= k; sd_offset_ *= k; sd_stance_ *= k;
-
-  for (int64_t s = 0; s <= 2; ++s) draw_stride(s);
+void VirtualWalker::set_speed(double speed_mps) {
+  if (!(std::isfinite(speed_mps) && speed_mps >= 0.4 && speed_mps <= 1.8))
+    throw Error("walker: speed_mps must be within 0.4 .. 1.8 m/s, got " + std::to_string(speed_mps));
+  cfg_.speed_mps = speed_mps;
+  set_gait_for_speed(speed_mps);
 }
 
 void VirtualWalker::draw_stride(int64_t k) {
@@ -134,6 +146,9 @@ void VirtualWalker::draw_stride(int64_t k) {
   // Fixed draw order, so the same seed gives the same strides.
   d.period_s = stride_time_s_ * (1.0 + sd_period_ * clamp3(var_rng_.normal()));
   for (int i = 0; i < 2; ++i) {
+    d.stance[i] = stance_[i];
+    d.hip_rom[i] = hip_rom_[i];
+    d.knee_rom[i] = knee_rom_[i];
     d.hip_scale[i] = 1.0 + sd_amp_ * clamp3(var_rng_.normal());
     d.knee_scale[i] = 1.0 + sd_amp_ * clamp3(var_rng_.normal());
     d.hip_offset[i] = sd_offset_ * clamp3(var_rng_.normal());
@@ -160,6 +175,9 @@ VirtualWalker::StrideDraw VirtualWalker::blended(double Phi) const {
     d.hip_offset[i] = mix(a.hip_offset[i], b.hip_offset[i]);
     d.knee_offset[i] = mix(a.knee_offset[i], b.knee_offset[i]);
     d.stance_delta[i] = mix(a.stance_delta[i], b.stance_delta[i]);
+    d.stance[i] = mix(a.stance[i], b.stance[i]);
+    d.hip_rom[i] = mix(a.hip_rom[i], b.hip_rom[i]);
+    d.knee_rom[i] = mix(a.knee_rom[i], b.knee_rom[i]);
   }
   return d;
 }
@@ -181,9 +199,9 @@ double VirtualWalker::hip_flexion_at(Side s, double Phi) const {
   const int i = index(s);
   const double alpha = smoothstep(Phi / kRampStrides);
   const StrideDraw d = blended(Phi);
-  const double psi = stance_warp(leg_phase(i, Phi), stance_limit(stance_[i] + d.stance_delta[i]));
+  const double psi = stance_warp(leg_phase(i, Phi), stance_limit(d.stance[i] + d.stance_delta[i]));
   const FourierCurve& H = curves_.hip_flexion;
-  const double gait = rad(H.mean() + hip_rom_[i] * d.hip_scale[i] * (H(psi) - H.mean())) + d.hip_offset[i];
+  const double gait = rad(H.mean() + d.hip_rom[i] * d.hip_scale[i] * (H(psi) - H.mean())) + d.hip_offset[i];
   return (1.0 - alpha) * cfg_.standing.offset.hip[i].flexion + alpha * gait;
 }
 
@@ -196,7 +214,7 @@ void VirtualWalker::evaluate_pose(double Phi, Pose& p) const {
   std::array<double, 2> bump{};
   for (int i = 0; i < 2; ++i) {
     const double phi = leg_phase(i, Phi);
-    const double st = stance_limit(stance_[i] + d.stance_delta[i]);
+    const double st = stance_limit(d.stance[i] + d.stance_delta[i]);
     const double psi = stance_warp(phi, st);
     p.phase[i] = standing ? 0.0 : phi;
     p.stance[i] = st;
@@ -204,11 +222,11 @@ void VirtualWalker::evaluate_pose(double Phi, Pose& p) const {
     bump[i] = swing_bump(psi, kNormativeToeOff);
 
     JointAngles hip, knee;
-    hip.flexion = rad(c.hip_flexion.mean() + hip_rom_[i] * d.hip_scale[i] * (c.hip_flexion(psi) - c.hip_flexion.mean())) +
+    hip.flexion = rad(c.hip_flexion.mean() + d.hip_rom[i] * d.hip_scale[i] * (c.hip_flexion(psi) - c.hip_flexion.mean())) +
                   d.hip_offset[i];
     const double psik = swing_delay_warp(psi, knee_delay_[i]);
     knee.flexion = rad(c.knee_flexion.min() +
-                       knee_rom_[i] * d.knee_scale[i] * (c.knee_flexion(psik) - c.knee_flexion.min())) +
+                       d.knee_rom[i] * d.knee_scale[i] * (c.knee_flexion(psik) - c.knee_flexion.min())) +
                    d.knee_offset[i];
     hip.adduction = rad(c.hip_adduction(psi)) - circumduction_[i] * bump[i];
     hip.rotation = rad(c.hip_rotation(psi));
@@ -224,7 +242,7 @@ void VirtualWalker::evaluate_pose(double Phi, Pose& p) const {
     // knee lifts the heel less, a fast walker more. Without this the trailing
     // leg's chain would disagree with the leading leg's in double support.
     const double late = smoothstep((psi - 0.30) / 0.10) * (1.0 - smoothstep((psi - 0.80) / 0.10));
-    const double push = 1.0 + (knee_rom_[i] * d.knee_scale[i] - 1.0) * late;
+    const double push = 1.0 + (d.knee_rom[i] * d.knee_scale[i] - 1.0) * late;
     p.pitch[i] = alpha * rad(c.foot_pitch(psi)) * push;
   }
   const int R = index(Side::Right), L = index(Side::Left);

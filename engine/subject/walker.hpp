@@ -78,6 +78,11 @@ class VirtualWalker {
  public:
   VirtualWalker(const WalkerConfig& cfg, uint64_t seed);
 
+  // A new belt speed (0.4 .. 1.8 m/s; throws bws::Error otherwise): strides
+  // drawn from now on (two ahead of the current one) have that speed's
+  // cadence, stance and joint ranges, blended in C1 like stride variability.
+  void set_speed(double speed_mps);
+
   // Advances one sample; the first call returns t = 0. No heap allocation.
   const WalkerSample& step();
 
@@ -100,6 +105,9 @@ class VirtualWalker {
     double period_s = 1.0;
     std::array<double, 2> hip_scale{{1, 1}}, knee_scale{{1, 1}};
     std::array<double, 2> hip_offset{}, knee_offset{}, stance_delta{};  // rad, rad, phase
+    // The speed's gait (set_gait_for_speed) when the stride was drawn, so a
+    // speed change blends in over a stride like any other draw.
+    std::array<double, 2> stance{}, hip_rom{{1, 1}}, knee_rom{{1, 1}};
   };
   // Everything the model says at one gait position (strides since walking began).
   struct Pose {
@@ -115,6 +123,7 @@ class VirtualWalker {
     double com_h;
   };
 
+  void set_gait_for_speed(double v);  // cadence, stance and ranges of the strides drawn from now on
   void draw_stride(int64_t k);
   const StrideDraw& stride(int64_t k) const { return strides_[static_cast<size_t>(k & 3)]; }
   StrideDraw blended(double Phi) const;

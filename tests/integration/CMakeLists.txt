@@ -1,5 +1,5 @@
 # End-to-end tests that run the real `bws` program as a user would.
-foreach(t test_cli test_estimation_cli test_lift_cli)
+foreach(t test_cli test_estimation_cli test_lift_cli test_run_cli test_sessions_cli)
   bws_add_test(${t} SOURCES ${t}.cpp LIBS bws_core)
   target_compile_definitions(${t} PRIVATE BWS_BINARY="$<TARGET_FILE:bws>")
   add_dependencies(${t} bws)
@@ -12,4 +12,17 @@ add_test(NAME integration.inbound_lcm_ignored
           $<TARGET_FILE:bws> $<TARGET_FILE:bws_publish_pattern> ${BWS_LCM_LOGGER} ${CMAKE_CURRENT_BINARY_DIR}/inbound)
 set_tests_properties(integration.inbound_lcm_ignored PROPERTIES
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python:${BWS_PYTHON_DIR}:${PROJECT_SOURCE_DIR}/tests/support;PYTHONDONTWRITEBYTECODE=1"
+  SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# Session logs and Debian's lcm-logplayer / lcm-logger (liblcm-bin) both ways,
+# on udpm inside a private network namespace (skips with 77 where that is not allowed).
+find_program(BWS_LCM_LOGPLAYER lcm-logplayer)
+if(NOT BWS_LCM_LOGPLAYER)
+  set(BWS_LCM_LOGPLAYER "lcm-logplayer-not-found")  # the test then skips, naming liblcm-bin
+endif()
+add_test(NAME integration.lcm_interop
+  COMMAND ${BWS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/lcm_interop.py
+          $<TARGET_FILE:bws> ${BWS_LCM_LOGGER} ${BWS_LCM_LOGPLAYER} ${CMAKE_CURRENT_BINARY_DIR}/lcm_interop)
+set_tests_properties(integration.lcm_interop PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tests/support;PYTHONDONTWRITEBYTECODE=1"
   SKIP_RETURN_CODE 77 TIMEOUT 300)

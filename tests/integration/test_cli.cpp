@@ -14,7 +14,8 @@ using namespace bws_cli;
 namespace fs = std::filesystem;
 
 TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* c : {"simulate", "kinematics", "dataset", "train", "eval", "estimate", "identify", "can", "sim-drive"}) {
+  for (const char* c : {"simulate", "kinematics", "dataset", "train", "eval", "estimate", "identify", "can", "sim-drive",
+                        "protocol", "run", "check"}) {
     const CliResult r = run(std::string(c) + " --help");
     EXPECT_EQ(r.code, 0) << c;
     EXPECT_NE(r.out.find(std::string("usage: bws ") + c), std::string::npos) << r.out;

@@ -286,5 +286,62 @@ TEST(VirtualWalker, LoadsAverageToBodyWeight) {
   EXPECT_NEAR(sum / n / (c.body.mass_kg * 9.81), 1.0, 0.03);
 }
 
+
+// A new belt speed (a protocol's speed schedule): the strides drawn after it
+// take that speed's cadence within a few strides, joint angles stay as smooth
+// as in steady walking, and the same calls give the same samples.
+TEST(VirtualWalker, ChangesSpeedSmoothlyWithinAFewStrides) {
+  WalkerConfig cfg;
+  cfg.speed_mps = 0.8;
+  cfg.variability = 0.0;  // identical strides: the period is the speed's alone
+  const double stride_fast = VirtualWalker([&] { WalkerConfig c = cfg; c.speed_mps = 1.2; return c; }(), 1)
+                                 .nominal_stride_time_s();
+  VirtualWalker w(cfg, 1);
+  const double stride_slow = w.nominal_stride_time_s();
+  ASSERT_GT(stride_slow - stride_fast, 0.05);  // the change is large enough to see
+  std::vector<double> peaks;
+  double prev_hip = 0.0, max_step_before = 0.0, max_step_after = 0.0;
+  const double t_change = 15.0;
+  for (int i = 0; i < 3500; ++i) {  // 35 s at 100 Hz
+    const WalkerSample& s = w.step();
+    if (i == static_cast<int>(t_change * 100)) w.set_speed(1.2);
+    for (int e = 0; e < s.n_events; ++e)
+      if (s.events[e].kind == GaitEvent::Kind::HipPeak && s.events[e].side == Side::Right) peaks.push_back(s.events[e].t_s);
+    const double hip = s.angles.hip[index(Side::Right)].flexion;
+    if (s.t_s > cfg.stand_s + 5.0) {
+      double& m = s.t_s < t_change ? max_step_before : max_step_after;
+      m = std::max(m, std::abs(hip - prev_hip));
+    }
+    prev_hip = hip;
+  }
+  EXPECT_DOUBLE_EQ(w.config().speed_mps, 1.2);
+  EXPECT_NEAR(w.nominal_stride_time_s(), stride_fast, 1e-12);
+  // Strides before the change at the slow period, and from the fourth stride
+  // after it at the fast one (two are drawn ahead, one blends).
+  int checked_slow = 0, checked_fast = 0;
+  for (size_t k = 1; k < peaks.size(); ++k) {
+    const double period = peaks[k] - peaks[k - 1];
+    if (peaks[k] < t_change && peaks[k - 1] > cfg.stand_s + 4.0) {
+      EXPECT_NEAR(period, stride_slow, 0.01) << "stride ending at " << peaks[k];
+      ++checked_slow;
+    }
+    if (peaks[k - 1] > t_change + 4 * stride_slow) {
+      EXPECT_NEAR(period, stride_fast, 0.01) << "stride ending at " << peaks[k];
+      ++checked_fast;
+    }
+  }
+  EXPECT_GE(checked_slow, 4);
+  EXPECT_GE(checked_fast, 8);
+  // Faster walking has larger angle rates; the transition adds no jump of its own.
+  EXPECT_LT(max_step_after, 1.6 * max_step_before);
+  EXPECT_THROW(w.set_speed(2.5), Error);
+  try {
+    w.set_speed(0.2);
+    ADD_FAILURE() << "no error for 0.2 m/s";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "walker: speed_mps must be within 0.4 .. 1.8 m/s, got 0.200000");
+  }
+}
+
 }  // namespace
 }  // namespace bws::subject

@@ -130,6 +130,7 @@ class LiftLoop {
   const motion::BwsController& controller() const { return controller_; }
   const motion::LiftTrajectory& trajectory() const { return trajectory_; }
   const devices::LiftFeedback& lift_feedback() const { return lift_fb_; }
+  const devices::TreadmillFeedback& treadmill_feedback() const { return belt_fb_; }
   const devices::ForceReading& force() const { return force_; }
   const motion::LiftEnvelopeResult& last_command() const { return env_; }
   const TrackingStats& stats() const { return stats_; }

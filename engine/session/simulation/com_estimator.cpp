@@ -11,15 +11,27 @@ namespace bws::session {
 
 ComEstimator::ComEstimator(const std::string& model_path, double height_m, double leg_ratio, bool deterministic)
     : height_m_(height_m), leg_ratio_(leg_ratio), deterministic_(deterministic) {
-  const estimation::LstmModel model = estimation::load_model(model_path);
+  load(model_path);
+  features_.resize(static_cast<size_t>(estimation::kCyclePoints * estimation::kInputFeatures));
+  latency_s_.reserve(4096);
+}
+
+void ComEstimator::load(const std::string& model_path) {
+  const estimation::LstmModel model = estimation::load_model(model_path);  // throws naming the file
   const std::string hash = estimation::file_sha256_hex(model_path);
   const auto slash = model_path.find_last_of('/');
   model_id_ = (slash == std::string::npos ? model_path : model_path.substr(slash + 1)) + "@sha256:" + hash;
   worker_ = std::make_unique<estimation::EstimatorWorker>(model);
   result_ = worker_->make_prediction();
-  features_.resize(static_cast<size_t>(estimation::kCyclePoints * estimation::kInputFeatures));
-  latency_s_.reserve(4096);
   msg_.model_id = model_id_;
+}
+
+void ComEstimator::swap_model(const std::string& model_path) {
+  load(model_path);
+  // A prediction still in flight belonged to the old worker; the next cycle
+  // end submits to the new model.
+  pending_seq_ = 0;
+  ++swaps_;
 }
 
 void ComEstimator::on_cycle(const kinematics::GaitCycle& c, double speed_mps, int64_t utime) {

@@ -29,6 +29,11 @@ class ComEstimator {
  public:
   ComEstimator(const std::string& model_path, double height_m, double leg_ratio, bool deterministic);
 
+  // Replaces the model between cycles (the protocol's model swap); throws
+  // bws::Error naming the file, the old model stays in use then.
+  void swap_model(const std::string& model_path);
+  int swaps() const { return swaps_; }
+
   // A cycle of the non-paretic side ended at session time utime.
   void on_cycle(const kinematics::GaitCycle& c, double speed_mps, int64_t utime);
   // Once per tick: a prediction ready to publish, or nullptr.
@@ -48,6 +53,7 @@ class ComEstimator {
   double active_start_s() const { return active_start_s_; }
 
  private:
+  void load(const std::string& model_path);
   void take(const estimation::Prediction& p, int64_t utime);
 
   std::unique_ptr<estimation::EstimatorWorker> worker_;
@@ -58,6 +64,7 @@ class ComEstimator {
   estimation::Prediction result_;
   uint64_t pending_seq_ = 0;
   int64_t pending_cycle_ = -1;
+  int swaps_ = 0;
   double pending_start_s_ = 0, pending_duration_s_ = 0;
   std::chrono::steady_clock::time_point submitted_at_;
   com_prediction_t msg_{};

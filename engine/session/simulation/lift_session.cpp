@@ -134,12 +134,51 @@ void LiftSession::on_walker_sample(double t_s, double com_height_m) {
   plant_->on_walker_sample(t_s, com_height_m);
   if (walking_ || ending_ || t_s < subject_.stand_s) return;
   walking_ = true;
+  apply_request();
+}
+
+void LiftSession::apply_request() {
+  // Constant BWS needs no predictions; VCHA and the blend are watched for them.
+  loop_->assume_predictions_alive(options_.strategy == Strategy::ConstantBws);
+  if (!walking_ || ending_) return;
   LiftDemand d = loop_->requested();
   d.mode = options_.strategy == Strategy::Vcha    ? motion::LiftMode::Vcha
            : options_.strategy == Strategy::Blend ? motion::LiftMode::Blend
                                                   : motion::LiftMode::ConstantForce;
+  d.support_ratio = options_.support_ratio;
+  d.beta = options_.beta;
+  d.height_offset_m = options_.height_offset_m;
   d.treadmill_mps = subject_.speed_mps;
   loop_->request(d);
+}
+
+void LiftSession::set_strategy(Strategy s) {
+  options_.strategy = s;
+  apply_request();
+}
+
+void LiftSession::set_support_ratio(double r) {
+  if (!(r >= 0.0 && r <= 1.0)) throw Error("support ratio " + std::to_string(r) + " must be within [0, 1]");
+  options_.support_ratio = r;
+  apply_request();
+}
+
+void LiftSession::set_beta(double beta) {
+  if (!(beta >= 0.0 && beta <= 1.0)) throw Error("blend beta " + std::to_string(beta) + " must be within [0, 1]");
+  options_.beta = beta;
+  apply_request();
+}
+
+void LiftSession::set_height_offset(double m) {
+  if (!std::isfinite(m)) throw Error("height offset must be a finite number of metres");
+  options_.height_offset_m = m;
+  apply_request();
+}
+
+void LiftSession::set_belt_speed(double mps) {
+  if (!(mps >= 0.0 && std::isfinite(mps))) throw Error("belt speed " + std::to_string(mps) + " must be >= 0 m/s");
+  subject_.speed_mps = mps;
+  apply_request();
 }
 
 void LiftSession::on_imu_samples(int64_t t_us, const std::array<bool, kNumSegments>& valid) {

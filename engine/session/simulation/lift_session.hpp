@@ -76,6 +76,26 @@ class LiftSession {
   void on_prediction(const com_prediction_t& prediction, double cycle_start_s, int64_t t_us);
   // One control tick at t_us, then the world advances one period.
   void tick(int64_t t_us);
+  // From the protocol or console (session thread, between ticks). The values
+  // are the session's requests; the supervisor and the envelope decide what
+  // the lift does. Before gait onset they are kept and applied at onset.
+  void set_strategy(Strategy s);
+  void set_support_ratio(double r);      // [0, 1]
+  void set_beta(double beta);            // [0, 1]
+  void set_height_offset(double m);
+  void set_belt_speed(double mps);       // >= 0
+  void report_script_error(int64_t t_us) { loop_->set_script_health(true, t_us); }
+  // A protocol host drives the session: its heartbeat is watched from now on
+  // (DeviceConfig::watchdogs.script_timeout_s); beat at least that often.
+  void watch_script() { loop_->assume_script_alive(false); }
+  void script_heartbeat(int64_t t_us, bool healthy) { loop_->set_script_health(!healthy, t_us); }
+  Strategy strategy() const { return options_.strategy; }
+  double support_ratio() const { return options_.support_ratio; }
+  double beta() const { return options_.beta; }
+  double height_offset() const { return options_.height_offset_m; }
+  double requested_belt_speed() const { return subject_.speed_mps; }
+  const DeviceConfig& device() const { return options_.device; }
+  bool walking() const { return walking_; }
   // Operator requests (SIGINT/SIGTERM come here as pause).
   void pause() { loop_->operator_pause(); }
   void stop() { loop_->operator_stop(); }
@@ -88,6 +108,7 @@ class LiftSession {
 
  private:
   void apply_due_faults(double t_s);
+  void apply_request();  // options_ and subject_.speed_mps -> the loop (once walking)
   void plan_pretension(int64_t t_us);
 
   LiftSessionOptions options_;

@@ -21,6 +21,7 @@
 #include "session/control/message_ring.hpp"
 #include "session/control/publisher.hpp"
 #include "session/simulation/com_estimator.hpp"
+#include "session/supervisor/safety_message.hpp"
 #include "session/supervisor/shutdown.hpp"
 
 #include <algorithm>
@@ -116,7 +117,7 @@ struct Rmse {
   double deg_value() const { return n ? deg(std::sqrt(sum / static_cast<double>(n))) : std::nan(""); }
 };
 
-class SimulationRun {
+class SimulationRun final : public SessionControl {
  public:
   SimulationRun(const SimulateOptions& o, std::time_t start_utc)
       : opt_(o),
@@ -149,6 +150,8 @@ class SimulationRun {
       install_safety_formatters(publisher_, o.lift->device);
       writer_.set_manifest("device_config", {{"name", o.lift->device.name}, {"source", o.lift->device.source}});
     }
+    if (o.manifest_extra.is_object())
+      for (auto it = o.manifest_extra.begin(); it != o.manifest_extra.end(); ++it) writer_.set_manifest(it.key(), it.value());
     publisher_.start();
   }
 
@@ -165,6 +168,53 @@ class SimulationRun {
 
   void start_lift() {
     if (lift_) lift_->start(0);
+    if (opt_.driver) opt_.driver->start(*this);
+  }
+
+  // ---- SessionControl: what a driver (protocol) may do, between ticks ----
+  double now_s() const override { return static_cast<double>(last_utime_) * 1e-6; }
+  int64_t now_us() const override { return last_utime_; }
+  const std::string& session_dir() const override { return writer_.dir(); }
+  uint64_t seed() const override { return opt_.seed; }
+  LiftSession* lift() override { return lift_.get(); }
+  ImuHealth imu(Segment seg) const override {
+    const auto k = static_cast<size_t>(index(seg));
+    ImuHealth h;
+    if (last_valid_us_[k] >= 0) h.age_s = static_cast<double>(last_utime_ - last_valid_us_[k]) * 1e-6;
+    h.healthy = last_valid_us_[k] >= 0 && h.age_s <= kImuHealthyAgeS;
+    h.rate_hz = valid_last_second_[k];
+    h.q_xyzw = last_q_xyzw_[k];
+    return h;
+  }
+  const kinematics::AngleSample* angles() const override { return calibrated() ? &angles_ : nullptr; }
+  int cycles(Side side) const override { return summary_.cycles[index(side)]; }
+  const com_prediction_t* last_prediction() const override { return have_prediction_ ? &last_prediction_ : nullptr; }
+  std::string model_id() const override { return estimator_ ? estimator_->model_id() : std::string(); }
+  void swap_model(const std::string& path) override {
+    if (!estimator_) throw Error("swap_model: this session runs without a CoM model (no --model)");
+    estimator_->swap_model(path);
+    protocol_event(current_phase_, protocol_event_t::KIND_LOG, "model swapped to " + estimator_->model_id(), last_utime_);
+  }
+  void protocol_event(int8_t kind, const std::string& phase, const std::string& text) override {
+    if (kind == protocol_event_t::KIND_PHASE_START) current_phase_ = phase;
+    protocol_event(phase.empty() ? current_phase_ : phase, kind, text, last_utime_);
+  }
+  void report_clip(const std::string& text) override {
+    if (!lift_) return;
+    ring_.push(supervisor::format_request_clip(last_utime_, lift_->safety_state(), text, lift_->device()));
+  }
+  void capture_start(const std::string& segment) override {
+    if (!open_segment_.empty()) capture_stop();
+    open_segment_ = segment;
+    segment_start_s_ = now_s();
+    protocol_event(current_phase_, protocol_event_t::KIND_MARK, "capture start " + segment, last_utime_);
+  }
+  void capture_stop() override {
+    if (open_segment_.empty()) return;
+    segments_.push_back({{"name", open_segment_}, {"phase", current_phase_}, {"start_s", segment_start_s_},
+                         {"end_s", now_s()}});
+    protocol_event(current_phase_, protocol_event_t::KIND_MARK, "capture stop " + open_segment_, last_utime_);
+    open_segment_.clear();
   }
 
   // A control tick between walker samples (lift only).
@@ -198,9 +248,17 @@ class SimulationRun {
   }
 
   void step(uint64_t overruns) {
+    // The walker walks at the belt speed the session asks for (its strides
+    // adapt over the next two, like the belt's ramp); 0.4 .. 1.8 m/s is the
+    // walker's range, below it the virtual subject keeps 0.4.
+    if (lift_ && lift_->walking()) {
+      const double v = std::clamp(lift_->requested_belt_speed(), 0.4, 1.8);
+      if (v != walker_.config().speed_mps) walker_.set_speed(v);
+    }
     const subject::WalkerSample& s = walker_.step();
     const subject::ImuSimulator::Output& m = imu_.measure(s);
     const int64_t utime = to_us(s.t_s);
+    update_imu_health(m, utime);
     publish_imu(m, utime);
     publish_truth(s, utime);
     publish_foot(s, utime);
@@ -215,6 +273,8 @@ class SimulationRun {
     if (estimator_) {
       if (const com_prediction_t* p = estimator_->poll(utime)) {
         ring_.push(*p);
+        last_prediction_ = *p;
+        have_prediction_ = true;
         if (lift_) lift_->on_prediction(*p, estimator_->active_start_s(), utime);
       }
       if (s.walking) estimator_->score(s.t_s, s.com_height_m);
@@ -224,6 +284,7 @@ class SimulationRun {
       lift_->on_imu_samples(utime, m.frame.valid);
       lift_->tick(utime);
     }
+    if (opt_.driver) drive();
     for (int i = 0; i < s.n_events; ++i)
       if (s.events[i].kind == subject::GaitEvent::Kind::HipPeak) ++summary_.true_cycles[index(s.events[i].side)];
     overruns_ = overruns;
@@ -236,7 +297,19 @@ class SimulationRun {
   }
   bool holding() const { return !lift_ || lift_->safety_state() >= supervisor::SafeState::Hold; }
 
+  // The driver has finished: the belt stops, the lift keeps its support.
+  void begin_rest() {
+    if (lift_) lift_->end(last_utime_);
+  }
+  bool driver_finished() const { return opt_.driver && opt_.driver->finished(); }
+
   SimulateSummary finish(std::time_t end_utc, const std::string& outcome) {
+    if (opt_.driver) {
+      opt_.driver->end(*this, outcome);
+      capture_stop();
+    }
+    if (!segments_.empty()) writer_.set_manifest("segments", segments_);
+    summary_.duration_s = now_s();
     if (lift_) lift_->end(last_utime_);
     protocol_event("end", protocol_event_t::KIND_SESSION_END, "simulation complete", last_utime_);
     publisher_.stop();  // everything pushed is recorded before the manifest is final
@@ -285,12 +358,46 @@ class SimulationRun {
   }
 
  private:
+  static constexpr double kImuHealthyAgeS = 0.1;
+
   bool calibrated() const { return angles_from_imu_ != nullptr; }
+
+  // Per sensor: the last valid sample and the valid samples of the last whole second.
+  void update_imu_health(const subject::ImuSimulator::Output& m, int64_t utime) {
+    const int64_t second = utime / 1000000;
+    if (second != health_second_) {
+      valid_last_second_ = valid_this_second_;
+      valid_this_second_.fill(0);
+      health_second_ = second;
+    }
+    for (size_t k = 0; k < static_cast<size_t>(kNumSegments); ++k) {
+      if (!m.frame.valid[k]) continue;
+      last_valid_us_[k] = utime;
+      ++valid_this_second_[k];
+      const Eigen::Quaterniond& q = m.frame.q_ws[k];
+      last_q_xyzw_[k] = {q.x(), q.y(), q.z(), q.w()};
+    }
+  }
+
+  // The driver's turn, once per walker sample: safety transitions first, then the step.
+  void drive() {
+    if (lift_) {
+      const supervisor::SafeState st = lift_->safety_state();
+      if (st != last_state_) {
+        safety_state_t t = supervisor::format_state(lift_->loop().supervisor().snapshot(), lift_->device());
+        t.utime = last_utime_;
+        t.previous_state = static_cast<int8_t>(last_state_);
+        last_state_ = st;
+        opt_.driver->on_safety(*this, t);
+      }
+    }
+    opt_.driver->on_sample(*this);
+  }
 
   static capture::SessionOptions writer_options(const SimulateOptions& o, std::time_t start_utc) {
     capture::SessionOptions w;
     w.out_dir = o.out_dir;
-    w.kind = "sim";
+    w.kind = o.kind;
     w.seed = o.seed;
     w.start_utc = start_utc;
     w.new_name_if_taken = true;  // two runs in the same second get two folders
@@ -350,9 +457,10 @@ class SimulationRun {
       publish_cycle(c, utime);
       // The LSTM is fed the non-paretic leg (for a healthy subject: the side
       // opposite the nominal paretic one).
-      if (estimator_ && c.side != opt_.walker.paretic_side) estimator_->on_cycle(c, opt_.walker.speed_mps, utime);
+      if (estimator_ && c.side != opt_.walker.paretic_side) estimator_->on_cycle(c, walker_.config().speed_mps, utime);
       // The predicted leg's cycle ended: the prediction-missing watchdog counts from here.
       if (lift_ && c.side != opt_.walker.paretic_side) lift_->on_cycle_end(utime);
+      if (opt_.driver) opt_.driver->on_cycle(*this, c, c.side == opt_.walker.paretic_side);
     }
   }
 
@@ -367,7 +475,7 @@ class SimulationRun {
     g.stance_pct = c.stance_pct;
     g.hip_rom_deg = deg(c.hip_rom_rad);
     g.knee_rom_deg = deg(c.knee_rom_rad);
-    g.speed_mps = opt_.walker.speed_mps;
+    g.speed_mps = walker_.config().speed_mps;
     for (int i = 0; i < kinematics::kCyclePoints; ++i) {
       g.hip_flexion_deg[i] = deg(c.hip_flexion[i]);
       g.knee_flexion_deg[i] = deg(c.knee_flexion[i]);
@@ -467,6 +575,18 @@ class SimulationRun {
   int64_t last_utime_ = 0;
   int phase_index_ = 0;
   uint64_t overruns_ = 0;
+  // Driver state (SessionControl).
+  std::array<int64_t, kNumSegments> last_valid_us_{{-1, -1, -1, -1, -1}};
+  std::array<int, kNumSegments> valid_this_second_{}, valid_last_second_{};
+  std::array<std::array<double, 4>, kNumSegments> last_q_xyzw_{};
+  int64_t health_second_ = 0;
+  com_prediction_t last_prediction_{};
+  bool have_prediction_ = false;
+  supervisor::SafeState last_state_ = supervisor::SafeState::Normal;
+  std::string current_phase_ = "setup";
+  std::string open_segment_;
+  double segment_start_s_ = 0.0;
+  json segments_ = json::array();
 };
 
 }  // namespace
@@ -488,6 +608,7 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
   // of session time, and ends the session cleanly: never mid-motion.
   int64_t stop_at = n;
   bool interrupted = false;
+  bool resting = false;  // the driver finished: rest, then end
   // Loop health is measured on the wall clock in real time; in batch runs the
   // simulated clock never runs late, so the figures are zeros by construction.
   control::LatenessHistogram lateness;
@@ -507,12 +628,21 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
     if (options.realtime)
       tick_max_us = std::max(
           tick_max_us, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - tick_start).count());
+    if (!resting && !interrupted && run.driver_finished()) {
+      resting = true;
+      run.begin_rest();
+      stop_at = std::min(n, i + 1 + static_cast<int64_t>(std::ceil(options.rest_s * control_hz)));
+    }
     if (i > 0 && i % stats_every == 0) {
       run.publish_loop_stats(utime, schedule, lateness, tick_max_us);
       tick_max_us = 0.0;
     }
   }
-  return run.finish(std::time(nullptr), interrupted ? "interrupted" : "completed");
+  std::string outcome = interrupted                     ? "interrupted"
+                        : options.driver && !resting ? "max_duration"
+                                                     : "completed";
+  if (options.driver && !options.driver->failure().empty()) outcome = options.driver->failure();
+  return run.finish(std::time(nullptr), outcome);
 }
 
 }  // namespace bws::session

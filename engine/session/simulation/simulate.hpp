@@ -19,6 +19,7 @@
 
 #include "core/clock.hpp"
 #include "session/simulation/lift_session.hpp"
+#include "session/simulation/session_driver.hpp"
 #include "core/mounting.hpp"
 #include "subject/imu_sim.hpp"
 #include "subject/walker.hpp"
@@ -47,6 +48,13 @@ struct SimulateOptions {
   // walker and IMUs at rate_hz, which must divide it.
   std::optional<LiftSessionOptions> lift;
   std::string live_lcm_url;  // also publish every message live on this LCM URL ("" = capture only)
+  // A protocol (or other driver) steering the session; null = the fixed
+  // workflow above. With a driver, duration_s is the maximum and the session
+  // ends rest_s after the driver has finished.
+  SessionDriver* driver = nullptr;
+  double rest_s = 3.0;
+  std::string kind = "sim";  // the session folder's kind ("sim", "run")
+  nlohmann::json manifest_extra = nullptr;  // more manifest keys (protocol, subject, ...)
 };
 
 struct SimulateSummary {
@@ -66,7 +74,8 @@ struct SimulateSummary {
   nlohmann::json lift;                   // LiftSession::summary(), null without a lift
   int64_t ring_dropped = 0;              // messages the capture ring dropped (real time only)
   std::string capture_error;             // non-empty: capture failed (the session held and ended)
-  std::string outcome;                   // "completed" or "interrupted" (SIGINT/SIGTERM)
+  std::string outcome;                   // "completed", "interrupted" (SIGINT/SIGTERM), "max_duration" (driver still running)
+  double duration_s = 0.0;               // session time simulated
 };
 
 SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std::time_t start_utc);

@@ -130,15 +130,22 @@ std::string limit_names(int32_t bits) {
 
 bws::safety_state_t format_envelope_clip(int64_t t_us, SafeState state, int32_t lift_limited, int32_t treadmill_limited,
                                          const DeviceConfig& config) {
+  return format_request_clip(t_us, state,
+                             lift_limited == 0 && treadmill_limited == 0
+                                 ? "envelope no longer limiting"
+                                 : "envelope limiting lift " + limit_names(lift_limited) + "; treadmill " +
+                                       limit_names(treadmill_limited),
+                             config);
+}
+
+bws::safety_state_t format_request_clip(int64_t t_us, SafeState state, const std::string& text,
+                                        const DeviceConfig& config) {
   bws::safety_state_t m{};
   m.utime = t_us;
   m.state = m.previous_state = static_cast<int8_t>(state);
   m.cause = bws::safety_state_t::CAUSE_ENVELOPE;
   fill_limits(m, config);
-  if (lift_limited == 0 && treadmill_limited == 0)
-    m.text = "envelope no longer limiting";
-  else
-    m.text = "envelope limiting lift " + limit_names(lift_limited) + "; treadmill " + limit_names(treadmill_limited);
+  m.text = text;
   return m;
 }
 

@@ -31,6 +31,12 @@ bws::safety_state_t format_state(const StateSnapshot& snapshot, const DeviceConf
 bws::safety_state_t format_envelope_clip(int64_t t_us, SafeState state, int32_t lift_limited, int32_t treadmill_limited,
                                          const DeviceConfig& config);
 
+// A session request (protocol script, console) that the envelope clipped or
+// refused: cause CAUSE_ENVELOPE, the state unchanged, text as given, e.g.
+// "protocol request clipped: bws.lift.set_support_ratio 0.9 -> 0.8 (force_max_n 600 N)".
+bws::safety_state_t format_request_clip(int64_t t_us, SafeState state, const std::string& text,
+                                        const DeviceConfig& config);
+
 // When the periodic state message is due, on absolute deadlines (start + k / rate),
 // so it neither drifts nor bursts after a pause in the loop.
 class StateReportSchedule {

@@ -1,0 +1,285 @@
+// bws run / bws check: a protocol script driving a session (DESIGN.md §7).
+// `run` is the study session (`--sim`: the virtual walker and the simulated
+// plant); `check` runs a protocol against the simulator as fast as possible
+// before anyone is in the harness, and says whether it ends and whether any
+// request went outside the envelope.
+#include "app/cli.hpp"
+#include "app/commands.hpp"
+#include "approval/approval.hpp"
+#include "core/clock.hpp"
+#include "core/device_config.hpp"
+#include "core/error.hpp"
+#include "core/subject_file.hpp"
+#include "estimation/model_file.hpp"
+#include "hardware/sim/sim_rig.hpp"
+#include "session/lift/gains_file.hpp"
+#include "session/protocol/script_session.hpp"
+#include "session/simulation/simulate.hpp"
+#include "session/supervisor/shutdown.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+
+namespace bws::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The subject `bws check` walks when none is given: a virtual hemiplegic
+// subject, Lovett III on the right (protocols/subjects/sim-hemi-01.json).
+SubjectFile default_check_subject() {
+  SubjectFile s;
+  s.source = "built-in SIM-HEMI-01";
+  s.pseudonym = "SIM-HEMI-01";
+  s.height_m = 1.70;
+  s.leg_length_m = 0.90;
+  s.mass_kg = 70.0;
+  s.paretic_side = Side::Right;
+  s.lovett = 3;
+  return s;
+}
+
+subject::WalkerConfig walker_for(const SubjectFile& s) {
+  subject::WalkerConfig w;
+  w.body.height_m = s.height_m;
+  w.body.leg_ratio = s.leg_length_m / s.height_m;
+  w.body.mass_kg = s.mass_kg;
+  w.stand_s = 3.0;  // the paper's standing calibration
+  w.speed_mps = 0.8;  // the walker's first strides; the protocol sets the belt
+  if (!s.paretic_side) {
+    w.profile = subject::Profile::Healthy;
+    return w;
+  }
+  w.profile = subject::Profile::Hemiplegic;
+  w.paretic_side = *s.paretic_side;
+  if (s.lovett == 3) w.severity = subject::Lovett::III;
+  else if (s.lovett == 4) w.severity = subject::Lovett::IV;
+  else
+    throw Error(s.source + ": lovett " + lovett_roman(s.lovett) +
+                ": the virtual walker models Lovett III and IV paretic legs only");
+  return w;
+}
+
+lua::SubjectInfo script_subject(const SubjectFile& s) {
+  lua::SubjectInfo i;
+  i.pseudonym = s.pseudonym;
+  i.height_m = s.height_m;
+  i.leg_length_m = s.leg_length_m;
+  i.mass_kg = s.mass_kg;
+  i.paretic_side = !s.paretic_side ? "none" : *s.paretic_side == Side::Right ? "right" : "left";
+  i.lovett = s.paretic_side ? lovett_roman(s.lovett) : "";
+  return i;
+}
+
+struct ProtocolRun {
+  std::string protocol, device_path, model_path, gains_path, out_dir;
+  SubjectFile subject;
+  uint64_t seed = 1;
+  double max_duration_s = 4 * 3600.0;
+  double recalibration_s = 1800.0;
+  bool clinic = false;
+  lua::ModuleVerifier verifier;
+};
+
+struct ProtocolResult {
+  session::SimulateSummary summary;
+  nlohmann::json report;
+  std::string error;
+  bool finished = false;
+};
+
+ProtocolResult run_protocol(const ProtocolRun& p) {
+  if (!std::ifstream(p.protocol)) throw Error(p.protocol + ": cannot read the protocol file");
+  session::SimulateOptions o;
+  o.walker = walker_for(p.subject);
+  o.seed = p.seed;
+  o.duration_s = p.max_duration_s;
+  o.out_dir = p.out_dir;
+  o.kind = "run";
+  o.model_path = p.model_path;
+  session::LiftSessionOptions lift;
+  lift.strategy = session::Strategy::ConstantBws;
+  lift.support_ratio = p.subject.lovett == 3 ? 0.4 : 0.2;  // until the protocol says otherwise (paper: III 40 %, IV 20 %)
+  if (!p.device_path.empty()) lift.device = load_device_config(p.device_path);
+  if (!p.gains_path.empty()) lift.gains = session::read_gains_file(p.gains_path);
+  lift.make_plant = sim::make_sim_rig;
+  o.lift = lift;
+  o.manifest_extra = {
+      {"protocol", {{"path", p.protocol}, {"sha256", estimation::file_sha256_hex(p.protocol)}, {"clinic", p.clinic}}},
+      {"subject",
+       {{"pseudonym", p.subject.pseudonym}, {"height_m", p.subject.height_m}, {"leg_length_m", p.subject.leg_length_m},
+        {"mass_kg", p.subject.mass_kg}, {"paretic_side", script_subject(p.subject).paretic_side},
+        {"lovett", script_subject(p.subject).lovett}}}};
+  if (!p.device_path.empty())
+    o.manifest_extra["device_config_sha256"] = estimation::file_sha256_hex(p.device_path);
+
+  session::ScriptSessionOptions so;
+  so.protocol_path = p.protocol;
+  so.subject = script_subject(p.subject);
+  so.clinic = p.clinic;
+  so.recalibration_s = p.recalibration_s;
+  so.sandbox.verifier = p.verifier;
+  session::ScriptSession script(so);
+  o.driver = &script;
+
+  SimClock clock;
+  ProtocolResult r;
+  r.summary = session::run_simulation(o, clock, std::time(nullptr));
+  r.report = script.report();
+  r.error = script.error();
+  r.finished = script.script_finished();
+  return r;
+}
+
+std::vector<OptionSpec> common_options() {
+  return {
+      {"device", "FILE.json", "device config; default: the reference lift (hardware/devices/reference_lift.json)", ""},
+      {"model", "PATH", "CoM-height LSTM for VCHA and the blend", BWS_DEFAULT_MODEL},
+      {"gains", "GAINS.json", "controller gains from `bws identify`", ""},
+      {"seed", "N", "seed of every random draw", "1"},
+  };
+}
+
+void fill_common(const Args& args, ProtocolRun& p) {
+  p.protocol = args.positional(0);
+  p.device_path = args.str("device");
+  p.model_path = args.str("model");
+  if (!args.has("model") && !std::ifstream(p.model_path)) p.model_path.clear();  // a tree without the shipped model
+  p.gains_path = args.str("gains");
+  const long seed = args.integer("seed");
+  if (seed < 0) throw UsageError(args.command() + ": --seed must be >= 0, got " + args.str("seed"));
+  p.seed = static_cast<uint64_t>(seed);
+}
+
+void print_phases(const nlohmann::json& report) {
+  for (const auto& ph : report["phases"])
+    std::printf("  phase %-24s start %8.1f s  %7.1f s  %4d cycles\n", ph["name"].get<std::string>().c_str(),
+                ph["start_s"].get<double>(), ph["duration_s"].get<double>(), ph["cycles"].get<int>());
+  for (const auto& c : report["clipped"])
+    std::printf("  clipped at %.1f s: %s %g -> %g (%s)\n", c["t_s"].get<double>(), c["command"].get<std::string>().c_str(),
+                c["requested"].get<double>(), c["granted"].get<double>(), c["limit"].get<std::string>().c_str());
+}
+
+}  // namespace
+
+int cmd_run(const std::vector<std::string>& argv) {
+  std::vector<OptionSpec> specs = {
+      {"subject", "SUBJECT.json", "the subject file (pseudonym, height, leg length, mass, paretic side, Lovett level)", ""},
+      {"sim", "", "run against the virtual walker and the simulated plant", ""},
+      {"hw", "DEVICE.json", "run on the real lift and treadmill with this device config", ""},
+      {"clinic", "", "clinic mode: refuse, before anything moves, a protocol that does not verify "
+                     "(`bws protocol verify`) or a model / device config other than the pinned ones", ""},
+      {"out", "DIR", "where the session folder goes", "./sessions"},
+      {"max-duration", "S", "end the session after this much session time if the protocol is still running", "14400"},
+      {"recalibrate-every", "MIN", "prompt an IMU recalibration (BWS_PROTOCOL) after this many minutes of walking "
+                                   "since the last (the paper: 30)", "30"},
+  };
+  for (auto& s : common_options()) specs.push_back(s);
+  const Args args("run",
+                  "Runs a protocol script: lift homing and harness pretension, the 3 s standing calibration,\n"
+                  "the protocol's phases, rest and end. Writes a session folder (the last line printed).",
+                  specs, {"PROTOCOL.lua"}, argv);
+  if (args.print_help_if_requested()) return 0;
+  if (!args.has("subject")) throw UsageError("run: --subject SUBJECT.json is required");
+  if (args.flag("sim") == args.has("hw")) throw UsageError("run: give exactly one of --sim and --hw DEVICE.json");
+  if (args.has("hw"))
+    throw Error("run: --hw: sessions on real hardware are not available yet (the CANopen drivers exist, the live "
+                "IMU and session path does not); use --sim");
+  ProtocolRun p;
+  fill_common(args, p);
+  p.subject = load_subject_file(args.str("subject"));
+  p.out_dir = args.str("out");
+  p.max_duration_s = args.number_in("max-duration", 1.0, 7 * 24 * 3600.0);
+  p.recalibration_s = 60.0 * args.number_in("recalibrate-every", 0.01, 24 * 60.0);
+  p.clinic = args.flag("clinic");
+  if (p.clinic) {
+    const fs::path root = approval::find_repo_root(p.protocol);
+    const approval::ClinicCheck c = approval::check_for_clinic(root, p.protocol, p.model_path, p.device_path);
+    if (!c.allowed) {
+      std::fprintf(stderr, "bws run: clinic mode refuses %s: %s\n", p.protocol.c_str(), c.message.c_str());
+      return static_cast<int>(c.status) == 0 ? 2 : static_cast<int>(c.status);
+    }
+    const auto modules = c.modules;
+    p.verifier = [modules](const std::string& name, const std::string&, const std::string& bytes) {
+      approval::check_module_bytes(modules, name, bytes);
+    };
+  }
+  supervisor::install_shutdown_handlers();  // SIGINT/SIGTERM: hold, then end the session cleanly
+  const ProtocolResult r = run_protocol(p);
+  print_phases(r.report);
+  if (!r.error.empty()) std::fprintf(stderr, "bws run: script error: %s (the lift held, the session ended)\n", r.error.c_str());
+  if (r.summary.outcome == "max_duration")
+    std::fprintf(stderr, "bws run: the protocol was still running after --max-duration %s s; the session ended\n",
+                 args.str("max-duration").c_str());
+  std::printf("outcome: %s after %.1f s\n", r.summary.outcome.c_str(), r.summary.duration_s);
+  std::printf("%s\n", fs::absolute(r.summary.session_dir).lexically_normal().c_str());
+  return r.error.empty() ? 0 : 1;
+}
+
+int cmd_check(const std::vector<std::string>& argv) {
+  std::vector<OptionSpec> specs = {
+      {"subject", "SUBJECT.json", "the subject (default: a virtual hemiplegic subject, Lovett III, right)", ""},
+      {"json", "", "print {phases:[{name,start_s,duration_s,cycles}], clipped:[{t_s,command,requested,limit}]}", ""},
+      {"max-duration", "S", "simulated time after which a protocol that has not ended fails the check", "14400"},
+      {"keep", "DIR", "keep the check's session folder in DIR (default: a temporary folder, removed)", ""},
+  };
+  for (auto& s : common_options()) specs.push_back(s);
+  const Args args("check",
+                  "Runs a protocol against the simulator as fast as possible. Exit 0: it ran to the end with\n"
+                  "nothing clipped; 1: script error (file:line: message); 2: a request was refused or clipped\n"
+                  "by the envelope, or the protocol was still running after --max-duration.",
+                  specs, {"PROTOCOL.lua"}, argv);
+  if (args.print_help_if_requested()) return 0;
+  ProtocolRun p;
+  fill_common(args, p);
+  p.subject = args.has("subject") ? load_subject_file(args.str("subject")) : default_check_subject();
+  p.max_duration_s = args.number_in("max-duration", 1.0, 30 * 24 * 3600.0);
+  fs::path tmp;
+  if (args.has("keep")) {
+    p.out_dir = args.str("keep");
+  } else {
+    std::string dir = (fs::temp_directory_path() / "bws-check-XXXXXX").string();
+    if (!mkdtemp(dir.data())) throw Error("check: cannot create a temporary folder under " + fs::temp_directory_path().string());
+    tmp = dir;
+    p.out_dir = dir;
+  }
+  ProtocolResult r;
+  try {
+    r = run_protocol(p);
+  } catch (...) {
+    if (!tmp.empty()) fs::remove_all(tmp);
+    throw;
+  }
+  if (!tmp.empty()) fs::remove_all(tmp);
+  const bool cut = r.summary.outcome == "max_duration";
+  if (args.flag("json")) {
+    nlohmann::json j = r.report;
+    j["outcome"] = r.summary.outcome;
+    j["duration_s"] = r.summary.duration_s;
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    print_phases(r.report);
+  }
+  if (!r.error.empty()) {
+    std::fprintf(stderr, "%s\n", r.error.c_str());
+    return 1;
+  }
+  if (cut) {
+    std::fprintf(stderr, "bws check: %s was still running after %s s of simulated time\n", p.protocol.c_str(),
+                 args.str("max-duration").c_str());
+    return 2;
+  }
+  if (!r.report["clipped"].empty()) {
+    std::fprintf(stderr, "bws check: %zu request(s) outside the envelope were clipped\n", r.report["clipped"].size());
+    return 2;
+  }
+  if (!args.flag("json"))
+    std::printf("bws check: %s ran to the end in %.1f s of session time, nothing clipped\n", p.protocol.c_str(),
+                r.summary.duration_s);
+  return 0;
+}
+
+}  // namespace bws::app

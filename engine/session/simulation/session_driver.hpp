@@ -1,0 +1,66 @@
+#pragma once
+// What steers a simulated session besides its clock: a protocol script
+// (engine/session/protocol) or, later, the console. The session calls the
+// driver at a low rate (every walker sample, 100 Hz), at every finished gait
+// cycle and at every safety transition, never inside the control tick; the
+// driver acts through SessionControl, which the session implements.
+//
+// With a driver the session's length is the driver's: the session runs until
+// finished() (then rests and ends) or until SimulateOptions::duration_s,
+// whichever comes first (a protocol that never ends is cut there).
+
+#include "bws/com_prediction_t.hpp"
+#include "bws/safety_state_t.hpp"
+#include "kinematics/segmentation.hpp"
+#include "session/simulation/lift_session.hpp"
+
+#include <array>
+#include <string>
+
+namespace bws::session {
+
+struct ImuHealth {
+  bool healthy = false;   // a valid sample within the last 100 ms
+  double age_s = 1e9;     // since the last valid sample
+  double rate_hz = 0.0;   // valid samples over the last second
+  std::array<double, 4> q_xyzw{{0, 0, 0, 1}};
+};
+
+class SessionControl {
+ public:
+  virtual ~SessionControl() = default;
+  virtual double now_s() const = 0;
+  virtual int64_t now_us() const = 0;
+  virtual const std::string& session_dir() const = 0;
+  virtual uint64_t seed() const = 0;
+  virtual LiftSession* lift() = 0;  // null in a sensing-only session
+  virtual ImuHealth imu(Segment s) const = 0;
+  virtual const kinematics::AngleSample* angles() const = 0;  // null before calibration
+  virtual int cycles(Side s) const = 0;                         // completed, per side
+  virtual const com_prediction_t* last_prediction() const = 0;  // null before the first
+  virtual std::string model_id() const = 0;                     // "" without a model
+  virtual void swap_model(const std::string& path) = 0;         // at the next cycle; throws bws::Error
+  // BWS_PROTOCOL (kind = protocol_event_t::KIND_*); a PHASE_START opens a new phase.
+  virtual void protocol_event(int8_t kind, const std::string& phase, const std::string& text) = 0;
+  // BWS_SAFETY: a session request the envelope clipped or refused.
+  virtual void report_clip(const std::string& text) = 0;
+  // Capture directives, recorded in the manifest's "segments" and on BWS_PROTOCOL.
+  virtual void capture_start(const std::string& segment) = 0;
+  virtual void capture_stop() = 0;
+};
+
+class SessionDriver {
+ public:
+  virtual ~SessionDriver() = default;
+  virtual void start(SessionControl& session) = 0;
+  virtual void on_sample(SessionControl& session) = 0;
+  virtual void on_cycle(SessionControl& session, const kinematics::GaitCycle& cycle, bool paretic) = 0;
+  virtual void on_safety(SessionControl& session, const safety_state_t& transition) = 0;
+  virtual bool finished() const = 0;
+  // The session is ending (finished, cut at the maximum duration, or interrupted).
+  virtual void end(SessionControl& session, const std::string& outcome) = 0;
+  // Non-empty: the driver failed (e.g. "script_error"); the session's outcome.
+  virtual std::string failure() const { return ""; }
+};
+
+}  // namespace bws::session

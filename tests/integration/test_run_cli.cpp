@@ -1,0 +1,243 @@
+// `bws check` and `bws run --sim`, driven as a protocol author and the clinic
+// drive them: the paper's protocol end to end, exit codes, clipped requests,
+// protocols that never end, script errors (the lift holds, the message names
+// file and line), runaway scripts, hostile scripts, clinic approval and bad
+// subject files.
+#include "cli_runner.hpp"
+
+#include <gmock/gmock.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <sstream>
+#include <vector>
+
+using namespace bws_cli;
+using ::testing::HasSubstr;
+
+namespace {
+
+fs::path source_dir() { return fs::path(std::getenv("BWS_SOURCE_DIR")); }
+
+fs::path write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+// Rows of a session CSV (header skipped), split on commas.
+std::vector<std::vector<std::string>> rows(const fs::path& csv) {
+  std::vector<std::vector<std::string>> out;
+  std::istringstream in(slurp(csv));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    out.push_back(cells);
+  }
+  return out;
+}
+
+// Walks two seconds after the standing calibration, then does `body`.
+std::string protocol_after_walking(const std::string& body) {
+  return "bws.protocol.phase(\"walk\")\nbws.treadmill.set_speed(0.8, 0.2)\nbws.wait.seconds(2)\n" + body;
+}
+
+}  // namespace
+
+TEST(RunCli, ThePapersProtocolChecksCleanWithEveryCondition) {
+  const CliResult r = run("check " + (source_dir() / "protocols/vcha_study.lua").string() + " --json");
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["clipped"].empty()) << j["clipped"].dump();
+  EXPECT_EQ(j["outcome"], "completed");
+  std::vector<std::string> names;
+  for (const auto& p : j["phases"]) {
+    names.push_back(p["name"]);
+    ASSERT_TRUE(p.contains("start_s") && p.contains("duration_s") && p.contains("cycles")) << p.dump();
+  }
+  for (const char* c : {"warm-up", "constant-0.8", "vcha-0.8", "constant-1.0", "vcha-1.0", "constant-1.2", "vcha-1.2"})
+    EXPECT_NE(std::find(names.begin(), names.end(), c), names.end()) << c;
+  for (const auto& p : j["phases"]) {
+    const std::string n = p["name"];
+    if (n.rfind("constant-", 0) == 0 || n.rfind("vcha-", 0) == 0) {
+      // 5 settling + 20 captured cycles of the paretic leg; both legs count here.
+      EXPECT_GE(p["cycles"].get<int>(), 2 * 25 - 2) << n;
+    }
+  }
+}
+
+TEST(RunCli, ARequestOutsideTheEnvelopeIsClippedReportedAndFailsTheCheck) {
+  const fs::path dir = fresh_dir("run_clip");
+  const fs::path p = write(dir / "clip.lua", protocol_after_walking("bws.lift.set_support_ratio(0.95)\nbws.wait.seconds(1)\n"));
+  const CliResult r = run("check " + p.string() + " --json");
+  EXPECT_EQ(r.code, 2) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["clipped"].size(), 1u) << r.out;
+  const auto& c = j["clipped"][0];
+  EXPECT_EQ(c["command"], "bws.lift.set_support_ratio");
+  EXPECT_DOUBLE_EQ(c["requested"].get<double>(), 0.95);
+  // 600 N harness maximum over 70 kg x 9.81.
+  EXPECT_NEAR(c["granted"].get<double>(), 600.0 / (70 * 9.81), 1e-9);
+  EXPECT_THAT(c["limit"].get<std::string>(), HasSubstr("force_max_n 600 N"));
+  EXPECT_THAT(r.err, HasSubstr("1 request(s) outside the envelope were clipped"));
+}
+
+TEST(RunCli, AClippedRequestInASessionIsOnBwsSafety) {
+  const fs::path dir = fresh_dir("run_clip_session");
+  const fs::path p = write(dir / "clip.lua", protocol_after_walking("bws.treadmill.set_speed(5.0)\nbws.wait.seconds(1)\n"));
+  const CliResult r = run("run " + p.string() + " --sim --subject " +
+                          (source_dir() / "protocols/subjects/sim-hemi-01.json").string() + " --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string safety = slurp(fs::path(last_line(r.out)) / "csv/BWS_SAFETY.csv");
+  EXPECT_THAT(safety, HasSubstr("protocol request clipped: bws.treadmill.set_speed 5 -> 2 (treadmill speed_max_mps 2 m/s)"));
+}
+
+TEST(RunCli, ARecalibrationIsPromptedOnSchedule) {
+  const fs::path dir = fresh_dir("run_recalibration");
+  // 0.05 min = 3 s: prompts at 3 s and 6 s of walking; the protocol (5 s) and
+  // the rest after it (3 s) end before the third.
+  const fs::path p = write(dir / "walk.lua", "bws.treadmill.set_speed(0.8, 0.2)\nbws.wait.seconds(5)\n");
+  const CliResult r = run("run " + p.string() + " --sim --recalibrate-every 0.05 --subject " +
+                          (source_dir() / "protocols/subjects/sim-hemi-01.json").string() + " --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string log = slurp(fs::path(last_line(r.out)) / "csv/BWS_PROTOCOL.csv");
+  EXPECT_THAT(log, HasSubstr("recalibration due: the IMU calibration is 0.05 min old"));
+  EXPECT_THAT(log, HasSubstr("recalibration due: the IMU calibration is 0.1 min old"));
+  EXPECT_EQ(log.find("is 0.15 min old"), std::string::npos);
+}
+
+TEST(RunCli, AProtocolThatNeverEndsFailsTheCheckAtItsMaximumDuration) {
+  const fs::path dir = fresh_dir("run_forever");
+  const fs::path p = write(dir / "forever.lua", "while true do bws.wait.seconds(1) end\n");
+  const CliResult r = run("check " + p.string() + " --max-duration 20");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("was still running after 20 s of simulated time"));
+}
+
+TEST(RunCli, AScriptErrorNamesFileAndLineAndHoldsTheLift) {
+  const fs::path dir = fresh_dir("run_error");
+  const fs::path p = write(dir / "broken.lua", protocol_after_walking("local x = nil\nprint(x.field)\n"));
+  CliResult r = run("check " + p.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr(p.string() + ":5: attempt to index a nil value (local 'x')"));
+
+  r = run("run " + p.string() + " --sim --subject " + (source_dir() / "protocols/subjects/sim-hemi-01.json").string() +
+          " --out " + dir.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr(":5: attempt to index a nil value"));
+  const fs::path session = last_line(r.out);
+  const nlohmann::json m = nlohmann::json::parse(slurp(session / "manifest.json"));
+  EXPECT_EQ(m["outcome"], "script_error");
+  EXPECT_EQ(m["lift"]["final_safety_state"], "hold");
+  // The error on BWS_PROTOCOL, then the supervisor's hold on BWS_SAFETY within two control ticks.
+  long long error_us = -1, hold_us = -1;
+  // Columns: utime, phase_index, phase, kind (6 = KIND_SCRIPT_ERROR), text.
+  for (const auto& row : rows(session / "csv/BWS_PROTOCOL.csv"))
+    if (row.size() > 4 && row[3] == "6" && error_us < 0) {
+      error_us = std::stoll(row[0]);
+      EXPECT_THAT(row[4], HasSubstr(":5: attempt to index a nil value"));
+    }
+  const std::string safety = slurp(session / "csv/BWS_SAFETY.csv");
+  EXPECT_THAT(safety, HasSubstr("protocol script error"));
+  // Columns: utime, state (2 = STATE_HOLD), previous_state, cause, text, limits...
+  for (const auto& row : rows(session / "csv/BWS_SAFETY.csv"))
+    if (row.size() > 2 && row[1] == "2" && hold_us < 0) hold_us = std::stoll(row[0]);
+  ASSERT_GE(error_us, 0);
+  ASSERT_GE(hold_us, 0);
+  EXPECT_GE(hold_us, error_us);
+  EXPECT_LE(hold_us - error_us, 2000) << "hold " << hold_us << " us, script error " << error_us << " us";
+}
+
+TEST(RunCli, ARunawayLoopIsStoppedByItsBudgetAndTheLiftHolds) {
+  const fs::path dir = fresh_dir("run_runaway");
+  const fs::path p = write(dir / "spin.lua", protocol_after_walking("local n = 0\nwhile true do n = n + 1 end\n"));
+  const CliResult r = run("run " + p.string() + " --sim --subject " +
+                          (source_dir() / "protocols/subjects/sim-hemi-01.json").string() + " --out " + dir.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("instruction budget"));
+  const nlohmann::json m = nlohmann::json::parse(slurp(fs::path(last_line(r.out)) / "manifest.json"));
+  EXPECT_EQ(m["lift"]["final_safety_state"], "hold");
+}
+
+TEST(RunCli, HostileScriptsAreContainedWithTheirLine) {
+  const fs::path dir = fresh_dir("run_hostile");
+  const struct {
+    const char* code;
+    const char* message;
+  } cases[] = {
+      {"os.execute('touch /tmp/pwned')", ":1: attempt to index a nil value (global 'os')"},
+      {"io.open('/etc/passwd')", ":1: attempt to index a nil value (global 'io')"},
+      {"debug.sethook()", ":1: attempt to index a nil value (global 'debug')"},
+      {"dofile('/etc/passwd')", ":1: attempt to call a nil value (global 'dofile')"},
+      {"local s = string.rep('x', 1 << 30)", "memory"},
+      // Deep recursion: the Lua stack grows until the memory cap stops it.
+      {"local function f() return f() + 1 end f()", ":1: memory cap of 67108864 bytes exceeded"},
+      {"require('../../etc/passwd')", "module name"},
+      {"bws.wait.seconds(", ":2: unexpected symbol near <eof>"},
+  };
+  int i = 0;
+  for (const auto& c : cases) {
+    const fs::path p = write(dir / ("hostile" + std::to_string(i++) + ".lua"), std::string(c.code) + "\n");
+    const CliResult r = run("check " + p.string() + " --max-duration 30");
+    EXPECT_EQ(r.code, 1) << c.code << ": " << r.err;
+    EXPECT_THAT(r.err, HasSubstr(c.message)) << c.code;
+  }
+  EXPECT_FALSE(fs::exists("/tmp/pwned"));
+}
+
+TEST(RunCli, BadSubjectFilesAndOptionsAreRefusedWithTheirReason) {
+  const fs::path dir = fresh_dir("run_subject");
+  const fs::path p = write(dir / "p.lua", "bws.wait.seconds(1)\n");
+  const fs::path bad = write(dir / "s.json",
+                             "{\"format\": \"bws-subject-1\", \"pseudonym\": \"Jane Doe\", \"height_m\": 1.7, "
+                             "\"leg_length_m\": 0.9, \"mass_kg\": 70, \"paretic_side\": \"right\", \"lovett\": \"III\"}");
+  CliResult r = run("run " + p.string() + " --sim --subject " + bad.string() + " --out " + dir.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr(bad.string() + ": pseudonym"));
+  r = run("run " + p.string() + " --subject " + bad.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("give exactly one of --sim and --hw"));
+  r = run("run " + p.string() + " --sim");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--subject SUBJECT.json is required"));
+}
+
+TEST(RunCli, TheShippedProtocolsVerify) {
+  for (const char* f : {"protocols/vcha_study.lua", "protocols/examples/blend_study.lua"}) {
+    const CliResult r = run("protocol verify " + (source_dir() / f).string());
+    EXPECT_EQ(r.code, 0) << f << ": " << r.out << r.err;
+  }
+}
+
+TEST(RunCli, ClinicModeRunsOnlyAnApprovedUnchangedProtocol) {
+  // A repository of our own with the test key trusted (the real one trusts only its approvers).
+  const fs::path root = fresh_dir("run_clinic");
+  for (const char* f : {"test-key.key", "test-key.pub"}) {
+    fs::create_directories(root / "protocols/keys");
+    fs::copy_file(source_dir() / "tests/approval/keys" / f, root / "protocols/keys" / f);
+  }
+  fs::create_directories(root / "scripts/lib");
+  const fs::path p = write(root / "protocols/short.lua", protocol_after_walking(""));
+  const std::string subject = (source_dir() / "protocols/subjects/sim-hemi-01.json").string();
+  const std::string run_clinic = "run " + p.string() + " --sim --clinic --subject " + subject + " --out " +
+                                 (root / "sessions").string();
+
+  CliResult r = run(run_clinic);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("clinic mode refuses"));
+  EXPECT_FALSE(fs::exists(root / "sessions")) << "nothing may start before the check";
+
+  r = run("protocol approve " + p.string() + " --key test-key");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run(run_clinic);
+  EXPECT_EQ(r.code, 0) << r.err;
+
+  write(p, protocol_after_walking("-- one more line\n"));
+  r = run(run_clinic);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("clinic mode refuses"));
+}
