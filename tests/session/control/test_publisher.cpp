@@ -93,15 +93,20 @@ TEST(Publisher, RepublishesOnALiveLcm) {
   capture::SessionWriter writer(options(tmp.path()));
   MessageRing ring(8, 4096, MessageRing::WhenFull::Drop);
   Publisher pub(ring, writer, "memq://");
+  // Subscribed through LCM's C API: LCM 1.3.1's C++ subscription trampolines
+  // (lcm-cpp-impl.hpp) trip UBSan's null / vptr checks inside the header.
   struct Sink {
     int n = 0;
     double last = 0;
-    void on(const lcm::ReceiveBuffer*, const std::string&, const harness_force_t* m) {
-      ++n;
-      last = m->force_n;
+    static void on(const lcm_recv_buf_t* rb, const char*, void* user) {
+      auto* self = static_cast<Sink*>(user);
+      harness_force_t m{};
+      if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) return;
+      ++self->n;
+      self->last = m.force_n;
     }
   } sink;
-  pub.live()->subscribe("BWS_FORCE", &Sink::on, &sink);
+  lcm_subscribe(pub.live()->getUnderlyingLCM(), "BWS_FORCE", &Sink::on, &sink);
   harness_force_t f{};
   f.utime = 1;
   f.force_n = 321.5;
