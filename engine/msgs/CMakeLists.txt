@@ -49,3 +49,10 @@ target_include_directories(bws_msgs PUBLIC ${PROJECT_SOURCE_DIR}/engine)
 # SYSTEM: lcm-gen's headers are not ours to keep warning-free under -Wpedantic.
 target_include_directories(bws_msgs SYSTEM PUBLIC ${gen_inc})
 target_link_libraries(bws_msgs PUBLIC PkgConfig::LCM)
+# LCM 1.3.1's lcm_coretypes.h decodes a double by writing its bits through an
+# int64_t* into the double (__double_decode_array -> __int64_t_decode_array):
+# a strict-aliasing violation that GCC -O3 miscompiles once it inlines the
+# decode (bws::harness_force_t::decode read force_n back as 0 in
+# Publisher.RepublishesOnALiveLcm). Everything that includes the generated
+# types is therefore built without strict-aliasing assumptions.
+target_compile_options(bws_msgs PUBLIC -fno-strict-aliasing)

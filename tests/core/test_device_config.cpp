@@ -9,6 +9,8 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <unistd.h>
+#include <filesystem>
 #include <functional>
 #include <string>
 
@@ -29,8 +31,11 @@ json reference_json() {
   return json::parse(in);
 }
 
+// A folder per process: ctest runs each test as its own process, in parallel.
 std::string write_text(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
+  const std::string dir = ::testing::TempDir() + "bws-device-config-" + std::to_string(::getpid()) + "/";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + name;
   std::ofstream(path, std::ios::binary) << text;
   return path;
 }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "bws/channels.hpp"
+#include "bws/harness_force_t.hpp"
 #include "bws/csv.hpp"
 #include "bws/pattern.hpp"
 #include "core/rng.hpp"
@@ -39,6 +40,24 @@ int count_cells(const std::string& line) {
     if (c == ',' && !in_quotes) ++cells;
   }
   return cells;
+}
+
+// LCM 1.3.1 decodes doubles through an int64_t* (a strict-aliasing
+// violation): built with GCC -O3 and strict aliasing, this read force_n back
+// as 0. engine/msgs builds everything that uses the types with
+// -fno-strict-aliasing; this test fails without it.
+TEST(LcmTypes, DoublesSurviveAnEncodeDecodeRoundTrip) {
+  bws::harness_force_t f{};
+  f.utime = 1;
+  f.force_n = 321.5;
+  f.raw_counts = -7;
+  std::vector<uint8_t> buf(static_cast<size_t>(f.getEncodedSize()));
+  ASSERT_EQ(f.encode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
+  bws::harness_force_t g{};
+  ASSERT_EQ(g.decode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
+  EXPECT_EQ(g.utime, 1);
+  EXPECT_EQ(g.force_n, 321.5);
+  EXPECT_EQ(g.raw_counts, -7);
 }
 
 TEST(CsvFormat, DoublesAreShortestRoundTrip) {

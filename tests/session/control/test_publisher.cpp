@@ -8,6 +8,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include <filesystem>
+#include <vector>
 
 namespace bws::control {
 namespace {
