@@ -195,7 +195,7 @@ int l_imu_health(lua_State* L) {
   return guarded(L, [&] {
     const std::vector<ImuStatus> imus = host_of(L).imus();
     bool all = true;
-    lua_pushnil(L);  // placeholder for the boolean
+    lua_pushnil(L);  // the stack slot of the first result, set once the loop knows it
     lua_newtable(L);
     lua_Integer k = 0;
     for (const ImuStatus& s : imus) {
