@@ -17,7 +17,7 @@ import signal
 import subprocess
 import sys
 
-from netns import fail, in_private_netns, rerun_in_private_netns, setup_loopback_multicast, skip, wait_for
+from netns import empty_dir, fail, in_private_netns, rerun_in_private_netns, setup_loopback_multicast, skip, wait_for
 
 URL = "udpm://239.255.76.67:7667?ttl=0"
 SESSION = ["simulate", "--lift", "vcha", "--profile", "hemiplegic", "--duration", "8", "--seed", "5"]
@@ -83,9 +83,7 @@ def main():
         skip("lcm-logger not installed (Debian package liblcm-bin)")
     if not in_private_netns():
         return rerun_in_private_netns(sys.argv)
-    os.makedirs(workdir, exist_ok=True)
-    for old in glob.glob(os.path.join(workdir, "*")):
-        subprocess.run(["rm", "-rf", old])
+    empty_dir(workdir)
     return inside(bws, publisher, logger, workdir)
 
 

@@ -23,7 +23,7 @@ import subprocess
 import sys
 import time
 
-from netns import fail, in_private_netns, rerun_in_private_netns, setup_loopback_multicast, skip, wait_for
+from netns import empty_dir, fail, in_private_netns, rerun_in_private_netns, setup_loopback_multicast, skip, wait_for
 
 URL = "udpm://239.255.76.67:7667?ttl=0"
 # The logger gets a large socket buffer: on a loaded machine it may not be
@@ -188,9 +188,7 @@ def main():
             skip("%s not installed (Debian package liblcm-bin)" % name)
     if not in_private_netns():
         return rerun_in_private_netns(sys.argv)
-    os.makedirs(workdir, exist_ok=True)
-    for old in glob.glob(os.path.join(workdir, "*")):
-        subprocess.run(["rm", "-rf", old])
+    empty_dir(workdir)
     return inside(bws, logger, player, workdir)
 
 

@@ -21,6 +21,17 @@ def fail(reason):
     sys.exit(1)
 
 
+def empty_dir(path):
+    """Creates `path`, or empties it of what an earlier run left."""
+    os.makedirs(path, exist_ok=True)
+    for entry in os.listdir(path):
+        full = os.path.join(path, entry)
+        if os.path.isdir(full) and not os.path.islink(full):
+            shutil.rmtree(full)
+        else:
+            os.remove(full)
+
+
 def in_private_netns():
     return os.environ.get("BWS_IN_NETNS") == "1"
 

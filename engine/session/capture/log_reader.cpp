@@ -152,6 +152,16 @@ int LogReader::lookup(std::string_view channel) {
   return -1;
 }
 
+bool LogReader::skip_corrupt(size_t resync) {
+  corrupt(pos_, resync);
+  if (resync == kNone) {
+    done_ = true;
+    return false;
+  }
+  pos_ = resync;
+  return true;
+}
+
 bool LogReader::next(RawEvent& ev) {
   while (!done_ && pos_ < size_) {
     const size_t rem = size_ - pos_;
@@ -167,13 +177,7 @@ bool LogReader::next(RawEvent& ev) {
     }
     const Header h = header_at(pos_);
     if (!sane_header(h)) {
-      const size_t r = find_plausible(pos_ + 1);
-      corrupt(pos_, r);
-      if (r == kNone) {
-        done_ = true;
-        break;
-      }
-      pos_ = r;
+      if (!skip_corrupt(find_plausible(pos_ + 1))) break;
       continue;
     }
     const size_t end = pos_ + kHeaderSize + static_cast<size_t>(h.channel_len) + static_cast<size_t>(h.data_len);
@@ -186,8 +190,7 @@ bool LogReader::next(RawEvent& ev) {
         done_ = true;
         break;
       }
-      corrupt(pos_, r);
-      pos_ = r;
+      skip_corrupt(r);
       continue;
     }
     if (!plausible_at(pos_)) {
@@ -201,12 +204,7 @@ bool LogReader::next(RawEvent& ev) {
       if (!printable || sync_inside(pos_ + 4, end)) {
         const size_t r = find_plausible(pos_ + 1);
         if (!printable || (r != kNone && r < end)) {
-          corrupt(pos_, r);
-          if (r == kNone) {
-            done_ = true;
-            break;
-          }
-          pos_ = r;
+          if (!skip_corrupt(r)) break;
           continue;
         }
       }

@@ -107,6 +107,9 @@ class LogReader {
   size_t find_plausible(size_t from) const;
   bool sync_inside(size_t from, size_t to) const;
   void corrupt(size_t at, size_t resync);
+  // Reports the damage at pos_ and moves on to `resync`; false (reading ends)
+  // when no plausible event follows (resync == npos).
+  bool skip_corrupt(size_t resync);
   void truncated(size_t at);
   int lookup(std::string_view channel);
   void decode_failed(const RawEvent& ev, const char* type_name, const char* why);
