@@ -54,4 +54,9 @@ class Args {
   bool help_ = false;
 };
 
+// Prints rows as columns padded to the widest cell (+2 spaces), one line per
+// row; widths count bytes, so a multi-byte sign ("±") must appear in every row
+// of its column to keep them aligned.
+void print_table(const std::vector<std::vector<std::string>>& rows);
+
 }  // namespace bws::app

@@ -41,7 +41,7 @@ int list(const std::vector<std::string>& argv) {
   if (args.print_help_if_requested()) return 0;
   const std::string dir = given ? args.positional(0) : "sessions";
   const auto sessions = capture::list_sessions(dir);
-  std::vector<std::array<std::string, 7>> rows = {{"id", "kind", "start_utc", "duration_s", "outcome", "subject", "events"}};
+  std::vector<std::vector<std::string>> rows = {{"id", "kind", "start_utc", "duration_s", "outcome", "subject", "events"}};
   for (const auto& s : sessions) {
     if (!s.error.empty()) continue;
     char d[32] = "-";
@@ -49,17 +49,7 @@ int list(const std::vector<std::string>& argv) {
     rows.push_back({s.id, s.kind, s.start_utc, d, s.outcome, s.subject.empty() ? "-" : s.subject,
                     std::to_string(s.events)});
   }
-  std::array<size_t, 7> width{};
-  for (const auto& r : rows)
-    for (size_t i = 0; i < r.size(); ++i) width[i] = std::max(width[i], r[i].size());
-  for (const auto& r : rows) {
-    std::string line;
-    for (size_t i = 0; i < r.size(); ++i) {
-      line += r[i];
-      if (i + 1 < r.size()) line += std::string(width[i] - r[i].size() + 2, ' ');
-    }
-    std::printf("%s\n", line.c_str());
-  }
+  print_table(rows);
   for (const auto& s : sessions)
     if (!s.error.empty()) std::printf("%s: no readable manifest: %s\n", s.folder.c_str(), s.error.c_str());
   return 0;

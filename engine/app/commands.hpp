@@ -22,5 +22,9 @@ int cmd_run(const std::vector<std::string>& args);
 int cmd_check(const std::vector<std::string>& args);
 int cmd_sessions(const std::vector<std::string>& args);
 int cmd_export(const std::vector<std::string>& args);
+int cmd_replay(const std::vector<std::string>& args);
+int cmd_analyze(const std::vector<std::string>& args);
+int cmd_report(const std::vector<std::string>& args);
+int cmd_monitor(const std::vector<std::string>& args);
 
 }  // namespace bws::app

@@ -39,6 +39,12 @@ const Command kCommands[] = {
      bws::app::cmd_sessions},
     {"export", "CSV per channel or OpenSim .mot joint angles, regenerated from a session's event log",
      bws::app::cmd_export},
+    {"replay", "drive the engine from a recorded log, as fast as possible, into a new session", bws::app::cmd_replay},
+    {"analyze", "gait analysis per condition; across sessions, strategies compared by one-way ANOVA",
+     bws::app::cmd_analyze},
+    {"report", "a self-contained HTML report with plots of a session or an analysis", bws::app::cmd_report},
+    {"monitor", "a live, read-only view of a session on LCM: safety, lift, force, belt, IMUs, gait, rates",
+     bws::app::cmd_monitor},
 };
 
 void print_usage(std::FILE* out) {

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <vector>
 #include <fstream>
 #include <iterator>
 
@@ -158,10 +159,21 @@ LstmModel load_model(const std::string& path, int required_inputs) {
   return m;
 }
 
+// Streamed in 1 MiB blocks: session logs are hashed too (replay, verify), and
+// they run to hundreds of MB.
 std::string file_sha256_hex(const std::string& path) {
-  const std::string s = read_bytes(path, "file");
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw Error("file " + path + ": cannot open (" + std::strerror(errno) + ")");
+  crypto_hash_sha256_state state;
+  crypto_hash_sha256_init(&state);
+  std::vector<unsigned char> block(1 << 20);
+  size_t n = 0;
+  while ((n = std::fread(block.data(), 1, block.size(), f)) > 0) crypto_hash_sha256_update(&state, block.data(), n);
+  const bool failed = std::ferror(f) != 0;
+  std::fclose(f);
+  if (failed) throw Error("file " + path + ": read error");
   unsigned char h[kHashLen];
-  sha256(reinterpret_cast<const unsigned char*>(s.data()), s.size(), h);
+  crypto_hash_sha256_final(&state, h);
   return hex(h, kHashLen);
 }
 

@@ -7,7 +7,7 @@ foreach(dir supervisor control lift)
 endforeach()
 
 # simulation: the `bws simulate` session (walker + simulated IMUs through kinematics).
-add_library(bws_simulation simulation/simulate.cpp simulation/com_estimator.cpp simulation/lift_session.cpp)
+add_library(bws_simulation simulation/simulate.cpp simulation/sample_source.cpp simulation/com_estimator.cpp simulation/lift_session.cpp)
 target_include_directories(bws_simulation PUBLIC ${PROJECT_SOURCE_DIR}/engine)
 target_link_libraries(bws_simulation PUBLIC bws_lift_loop bws_subject bws_kinematics bws_estimation bws_capture bws_control bws_msgs bws_core)
 
@@ -15,3 +15,14 @@ target_link_libraries(bws_simulation PUBLIC bws_lift_loop bws_subject bws_kinema
 add_library(bws_protocol_session protocol/script_session.cpp)
 target_include_directories(bws_protocol_session PUBLIC ${PROJECT_SOURCE_DIR}/engine)
 target_link_libraries(bws_protocol_session PUBLIC bws_simulation bws_lua_engine bws_supervisor)
+
+# replay: a recorded log driving the same engine (`bws replay`).
+add_library(bws_replay replay/recorded_log.cpp replay/log_source.cpp replay/recorded_plant.cpp
+  replay/recorded_requests.cpp replay/replay.cpp)
+target_include_directories(bws_replay PUBLIC ${PROJECT_SOURCE_DIR}/engine)
+target_link_libraries(bws_replay PUBLIC bws_simulation bws_capture_read bws_msgs bws_core)
+
+# monitor: what `bws monitor` shows of a live session, fed decoded messages (no LCM here).
+add_library(bws_monitor monitor/monitor_state.cpp monitor/monitor_render.cpp)
+target_include_directories(bws_monitor PUBLIC ${PROJECT_SOURCE_DIR}/engine)
+target_link_libraries(bws_monitor PUBLIC bws_msgs)

@@ -27,7 +27,7 @@ bws_add_program(eval_estimation_real bws_datasets bws_estimation)
 bws_add_program(bench_estimation bws_estimation benchmark::benchmark)
 
 # Benchmarks of the later areas live in their own folders.
-foreach(dir motion planning identification hardware supervisor control lua capture)
+foreach(dir motion planning identification hardware supervisor control lua capture replay)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

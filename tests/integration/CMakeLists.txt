@@ -1,5 +1,5 @@
 # End-to-end tests that run the real `bws` program as a user would.
-foreach(t test_cli test_estimation_cli test_lift_cli test_run_cli test_sessions_cli)
+foreach(t test_cli test_estimation_cli test_lift_cli test_run_cli test_sessions_cli test_replay_cli)
   bws_add_test(${t} SOURCES ${t}.cpp LIBS bws_core)
   target_compile_definitions(${t} PRIVATE BWS_BINARY="$<TARGET_FILE:bws>")
   add_dependencies(${t} bws)
@@ -25,4 +25,13 @@ add_test(NAME integration.lcm_interop
           $<TARGET_FILE:bws> ${BWS_LCM_LOGGER} ${BWS_LCM_LOGPLAYER} ${CMAKE_CURRENT_BINARY_DIR}/lcm_interop)
 set_tests_properties(integration.lcm_interop PROPERTIES
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tests/support;PYTHONDONTWRITEBYTECODE=1"
-  SKIP_RETURN_CODE 77 TIMEOUT 300)
+  SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)  # a real-time session recorded over udpm: alone
+
+# bws monitor against a live udpm session (private network namespace; skips with 77 where
+# that is not allowed): what it shows, its exit codes, and that it is read-only.
+add_test(NAME integration.monitor_live
+  COMMAND ${BWS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/monitor_live.py
+          $<TARGET_FILE:bws> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/monitor_live ${BWS_LCM_LOGPLAYER})
+set_tests_properties(integration.monitor_live PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tests/support;PYTHONDONTWRITEBYTECODE=1"
+  SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)  # a real-time session watched over udpm: alone

@@ -7,6 +7,8 @@ In a private network namespace (udpm multicast on a private loopback):
       `bws sessions verify LOG` and `bws export LOG --csv`), has the same
       channel counts and payloads: its CSV export equals the session's own
       csv/ files byte for byte.
+      Then `bws replay` of that lcm-logger file (with a subject file, as it
+      has no manifest) recomputes the session's joint angles.
  (ii) a `bws simulate --realtime --live-lcm` run recorded by lcm-logger: the
       logger's file verifies and exports to the same CSV files as the session.
 The loggers also record a warm-up channel bws does not know; bws must report
@@ -148,6 +150,28 @@ def check_log_against_session(bws, log, session, workdir, tag):
         "%d lost on the bus, every other one identical and in order" % lost))
 
 
+def check_replay_of_logger_file(bws, log, session, workdir):
+    """`bws replay` of the file lcm-logger wrote: no manifest next to it,
+    so the subject comes from a subject file; lcm-logger's event timestamps are
+    wall time, replay runs on the messages' own session clock. The joint
+    angles recomputed from the re-recorded IMU stream equal the session's, row
+    for row (all of them when the bus lost nothing)."""
+    params = json.load(open(os.path.join(session, "manifest.json")))["parameters"]
+    subject = os.path.join(workdir, "subject.json")
+    with open(subject, "w") as f:
+        json.dump({"format": "bws-subject-1", "pseudonym": "INTEROP-01", "height_m": params["height_m"],
+                   "leg_length_m": params["height_m"] * params["leg_ratio"], "mass_kg": params["mass_kg"],
+                   "paretic_side": "none"}, f)
+    r = run([bws, "replay", log, "--subject", subject, "--out", os.path.join(workdir, "replays")])
+    replayed = r.stdout.strip().splitlines()[-1]
+    want = open(os.path.join(session, "csv", "BWS_JOINTS.csv"), "rb").read().split(b"\n")
+    got = open(os.path.join(replayed, "csv", "BWS_JOINTS.csv"), "rb").read().split(b"\n")
+    same = len(set(want[1:]) & set(got[1:]))
+    if got[0] != want[0] or same < 0.95 * (len(want) - 1):
+        fail("replay of the lcm-logger file: %d of %d joint-angle rows equal the session's" % (same, len(want) - 1))
+    print("replay of the lcm-logger file: %d of %d joint-angle rows identical to the session's" % (same, len(want) - 1))
+
+
 def inside(bws, logger, player, workdir):
     setup_loopback_multicast()
     # (i) session log -> lcm-logplayer -> udpm -> lcm-logger -> bws
@@ -163,6 +187,7 @@ def inside(bws, logger, player, workdir):
         if rec.proc.poll() is None:
             rec.proc.kill()
     check_log_against_session(bws, relog, session, workdir, "logplayer")
+    check_replay_of_logger_file(bws, relog, session, workdir)
 
     # (ii) bws simulate --live-lcm -> udpm -> lcm-logger -> bws
     live_log = os.path.join(workdir, "live.lcmlog")

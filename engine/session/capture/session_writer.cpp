@@ -5,9 +5,13 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <condition_variable>
 #include <ctime>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
+#include <thread>
+#include <utility>
 
 #include "session/capture/atomic_file.hpp"
 #include "session/capture/session_id.hpp"
@@ -26,6 +30,7 @@ const char* software_version() { return BWS_SOFTWARE_VERSION; }
 namespace {
 constexpr const char* kLogName = "events.lcmlog";
 constexpr const char* kManifestName = "manifest.json";
+constexpr const char* kReserveName = "manifest.reserve";
 
 std::string sys_error(const std::string& what, const std::string& path, int err) {
   return what + " " + path + ": " + std::strerror(err);
@@ -53,6 +58,66 @@ bool reserved_key(const std::string& key) {
   return false;
 }
 }  // namespace
+
+// fsyncs the session's files when asked, off the publishing thread. Files
+// are registered as they are created; the writer stops (joins) it before it
+// closes any of them, so an fsync never meets a closed or reused descriptor.
+class SessionWriter::Syncer {
+ public:
+  Syncer() : thread_([this] { run(); }) {}
+  ~Syncer() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_one();
+    thread_.join();
+  }
+  void add(int fd, const std::string& path) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    files_.emplace_back(fd, path);
+  }
+  void request() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      requested_ = true;
+    }
+    cv_.notify_one();
+  }
+  // The first fsync failure ("cannot sync PATH: reason"), or "".
+  std::string error() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return error_;
+  }
+
+ private:
+  void run() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    std::vector<std::pair<int, std::string>> files;
+    for (;;) {
+      cv_.wait(lock, [this] { return requested_ || stop_; });
+      if (stop_) return;  // the writer syncs what is left itself (finish, flush)
+      requested_ = false;
+      files = files_;
+      lock.unlock();
+      std::string failed;
+      for (const auto& [fd, path] : files) {
+        if (::fsync(fd) != 0 && failed.empty()) failed = sys_error("cannot sync", path, errno);
+      }
+      lock.lock();
+      if (!failed.empty() && error_.empty()) error_ = failed;
+    }
+  }
+
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::vector<std::pair<int, std::string>> files_;
+  bool requested_ = false, stop_ = false;
+  std::string error_;
+  std::thread thread_;  // last: starts once the members above exist
+};
+
+void SessionWriter::SyncerDeleter::operator()(Syncer* s) const noexcept { delete s; }
 
 SessionWriter::SessionWriter(const SessionOptions& options) : options_(options) {
   if (options_.software_version.empty()) options_.software_version = software_version();
@@ -88,6 +153,33 @@ SessionWriter::SessionWriter(const SessionOptions& options) : options_(options) 
   log_ = std::make_unique<lcm::LogFile>(log_path_, "w");
   if (!log_->good()) throw Error(sys_error("cannot create LCM log", log_path_, errno));
   write_manifest();
+  reserve_space();
+  if (options_.fsync_on_flush) {
+    syncer_.reset(new Syncer());
+    syncer_->add(fileno(log_->getFilePtr()), log_path_);
+  }
+}
+
+void SessionWriter::reserve_space() {
+  if (options_.manifest_reserve_bytes <= 0) return;
+  const std::string path = dir_ + "/" + kReserveName;
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error(sys_error("cannot create", path, errno));
+  reserve_path_ = path;
+  // posix_fallocate allocates blocks (tmpfs, ext4) or, where the file system
+  // cannot, writes zeros: either way the space is really taken.
+  const int rc = ::posix_fallocate(fd, 0, static_cast<off_t>(options_.manifest_reserve_bytes));
+  ::close(fd);
+  if (rc != 0) {
+    release_space();
+    throw Error(sys_error("cannot reserve " + std::to_string(options_.manifest_reserve_bytes) + " bytes in", path, rc));
+  }
+}
+
+void SessionWriter::release_space() noexcept {
+  if (reserve_path_.empty()) return;
+  ::unlink(reserve_path_.c_str());
+  reserve_path_.clear();
 }
 
 SessionWriter::~SessionWriter() {
@@ -98,6 +190,7 @@ SessionWriter::~SessionWriter() {
     // Keep going: the manifest below still records that the session ended badly.
   }
   close_files();
+  release_space();
   outcome_ = error_.empty() ? "aborted" : "error: " + error_;
   try {
     write_manifest();
@@ -140,6 +233,7 @@ SessionWriter::Channel& SessionWriter::channel(const char* name, int64_t type_ha
     fresh->path = dir_ + "/csv/" + n + ".csv";
     fresh->fd = ::open(fresh->path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     if (fresh->fd < 0) fail(sys_error("cannot create", fresh->path, errno));
+    if (syncer_) syncer_->add(fresh->fd, fresh->path);
     write_header(fresh->pending);
     channels_.push_back(std::move(fresh));
     ch = channels_.back().get();
@@ -186,16 +280,31 @@ int64_t SessionWriter::monotonic_ns() {
   return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
 
-void SessionWriter::flush() { write_out(true); }
+void SessionWriter::flush() {
+  write_out(false);
+  if (options_.fsync_on_flush) sync_now();
+}
 
+void SessionWriter::sync_now() {
+  FILE* f = log_->getFilePtr();
+  if (::fsync(fileno(f)) != 0) fail(sys_error("cannot sync", log_path_, errno));
+  for (auto& c : channels_) {
+    if (::fsync(c->fd) != 0) fail(sys_error("cannot sync", c->path, errno));
+  }
+  last_sync_ns_ = monotonic_ns();
+}
+
+// Hands everything written so far to the kernel (what survives kill -9) and,
+// if `sync`, asks the sync thread to push it to the device (power loss).
 void SessionWriter::write_out(bool sync) {
   check_usable();
-  sync = sync && options_.fsync_on_flush;
+  if (syncer_) {
+    const std::string e = syncer_->error();
+    if (!e.empty()) fail(e);
+  }
+  sync = sync && syncer_ != nullptr;
   FILE* f = log_->getFilePtr();
   if (std::fflush(f) != 0) fail(sys_error("cannot write", log_path_, errno));
-  if (sync && ::fsync(fileno(f)) != 0) {
-    fail(sys_error("cannot sync", log_path_, errno));
-  }
   for (auto& c : channels_) {
     if (!c->pending.empty()) {
       if (!write_all(c->fd, c->pending.data(), c->pending.size())) {
@@ -203,9 +312,11 @@ void SessionWriter::write_out(bool sync) {
       }
       c->pending.clear();
     }
-    if (sync && ::fsync(c->fd) != 0) fail(sys_error("cannot sync", c->path, errno));
   }
-  if (sync) last_sync_ns_ = monotonic_ns();
+  if (sync) {
+    syncer_->request();
+    last_sync_ns_ = monotonic_ns();
+  }
   last_flush_utime_ = last_utime_;
   events_since_flush_ = 0;
 }
@@ -221,6 +332,7 @@ void SessionWriter::finish(const std::string& outcome, std::time_t end_utc) {
     flush();
   } catch (const Error&) {
     close_files();
+    release_space();
     finished_ = true;
     outcome_ = "error: " + error_;
     try {
@@ -231,6 +343,7 @@ void SessionWriter::finish(const std::string& outcome, std::time_t end_utc) {
     throw;
   }
   close_files();
+  release_space();
   finished_ = true;
   outcome_ = outcome;
   end_utc_ = end_utc;
@@ -239,6 +352,7 @@ void SessionWriter::finish(const std::string& outcome, std::time_t end_utc) {
 }
 
 void SessionWriter::close_files() noexcept {
+  syncer_.reset();  // joined before any descriptor it syncs is closed
   log_.reset();  // lcm_eventlog_destroy closes the FILE
   for (auto& c : channels_) {
     if (c->fd >= 0) ::close(c->fd);

@@ -44,14 +44,27 @@ struct SessionOptions {
   std::time_t start_utc = 0;         // injected wall clock: names the folder, manifest "start_utc"
   nlohmann::json parameters = nlohmann::json::object();  // copied into the manifest
   std::string software_version;      // empty: the build's version (BWS_SOFTWARE_VERSION)
-  int64_t flush_interval_us = 100000;  // session time between flushes [us]
+  // Session time between flushes [us]. Half the 100 ms capture bound: the
+  // other half is for the publisher thread, which reaches an event up to a
+  // few ms (more on a loaded machine, or while it waits in fsync) after the
+  // control loop pushed it (docs/capture.md, "Crash safety").
+  int64_t flush_interval_us = 50000;
   int flush_max_events = 1000;          // ... or this many events, whichever first
   // A folder of the same name (same kind, second and seed) exists: false
   // refuses; true takes the next free "<id>-2", "<id>-3", ... (interactive
   // runs started twice in one second). Existing folders are never reused.
   bool new_name_if_taken = false;
   bool fsync_on_flush = true;           // also push flushed data to the device
-  int64_t sync_interval_ns = 100000000; // ... but fsync periodic flushes at most this often, wall time
+  // ... but fsync periodic flushes at most this often, wall time. Periodic
+  // fsyncs run on the writer's own sync thread: the thread that publishes
+  // never waits on the device (1-12 ms per flush measured on a busy disk,
+  // during which nothing new would reach the kernel). flush() and finish()
+  // fsync before they return.
+  int64_t sync_interval_ns = 50000000;
+  // Disk space held back (a file in the session folder, released before the
+  // final manifest is written) so that a full disk still gets a final manifest
+  // naming the error. 0: none.
+  int64_t manifest_reserve_bytes = 16 * 1024;  // a final lift-session manifest is ~5 kB
 };
 
 // The version string compiled into this build ("0.1.0").
@@ -108,13 +121,22 @@ class SessionWriter {
   [[noreturn]] void fail(const std::string& message);
   void write_manifest();
   void write_out(bool sync);
+  void reserve_space();
+  void release_space() noexcept;
   static int64_t monotonic_ns();
   void close_files() noexcept;
+  void sync_now();
+
+  class Syncer;  // the background fsync thread (session_writer.cpp)
+  struct SyncerDeleter {
+    void operator()(Syncer* s) const noexcept;
+  };
 
   SessionOptions options_;
   std::string id_;
   std::string dir_;
   std::string log_path_;
+  std::string reserve_path_;  // non-empty while the reserve file exists
   std::unique_ptr<lcm::LogFile> log_;
   lcm::LogEvent event_{};
   std::vector<uint8_t> buffer_;  // encode buffer, grown once, reused
@@ -127,6 +149,7 @@ class SessionWriter {
   int64_t last_flush_utime_ = -1;
   int events_since_flush_ = 0;
   int64_t last_sync_ns_ = 0;
+  std::unique_ptr<Syncer, SyncerDeleter> syncer_;  // null without fsync_on_flush; stopped before files close
   bool finished_ = false;
   std::string error_;  // first write error; non-empty = unusable
   std::string outcome_ = "running";

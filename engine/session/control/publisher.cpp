@@ -50,10 +50,14 @@ void Publisher::stop() {
 
 void Publisher::run() {
   // Poll: the control thread never signals (a wake-up is a syscall on its
-  // path). 1 ms of latency here is far inside the 100 ms capture bound.
+  // path). 5 ms of latency here is far inside the 100 ms capture bound and
+  // below a console's 100 Hz; polling every 1 ms cost 2.2 % of a core in
+  // wake-ups alone on the build machine (tests/bench/capture/bench_capture_overhead),
+  // 5 ms a fifth of that. The ring holds seconds of messages.
+  constexpr auto kPollInterval = std::chrono::milliseconds(5);
   while (running_.load(std::memory_order_acquire)) {
     drain();
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    std::this_thread::sleep_for(kPollInterval);
   }
   drain();
 }

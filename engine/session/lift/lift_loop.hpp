@@ -109,6 +109,7 @@ class LiftLoop {
   void on_cycle_end(int64_t t_us) { inputs_.last_cycle_end_us = t_us; }
   void on_imu_sample(Segment s, int64_t t_us) { inputs_.imu_last_sample_us[index(s)] = t_us; }
   void operator_pause() { inputs_.operator_pause = true; }
+  void capture_lost() { inputs_.capture_lost = true; }  // the supervisor latches it: hold
   void operator_stop() { inputs_.operator_stop = true; }
   void operator_resume() { resume_requested_ = true; }
   void set_script_health(bool error, int64_t heartbeat_us) {

@@ -39,6 +39,18 @@ Strategy parse_strategy(const std::string& name) {
   throw Error("unknown BWS strategy '" + name + "' (expected constant, vcha or blend)");
 }
 
+int8_t request_strategy(Strategy s) {
+  return s == Strategy::Vcha    ? session_request_t::STRATEGY_VCHA
+         : s == Strategy::Blend ? session_request_t::STRATEGY_BLEND
+                                : session_request_t::STRATEGY_CONSTANT;
+}
+
+Strategy strategy_of_request(int8_t strategy) {
+  return strategy == session_request_t::STRATEGY_VCHA    ? Strategy::Vcha
+         : strategy == session_request_t::STRATEGY_BLEND ? Strategy::Blend
+                                                         : Strategy::ConstantBws;
+}
+
 ScheduledFault parse_scheduled_fault(const std::string& text) {
   const auto at = text.find('@');
   if (at == std::string::npos || at == 0 || at + 1 == text.size())
@@ -108,7 +120,28 @@ void LiftSession::start(int64_t t_us) {
   d.height_offset_m = options_.height_offset_m;
   loop_->request(d);
   loop_->start(t_us);
+  now_us_ = t_us;
+  publish_request();
   plan_pretension(t_us);
+}
+
+// BWS_REQUEST on every change: what replay re-issues (the commands that follow
+// are the engine's answer, which replay recomputes).
+void LiftSession::publish_request() {
+  session_request_t r{};
+  r.utime = now_us_;
+  r.strategy = request_strategy(options_.strategy);
+  r.support_ratio = options_.support_ratio;
+  r.beta = options_.beta;
+  r.height_offset_m = options_.height_offset_m;
+  r.belt_speed_mps = subject_.speed_mps;
+  if (request_published_ && r.strategy == last_request_.strategy && r.support_ratio == last_request_.support_ratio &&
+      r.beta == last_request_.beta && r.height_offset_m == last_request_.height_offset_m &&
+      r.belt_speed_mps == last_request_.belt_speed_mps)
+    return;
+  last_request_ = r;
+  request_published_ = true;
+  ring_.push(r);
 }
 
 void LiftSession::plan_pretension(int64_t t_us) {
@@ -155,30 +188,35 @@ void LiftSession::apply_request() {
 void LiftSession::set_strategy(Strategy s) {
   options_.strategy = s;
   apply_request();
+  publish_request();
 }
 
 void LiftSession::set_support_ratio(double r) {
   if (!(r >= 0.0 && r <= 1.0)) throw Error("support ratio " + std::to_string(r) + " must be within [0, 1]");
   options_.support_ratio = r;
   apply_request();
+  publish_request();
 }
 
 void LiftSession::set_beta(double beta) {
   if (!(beta >= 0.0 && beta <= 1.0)) throw Error("blend beta " + std::to_string(beta) + " must be within [0, 1]");
   options_.beta = beta;
   apply_request();
+  publish_request();
 }
 
 void LiftSession::set_height_offset(double m) {
   if (!std::isfinite(m)) throw Error("height offset must be a finite number of metres");
   options_.height_offset_m = m;
   apply_request();
+  publish_request();
 }
 
 void LiftSession::set_belt_speed(double mps) {
   if (!(mps >= 0.0 && std::isfinite(mps))) throw Error("belt speed " + std::to_string(mps) + " must be >= 0 m/s");
   subject_.speed_mps = mps;
   apply_request();
+  publish_request();
 }
 
 void LiftSession::on_imu_samples(int64_t t_us, const std::array<bool, kNumSegments>& valid) {
@@ -214,6 +252,7 @@ void LiftSession::apply_due_faults(double t_s) {
 }
 
 void LiftSession::tick(int64_t t_us) {
+  now_us_ = t_us;
   const double t_s = static_cast<double>(t_us) * 1e-6;
   apply_due_faults(t_s);
   loop_->set_bus_off(plant_->bus_off());

@@ -14,6 +14,7 @@
 //          a summary for the manifest (tracking and force errors vs truth,
 //          safety transitions, refused predictions).
 
+#include "bws/session_request_t.hpp"
 #include "core/device_config.hpp"
 #include "motion/bws_controller.hpp"
 #include "motion/planning/lift_planner.hpp"
@@ -32,6 +33,9 @@ namespace bws::session {
 enum class Strategy { ConstantBws, Vcha, Blend };
 const char* strategy_name(Strategy s);
 Strategy parse_strategy(const std::string& name);  // "constant", "vcha", "blend"; throws bws::Error
+// session_request_t::STRATEGY_* <-> Strategy (BWS_REQUEST; unknown values are constant BWS).
+int8_t request_strategy(Strategy s);
+Strategy strategy_of_request(int8_t strategy);
 
 struct ScheduledFault {
   double t_s = 0.0;
@@ -98,6 +102,7 @@ class LiftSession {
   bool walking() const { return walking_; }
   // Operator requests (SIGINT/SIGTERM come here as pause).
   void pause() { loop_->operator_pause(); }
+  void capture_lost() { loop_->capture_lost(); }
   void stop() { loop_->operator_stop(); }
   void end(int64_t t_us);  // the session is ending: hold
 
@@ -110,6 +115,7 @@ class LiftSession {
   void apply_due_faults(double t_s);
   void apply_request();  // options_ and subject_.speed_mps -> the loop (once walking)
   void plan_pretension(int64_t t_us);
+  void publish_request();  // BWS_REQUEST when the request changed
 
   LiftSessionOptions options_;
   LiftSubject subject_;
@@ -122,6 +128,9 @@ class LiftSession {
   size_t next_fault_ = 0;
   bool imus_dropped_ = false, predictions_dropped_ = false;
   bool walking_ = false, ending_ = false;
+  int64_t now_us_ = 0;  // the last tick: the time of requests made between ticks
+  session_request_t last_request_{};
+  bool request_published_ = false;
   int32_t plans_ = 0;
   double plan_ms_ = 0.0;  // planning time of the pretension move (wall, for the record)
   // Scoring against the plant's truth.

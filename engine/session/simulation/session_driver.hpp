@@ -61,6 +61,9 @@ class SessionDriver {
   virtual void end(SessionControl& session, const std::string& outcome) = 0;
   // Non-empty: the driver failed (e.g. "script_error"); the session's outcome.
   virtual std::string failure() const { return ""; }
+  // True: the session is complete when its sample source runs out (a replay
+  // steered by its recording); false: running out cuts the driver short.
+  virtual bool ends_with_source() const { return false; }
 };
 
 }  // namespace bws::session

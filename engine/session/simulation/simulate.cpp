@@ -60,6 +60,7 @@ json options_json(const SimulateOptions& o) {
   for (int k = 0; k < kNumSegments; ++k)
     mounting[segment_name(static_cast<Segment>(k))] = format_mounting(o.mounting.sensor[k]);
   return {
+      {"sample_source", o.source ? o.source->kind() : std::string("walker")},
       {"speed_mps", w.speed_mps},
       {"profile", profile_name(w.profile)},
       {"severity", lovett_name(w.severity)},
@@ -121,8 +122,8 @@ class SimulationRun final : public SessionControl {
  public:
   SimulationRun(const SimulateOptions& o, std::time_t start_utc)
       : opt_(o),
-        walker_(o.walker, Rng(o.seed).fork(1).next_u64()),
-        imu_(o.mounting, o.imu, Rng(o.seed).fork(2).next_u64()),
+        own_source_(o.source ? nullptr : std::make_unique<WalkerSource>(o.walker, o.mounting, o.imu, o.seed)),
+        source_(o.source ? o.source : own_source_.get()),
         writer_(writer_options(o, start_utc)),
         // Batch runs wait for the publisher instead of dropping (the log must not
         // depend on disk speed); real-time runs drop and count.
@@ -143,7 +144,7 @@ class SimulationRun final : public SessionControl {
       LiftSubject subject;
       subject.mass_kg = o.walker.body.mass_kg;
       subject.height_m = o.walker.body.height_m;
-      subject.standing_pelvis_m = walker_.body().leg_length_m;
+      subject.standing_pelvis_m = source_->standing_pelvis_m();
       subject.stand_s = o.walker.stand_s;
       subject.speed_mps = o.walker.speed_mps;
       lift_ = std::make_unique<LiftSession>(*o.lift, subject, Rng(o.seed).fork(3).next_u64(), ring_);
@@ -247,21 +248,21 @@ class SimulationRun final : public SessionControl {
     lateness.reset();
   }
 
-  void step(uint64_t overruns) {
-    // The walker walks at the belt speed the session asks for (its strides
-    // adapt over the next two, like the belt's ramp); 0.4 .. 1.8 m/s is the
-    // walker's range, below it the virtual subject keeps 0.4.
-    if (lift_ && lift_->walking()) {
-      const double v = std::clamp(lift_->requested_belt_speed(), 0.4, 1.8);
-      if (v != walker_.config().speed_mps) walker_.set_speed(v);
-    }
-    const subject::WalkerSample& s = walker_.step();
-    const subject::ImuSimulator::Output& m = imu_.measure(s);
+  // One sample at t_s; false when the source has run out (end of a recording).
+  bool step(double t_s, uint64_t overruns) {
+    // The subject walks at the belt speed the session asks for (the walker's
+    // strides adapt over the next two, like the belt's ramp).
+    if (lift_ && lift_->walking()) source_->request_speed(lift_->requested_belt_speed());
+    SourceSample in;
+    if (!source_->next(t_s, in)) return false;
+    const subject::WalkerSample& s = *in.walker;
+    const subject::ImuSimulator::Output& m = *in.imu;
+    has_truth_ = in.has_truth;
     const int64_t utime = to_us(s.t_s);
     update_imu_health(m, utime);
     publish_imu(m, utime);
-    publish_truth(s, utime);
-    publish_foot(s, utime);
+    if (in.has_truth) publish_truth(s, utime);
+    if (in.has_foot) publish_foot(s, utime);
     if (n_ % 10 == 0 && !lift_) publish_treadmill(utime);  // with a lift, the lift loop reports the belt
     if (!opt_.imu_csv.empty()) recording_.frames.push_back(m.frame);
 
@@ -277,9 +278,10 @@ class SimulationRun final : public SessionControl {
         have_prediction_ = true;
         if (lift_) lift_->on_prediction(*p, estimator_->active_start_s(), utime);
       }
-      if (s.walking) estimator_->score(s.t_s, s.com_height_m);
+      if (s.walking && in.has_truth) estimator_->score(s.t_s, s.com_height_m);
     }
     if (lift_) {
+      // The pelvis path moves the simulated harness; a recorded plant ignores it.
       lift_->on_walker_sample(s.t_s, s.com_height_m);
       lift_->on_imu_samples(utime, m.frame.valid);
       lift_->tick(utime);
@@ -289,11 +291,15 @@ class SimulationRun final : public SessionControl {
       if (s.events[i].kind == subject::GaitEvent::Kind::HipPeak) ++summary_.true_cycles[index(s.events[i].side)];
     overruns_ = overruns;
     ++n_;
+    return true;
   }
 
   // SIGINT / SIGTERM: the operator's pause; the session holds, then ends.
   void pause() {
     if (lift_) lift_->pause();
+  }
+  void capture_lost() {
+    if (lift_) lift_->capture_lost();
   }
   bool holding() const { return !lift_ || lift_->safety_state() >= supervisor::SafeState::Hold; }
 
@@ -347,7 +353,13 @@ class SimulationRun final : public SessionControl {
                                      {"realtime_overruns", overruns_},
                                      {"ring_dropped", summary_.ring_dropped},
                                      {"ring_high_water", ring_.high_water()}});
-    if (!summary_.capture_error.empty()) throw Error("capture failed: " + summary_.capture_error);
+    if (!summary_.capture_error.empty())
+      throw Error("capture failed: " + summary_.capture_error +
+                  (lift_ ? std::string("; the lift is in ") + supervisor::safe_state_name(lift_->safety_state()) : ""));
+    if (opt_.manifest_at_end) {
+      const json extra = opt_.manifest_at_end();
+      for (auto it = extra.begin(); it != extra.end(); ++it) writer_.set_manifest(it.key(), it.value());
+    }
     summary_.outcome = outcome;
     writer_.finish(outcome, end_utc);
     if (!opt_.imu_csv.empty()) {
@@ -401,6 +413,18 @@ class SimulationRun final : public SessionControl {
     w.seed = o.seed;
     w.start_utc = start_utc;
     w.new_name_if_taken = true;  // two runs in the same second get two folders
+    // The capture bound (data on disk within 100 ms, fsynced) is for sessions
+    // in real time, where a person is in the harness. A batch run (simulation,
+    // replay, check) goes 100-1000x faster than real time: flushing every
+    // 50 ms of session time would mean thousands of writes and fsyncs per
+    // second of wall time for nothing (a crashed batch run is run again), so
+    // it flushes every second of session time or 20 000 events and leaves
+    // the page cache to the kernel.
+    if (!o.realtime) {
+      w.flush_interval_us = 1000000;
+      w.flush_max_events = 20000;
+      w.fsync_on_flush = false;
+    }
     w.parameters = options_json(o);
     return w;
   }
@@ -435,7 +459,7 @@ class SimulationRun final : public SessionControl {
     fill_angles(angles_.angles, j.hip_deg, j.knee_deg);
     for (int k = 0; k < 2; ++k) j.valid[k] = angles_.hip_valid[k] && angles_.knee_valid[k];
     ring_.push(j);
-    if (s.walking) {
+    if (s.walking && has_truth_) {
       for (int k = 0; k < 2; ++k) {
         if (angles_.hip_valid[k]) hip_rmse_.add(angles_.angles.hip[k].flexion - s.angles.hip[k].flexion);
         if (angles_.knee_valid[k]) knee_rmse_.add(angles_.angles.knee[k].flexion - s.angles.knee[k].flexion);
@@ -457,7 +481,7 @@ class SimulationRun final : public SessionControl {
       publish_cycle(c, utime);
       // The LSTM is fed the non-paretic leg (for a healthy subject: the side
       // opposite the nominal paretic one).
-      if (estimator_ && c.side != opt_.walker.paretic_side) estimator_->on_cycle(c, walker_.config().speed_mps, utime);
+      if (estimator_ && c.side != opt_.walker.paretic_side) estimator_->on_cycle(c, source_->speed_mps(), utime);
       // The predicted leg's cycle ended: the prediction-missing watchdog counts from here.
       if (lift_ && c.side != opt_.walker.paretic_side) lift_->on_cycle_end(utime);
       if (opt_.driver) opt_.driver->on_cycle(*this, c, c.side == opt_.walker.paretic_side);
@@ -475,7 +499,7 @@ class SimulationRun final : public SessionControl {
     g.stance_pct = c.stance_pct;
     g.hip_rom_deg = deg(c.hip_rom_rad);
     g.knee_rom_deg = deg(c.knee_rom_rad);
-    g.speed_mps = walker_.config().speed_mps;
+    g.speed_mps = source_->speed_mps();
     for (int i = 0; i < kinematics::kCyclePoints; ++i) {
       g.hip_flexion_deg[i] = deg(c.hip_flexion[i]);
       g.knee_flexion_deg[i] = deg(c.knee_flexion[i]);
@@ -510,6 +534,7 @@ class SimulationRun final : public SessionControl {
     t.utime = utime;
     fill_angles(s.angles, t.hip_deg, t.knee_deg);
     t.com_height_m = s.com_height_m;
+    t.walking_speed_mps = source_->speed_mps();
     for (int k = 0; k < 2; ++k) {
       t.gait_phase[k] = s.phase[k];
       t.cycle_index[k] = s.cycle[k];
@@ -557,8 +582,9 @@ class SimulationRun final : public SessionControl {
   }
 
   const SimulateOptions& opt_;
-  subject::VirtualWalker walker_;
-  subject::ImuSimulator imu_;
+  std::unique_ptr<SampleSource> own_source_;  // the walker, unless the options bring a source
+  SampleSource* source_;
+  bool has_truth_ = false;  // the current sample carries the truth
   capture::SessionWriter writer_;
   control::MessageRing ring_;
   control::Publisher publisher_;
@@ -609,6 +635,7 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
   int64_t stop_at = n;
   bool interrupted = false;
   bool resting = false;  // the driver finished: rest, then end
+  bool source_ended = false;  // a recording ran out
   // Loop health is measured on the wall clock in real time; in batch runs the
   // simulated clock never runs late, so the figures are zeros by construction.
   control::LatenessHistogram lateness;
@@ -617,14 +644,24 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
   for (int64_t i = 0; i < stop_at; ++i) {
     if (i > 0) lateness.add(schedule.wait_next());
     const auto tick_start = options.realtime ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
-    if (!interrupted && supervisor::shutdown_requested()) {
+    const bool capture_lost = run.capture_failed();
+    if (!interrupted && (supervisor::shutdown_requested() || capture_lost)) {
       interrupted = true;
-      run.pause();
+      if (capture_lost) run.capture_lost();  // hold, CAUSE_CAPTURE
+      else run.pause();
       stop_at = std::min(n, i + static_cast<int64_t>(std::ceil(kInterruptSettleS * control_hz)));
     }
     const int64_t utime = static_cast<int64_t>(std::llround(static_cast<double>(i) * 1e6 / control_hz));
-    if (i % per_sample == 0) run.step(schedule.overruns());
-    else run.control_tick(utime);
+    if (i % per_sample == 0) {
+      // The sample clock is k * (1 / rate), the walker's own formula, so
+      // that a replayed recording sees bit-identical sample times.
+      if (!run.step(static_cast<double>(i / per_sample) * (1.0 / options.walker.rate_hz), schedule.overruns())) {
+        source_ended = true;
+        break;
+      }
+    } else {
+      run.control_tick(utime);
+    }
     if (options.realtime)
       tick_max_us = std::max(
           tick_max_us, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - tick_start).count());
@@ -636,11 +673,15 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
     if (i > 0 && i % stats_every == 0) {
       run.publish_loop_stats(utime, schedule, lateness, tick_max_us);
       tick_max_us = 0.0;
+      if (options.on_progress) options.on_progress(static_cast<double>(utime) * 1e-6);
     }
   }
-  std::string outcome = interrupted                     ? "interrupted"
-                        : options.driver && !resting ? "max_duration"
-                                                     : "completed";
+  // A replay steered by its recording is complete when the recording is.
+  const bool driver_done = resting || (source_ended && options.driver && options.driver->ends_with_source());
+  std::string outcome = interrupted                                  ? "interrupted"
+                        : !options.driver || driver_done             ? "completed"
+                        : source_ended                               ? "end_of_recording"
+                                                                     : "max_duration";
   if (options.driver && !options.driver->failure().empty()) outcome = options.driver->failure();
   return run.finish(std::time(nullptr), outcome);
 }

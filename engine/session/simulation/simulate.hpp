@@ -19,6 +19,7 @@
 
 #include "core/clock.hpp"
 #include "session/simulation/lift_session.hpp"
+#include "session/simulation/sample_source.hpp"
 #include "session/simulation/session_driver.hpp"
 #include "core/mounting.hpp"
 #include "subject/imu_sim.hpp"
@@ -26,6 +27,7 @@
 
 #include <array>
 #include <ctime>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -53,6 +55,14 @@ struct SimulateOptions {
   // ends rest_s after the driver has finished.
   SessionDriver* driver = nullptr;
   double rest_s = 3.0;
+  // Where the samples come from; null = the virtual walker and simulated IMUs
+  // (walker, imu, mounting above). A recording (bws replay) ends the session
+  // when it runs out; walker still gives the body, stand_s, rate_hz and paretic side.
+  SampleSource* source = nullptr;
+  // Called about once per second of session time (progress bars).
+  std::function<void(double t_s)> on_progress;
+  // More manifest keys known only at the end (a replay's statistics); called once in finish.
+  std::function<nlohmann::json()> manifest_at_end;
   std::string kind = "sim";  // the session folder's kind ("sim", "run")
   nlohmann::json manifest_extra = nullptr;  // more manifest keys (protocol, subject, ...)
 };
@@ -74,7 +84,8 @@ struct SimulateSummary {
   nlohmann::json lift;                   // LiftSession::summary(), null without a lift
   int64_t ring_dropped = 0;              // messages the capture ring dropped (real time only)
   std::string capture_error;             // non-empty: capture failed (the session held and ended)
-  std::string outcome;                   // "completed", "interrupted" (SIGINT/SIGTERM), "max_duration" (driver still running)
+  std::string outcome;                   // "completed", "interrupted" (SIGINT/SIGTERM), "max_duration" (driver still running),
+                                         // "end_of_recording" (a replayed log ran out while the driver still ran)
   double duration_s = 0.0;               // session time simulated
 };
 

@@ -33,6 +33,8 @@ constexpr FaultPolicy kPolicy[kNumFaults] = {
     {Fault::BusOff, SafeState::Stop, msg::CAUSE_BUS_OFF, "bus_off"},
     {Fault::OperatorPause, SafeState::Hold, msg::CAUSE_OPERATOR, "operator_pause"},
     {Fault::OperatorStop, SafeState::Stop, msg::CAUSE_OPERATOR, "operator_stop"},
+    // Unrecorded motion with a patient is not acceptable: hold, never resumed.
+    {Fault::CaptureLost, SafeState::Hold, msg::CAUSE_CAPTURE, "capture_lost"},
 };
 
 constexpr bool table_is_in_enum_order() {

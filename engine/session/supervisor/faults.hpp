@@ -40,6 +40,7 @@ enum class Fault : uint8_t {
   BusOff,                 // the CAN controller is bus-off
   OperatorPause,          // operator (or SIGINT/SIGTERM) asks to pause
   OperatorStop,           // operator quick stop
+  CaptureLost,            // the session can no longer be recorded (disk full, I/O error); latched
   Count
 };
 inline constexpr int kNumFaults = static_cast<int>(Fault::Count);

@@ -80,6 +80,7 @@ std::string fault_text(Fault fault, const FaultDetail& d, const DeviceConfig& co
     case Fault::BusOff: return "CAN bus-off";
     case Fault::OperatorPause: return "operator pause";
     case Fault::OperatorStop: return "operator stop";
+    case Fault::CaptureLost: return "capture lost: the session can no longer be recorded";
     default: break;
   }
   return fault_name(fault);

@@ -187,6 +187,8 @@ void Supervisor::tick(const SupervisorInputs& in) {
   evaluate(in, now, detail);
   stop_latched_ = stop_latched_ || in.operator_stop;
   now.set(Fault::OperatorStop, stop_latched_);
+  capture_latched_ = capture_latched_ || in.capture_lost;
+  now.set(Fault::CaptureLost, capture_latched_);
 
   handle_resume(in, now);
   pause_latched_ = pause_latched_ || in.operator_pause;

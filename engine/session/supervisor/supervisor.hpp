@@ -61,6 +61,7 @@ struct SupervisorInputs {
   bool operator_stop = false;                    // requests, as of this tick
   bool operator_pause = false;                   // also set by the loop on SIGINT/SIGTERM (shutdown.hpp)
   bool operator_resume = false;
+  bool capture_lost = false;                     // the session's capture failed (latched)
 };
 
 enum class TransitionKind : uint8_t {
@@ -139,6 +140,7 @@ class Supervisor {
   FaultSet active_;
   bool pause_latched_ = false;
   bool stop_latched_ = false;
+  bool capture_latched_ = false;  // capture lost: never clears
   int64_t lift_fresh_us_ = kNever;
   int64_t treadmill_fresh_us_ = kNever;
   int64_t force_fresh_us_ = kNever;

@@ -108,6 +108,28 @@ TEST(Escalation, NoDeEscalationWithoutResume) {
   EXPECT_EQ(m.text, "operator resume: degrade -> normal");
 }
 
+TEST(Escalation, ALostCaptureHoldsWithItsCauseAndIsNeverResumed) {
+  Rig r;
+  r.in.capture_lost = true;
+  r.step();
+  r.in.capture_lost = false;  // the loop reports it once; the supervisor latches it
+  EXPECT_EQ(r.sup.state(), SafeState::Hold);
+  auto ts = r.drain();
+  ASSERT_EQ(ts.size(), 1u);
+  EXPECT_EQ(ts[0].fault, Fault::CaptureLost);
+  const auto m = format_transition(ts[0], r.config);
+  EXPECT_EQ(m.cause, bws::safety_state_t::CAUSE_CAPTURE);
+  EXPECT_EQ(m.text, "capture lost: the session can no longer be recorded");
+  r.run_until(r.in.t_us + 50'000);
+  r.in.operator_resume = true;
+  r.step();
+  EXPECT_EQ(r.sup.state(), SafeState::Hold) << "unrecorded motion with a patient is not resumed";
+  ts = r.drain();
+  ASSERT_EQ(ts.size(), 1u);
+  EXPECT_EQ(ts[0].kind, TransitionKind::ResumeRefused);
+  EXPECT_EQ(format_transition(ts[0], r.config).text, "resume refused: capture_lost still active");
+}
+
 TEST(Escalation, ResumeRefusedWhileACausePersists) {
   Rig r;
   r.in.operator_pause = true;

@@ -63,7 +63,7 @@ TEST(SafetyMessage, FaultToStateTableIsTheDocumentedOne) {
   EXPECT_EQ(state_for(Fault::PredictionImplausible), SafeState::Degrade);
   for (Fault f : {Fault::LiftHeartbeatLost, Fault::TreadmillHeartbeatLost, Fault::LoadCellRange, Fault::LoadCellStale,
                   Fault::LoadCellStuck, Fault::ScriptError, Fault::ScriptSilent, Fault::ConsoleLost,
-                  Fault::OperatorPause})
+                  Fault::OperatorPause, Fault::CaptureLost})
     EXPECT_EQ(state_for(f), SafeState::Hold) << fault_name(f);
   for (Fault f : {Fault::LiftDriveFault, Fault::TreadmillDriveFault, Fault::LiftDriveError, Fault::TreadmillDriveError,
                   Fault::BusOff, Fault::OperatorStop})

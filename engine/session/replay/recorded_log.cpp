@@ -1,0 +1,75 @@
+#include "session/replay/recorded_log.hpp"
+
+#include <algorithm>
+
+namespace bws::replay {
+
+RecordedLog::RecordedLog(const std::string& path, Streams streams) : reader_(path), streams_(streams) {}
+
+template <class Msg>
+void RecordedLog::queue(std::deque<Msg>& q, const Msg& m, int64_t& last_utime) {
+  if (m.utime < last_utime) {
+    ++out_of_order_;
+    return;
+  }
+  last_utime = m.utime;
+  read_until_us_ = std::max(read_until_us_, m.utime);
+  q.push_back(m);
+}
+
+void RecordedLog::fill_until(int64_t t_us) {
+  capture::RawEvent ev;
+  while (!eof_ && read_until_us_ <= t_us + kLookaheadUs) {
+    if (!reader_.next(ev)) {
+      eof_ = true;
+      last_offset_ = static_cast<int64_t>(reader_.size());
+      break;
+    }
+    last_offset_ = ev.offset;
+    switch (ev.channel_index) {
+      case channel_of<imu_sample_t>::index:
+        if (reader_.decode(ev, msgs_.BWS_IMU)) queue(imu, msgs_.BWS_IMU, last_utime_[0]);
+        break;
+      case channel_of<truth_t>::index:
+        if (reader_.decode(ev, msgs_.BWS_TRUTH)) queue(truth, msgs_.BWS_TRUTH, last_utime_[1]);
+        break;
+      case channel_of<foot_contact_t>::index:
+        if (reader_.decode(ev, msgs_.BWS_FOOT)) queue(foot, msgs_.BWS_FOOT, last_utime_[2]);
+        break;
+      case channel_of<lift_state_t>::index:
+        if (streams_.lift && reader_.decode(ev, msgs_.BWS_LIFT_STATE)) queue(lift_state, msgs_.BWS_LIFT_STATE, last_utime_[3]);
+        break;
+      case channel_of<lift_command_t>::index:
+        if (streams_.requests && reader_.decode(ev, msgs_.BWS_LIFT_CMD)) queue(lift_command, msgs_.BWS_LIFT_CMD, last_utime_[4]);
+        break;
+      case channel_of<harness_force_t>::index:
+        if (streams_.lift && reader_.decode(ev, msgs_.BWS_FORCE)) queue(force, msgs_.BWS_FORCE, last_utime_[5]);
+        break;
+      case channel_of<treadmill_t>::index:
+        if (reader_.decode(ev, msgs_.BWS_TREADMILL)) queue(treadmill, msgs_.BWS_TREADMILL, last_utime_[6]);
+        break;
+      case channel_of<protocol_event_t>::index:
+        if (streams_.requests && reader_.decode(ev, msgs_.BWS_PROTOCOL)) queue(protocol, msgs_.BWS_PROTOCOL, last_utime_[7]);
+        break;
+      case channel_of<session_request_t>::index:
+        if (streams_.requests && reader_.decode(ev, msgs_.BWS_REQUEST)) queue(request, msgs_.BWS_REQUEST, last_utime_[8]);
+        break;
+      default:
+        // Outputs of the recorded engine (joints, cycles, predictions, safety)
+        // are recomputed, not replayed; unknown channels are someone else's.
+        ++ignored_;
+        break;
+    }
+  }
+}
+
+std::vector<std::string> RecordedLog::issues() const {
+  std::vector<std::string> out;
+  for (const auto& i : reader_.issues()) out.push_back(i.text);
+  if (out_of_order_ > 0)
+    out.push_back(path() + ": " + std::to_string(out_of_order_) +
+                  " messages whose utime went back on their channel were dropped");
+  return out;
+}
+
+}  // namespace bws::replay

@@ -1,0 +1,104 @@
+// `bws replay` through the real program: a recorded session replayed as it
+// was, steered by another protocol, and the errors a user can run into.
+#include "cli_runner.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+using namespace bws_cli;
+using ::testing::HasSubstr;
+
+fs::path write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+int count_mode(const fs::path& session, int mode) {
+  std::istringstream in(slurp(session / "csv" / "BWS_LIFT_CMD.csv"));
+  std::string line;
+  std::getline(in, line);
+  int n = 0;
+  while (std::getline(in, line)) n += std::stoi(line.substr(line.find(',') + 1)) == mode;
+  return n;
+}
+
+// A 12 s constant-BWS session, recorded once for the tests below.
+const fs::path& recorded() {
+  static const fs::path dir = [] {
+    const fs::path out = fresh_dir("replay_rec");
+    const CliResult r = run("simulate --lift constant --support-ratio 0.3 --duration 12 --seed 9 --out " + out.string());
+    if (r.code != 0) throw std::runtime_error("simulate failed: " + r.err);
+    return fs::path(last_line(r.out));
+  }();
+  return dir;
+}
+
+TEST(ReplayCli, ReplaysASessionIntoANewOneAndSaysWhere) {
+  const fs::path out = fresh_dir("replay_out");
+  const CliResult r = run("replay " + recorded().string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("replayed 1200 samples of " + (recorded() / "events.lcmlog").string()));
+  EXPECT_THAT(r.out, HasSubstr("lift: recorded plant"));
+  EXPECT_THAT(r.out, HasSubstr("outcome: completed after 12.0 s"));
+  const fs::path session = last_line(r.out);
+  EXPECT_EQ(session.parent_path(), fs::absolute(out));
+  EXPECT_EQ(slurp(session / "csv" / "BWS_GAIT_CYCLE.csv"), slurp(recorded() / "csv" / "BWS_GAIT_CYCLE.csv"));
+  EXPECT_THAT(r.err, HasSubstr("replay 100/100"));  // the progress bar's last line
+  // The new session verifies like any other.
+  const CliResult v = run("sessions verify " + session.string());
+  EXPECT_EQ(v.code, 0) << v.out;
+}
+
+TEST(ReplayCli, AScriptSteersTheReplayInsteadOfTheRecordedRequests) {
+  const fs::path dir = fresh_dir("replay_script");
+  const fs::path script = write(dir / "vcha.lua",
+                                "bws.protocol.phase(\"vcha\")\n"
+                                "bws.lift.set_mode(\"vcha\")\n"
+                                "bws.wait.seconds(4)\n");
+  const CliResult r = run("replay " + recorded().string() + " --script " + script.string() + " --out " +
+                          (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path session = last_line(r.out);
+  EXPECT_GT(count_mode(session, 2), 300);  // MODE_VCHA (100 Hz): the script's 4 s of it
+  EXPECT_EQ(count_mode(recorded(), 2), 0);  // the recording never left constant BWS
+  const auto m = nlohmann::json::parse(slurp(session / "manifest.json"));
+  EXPECT_EQ(m["protocol"]["path"], script.string());
+  EXPECT_EQ(m["replay"]["driver"], "script");
+}
+
+TEST(ReplayCli, ResimulatingReproducesTheRecordingExactly) {
+  const CliResult r = run("replay " + recorded().string() + " --resimulate --out " + fresh_dir("replay_resim").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("lift: resimulated plant"));
+  const fs::path session = last_line(r.out);
+  for (const char* ch : {"BWS_LIFT_CMD", "BWS_FORCE", "BWS_LIFT_STATE", "BWS_SAFETY"})
+    EXPECT_EQ(slurp(session / "csv" / (std::string(ch) + ".csv")), slurp(recorded() / "csv" / (std::string(ch) + ".csv")))
+        << ch;
+}
+
+TEST(ReplayCli, BadInputIsRefusedWithItsReason) {
+  const fs::path dir = fresh_dir("replay_bad");
+  CliResult r = run("replay " + (dir / "nothing").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr((dir / "nothing").string() + ": no such log"));
+  r = run("replay " + recorded().string() + " --model a.bwsm --no-model");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("replay: give at most one of --model and --no-model"));
+  const fs::path broken = write(dir / "broken" / "manifest.json", "{ not json");
+  fs::copy_file(recorded() / "events.lcmlog", dir / "broken" / "events.lcmlog");
+  r = run("replay " + (dir / "broken").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr(broken.string() + ": not valid JSON"));
+  write(dir / "empty" / "events.lcmlog", "");
+  r = run("replay " + (dir / "empty" / "events.lcmlog").string() + " --subject " +
+          (fs::path(std::getenv("BWS_SOURCE_DIR")) / "protocols/subjects/sim-hemi-01.json").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("events.lcmlog: no IMU samples (BWS_IMU) to replay"));
+}
+
+}  // namespace

@@ -1,0 +1,257 @@
+// bws replay (engine/session/replay): the engine driven from a recorded log.
+// Each test records a short simulated session first, then replays it.
+#include "core/error.hpp"
+#include "estimation/model_file.hpp"
+#include "hardware/sim/sim_rig.hpp"
+#include "session/capture/log_reader.hpp"
+#include "session/replay/replay.hpp"
+#include "session/simulation/simulate.hpp"
+#include "support/temp_dir.hpp"
+
+#include <gmock/gmock.h>
+#include <lcm/lcm-cpp.hpp>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace bws {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using test::TempDir;
+
+constexpr std::time_t kStartUtc = 1700000000;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A 12 s hemiplegic session with the lift in VCHA and the shipped model.
+std::string record(const fs::path& out, session::Strategy strategy = session::Strategy::Vcha, double duration_s = 12.0,
+                   const std::string& model = BWS_DEFAULT_MODEL) {
+  session::SimulateOptions o;
+  o.walker.profile = subject::Profile::Hemiplegic;
+  o.walker.paretic_side = Side::Right;
+  o.walker.speed_mps = 1.0;
+  o.duration_s = duration_s;
+  o.seed = 5;
+  o.out_dir = out.string();
+  o.model_path = model;
+  session::LiftSessionOptions lift;
+  lift.strategy = strategy;
+  lift.support_ratio = 0.3;
+  lift.make_plant = sim::make_sim_rig;
+  o.lift = lift;
+  SimClock clock;
+  return session::run_simulation(o, clock, kStartUtc).session_dir;
+}
+
+replay::ReplayRequest request_for(const std::string& session_dir, const fs::path& out) {
+  replay::ReplayRequest r;
+  r.log_path = session_dir + "/events.lcmlog";
+  r.manifest = replay::manifest_next_to(r.log_path, &r.manifest_path);
+  r.sim_plant = sim::make_sim_rig;
+  r.out_dir = out.string();
+  return r;
+}
+
+bool same_csv(const std::string& a, const std::string& b, const char* channel) {
+  return slurp(fs::path(a) / "csv" / (std::string(channel) + ".csv")) ==
+         slurp(fs::path(b) / "csv" / (std::string(channel) + ".csv"));
+}
+
+template <class Msg>
+std::vector<Msg> read_channel(const std::string& session_dir) {
+  capture::LogReader reader(session_dir + "/events.lcmlog");
+  std::vector<Msg> out;
+  capture::RawEvent ev;
+  Msg m;
+  while (reader.next(ev))
+    if (ev.channel_index == channel_of<Msg>::index && reader.decode(ev, m)) out.push_back(m);
+  return out;
+}
+
+const char* kRecomputed[] = {"BWS_JOINTS", "BWS_GAIT_EVENT", "BWS_GAIT_CYCLE", "BWS_COM_PREDICTION"};
+
+TEST(Replay, ResimulatingReproducesTheRecordedSessionBitForBit) {
+  TempDir tmp("bws-replay");
+  const std::string recorded = record(tmp.path() / "rec");
+  replay::ReplayRequest r = request_for(recorded, tmp.path() / "out");
+  r.resimulate = true;
+  const replay::ReplayResult res = replay::run_replay(r);
+  EXPECT_EQ(res.summary.outcome, "completed");
+  EXPECT_EQ(res.source.gap_samples, 0);
+  // Every channel the session writes, byte for byte in its CSV form (the log
+  // itself differs only in the manifest-free channel order... it does not:
+  // same events, same order): same inputs, same engine, same outputs.
+  for (const char* ch : {"BWS_IMU", "BWS_JOINTS", "BWS_GAIT_EVENT", "BWS_GAIT_CYCLE", "BWS_COM_PREDICTION",
+                         "BWS_LIFT_CMD", "BWS_LIFT_STATE", "BWS_FORCE", "BWS_TREADMILL", "BWS_SAFETY", "BWS_REQUEST",
+                         "BWS_LIFT_PLAN", "BWS_TRUTH", "BWS_FOOT", "BWS_PROTOCOL"})
+    EXPECT_TRUE(same_csv(recorded, res.summary.session_dir, ch)) << ch;
+  EXPECT_EQ(slurp(fs::path(recorded) / "events.lcmlog"), slurp(fs::path(res.summary.session_dir) / "events.lcmlog"));
+  const auto m = nlohmann::json::parse(slurp(fs::path(res.summary.session_dir) / "manifest.json"));
+  EXPECT_EQ(m["kind"], "replay");
+  EXPECT_EQ(m["replay"]["source_log_sha256"], estimation::file_sha256_hex(recorded + "/events.lcmlog"));
+  EXPECT_EQ(m["replay"]["resimulate"], true);
+  EXPECT_EQ(m["replay_stats"]["samples"], 1200);
+}
+
+TEST(Replay, OnTheRecordedPlantTheSensingIsIdenticalAndTheLiftAnswersTheRecordedForces) {
+  TempDir tmp("bws-replay");
+  const std::string recorded = record(tmp.path() / "rec", session::Strategy::ConstantBws);
+  const replay::ReplayResult res = replay::run_replay(request_for(recorded, tmp.path() / "out"));
+  ASSERT_TRUE(res.lift);
+  for (const char* ch : kRecomputed) EXPECT_TRUE(same_csv(recorded, res.summary.session_dir, ch)) << ch;
+  // The recorded devices report what they reported...
+  EXPECT_TRUE(same_csv(recorded, res.summary.session_dir, "BWS_FORCE"));
+  // ... and the controller's commands are recomputed open loop (the recording
+  // does not answer them): same modes and targets, positions close.
+  const auto a = read_channel<lift_command_t>(recorded), b = read_channel<lift_command_t>(res.summary.session_dir);
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].mode, b[i].mode) << i;
+    EXPECT_EQ(a[i].force_n, b[i].force_n) << i;
+    worst = std::max(worst, std::abs(a[i].position_m - b[i].position_m));
+  }
+  EXPECT_LT(worst, 0.03);  // [m] open-loop admittance drift over 12 s; measured 0.0–0.02
+  std::printf("[ figure ] recorded-plant replay: lift command position differs by at most %.4f m\n", worst);
+}
+
+TEST(Replay, TheSameLogReplaysToTheSameBytes) {
+  TempDir tmp("bws-replay");
+  const std::string recorded = record(tmp.path() / "rec");
+  const std::string a = replay::run_replay(request_for(recorded, tmp.path() / "a")).summary.session_dir;
+  const std::string b = replay::run_replay(request_for(recorded, tmp.path() / "b")).summary.session_dir;
+  EXPECT_EQ(slurp(fs::path(a) / "events.lcmlog"), slurp(fs::path(b) / "events.lcmlog"));
+}
+
+TEST(Replay, ADamagedLogIsReplayedAroundTheDamageOnTheRecordedClock) {
+  TempDir tmp("bws-replay");
+  const std::string recorded = record(tmp.path() / "rec", session::Strategy::ConstantBws);
+  // Overwrite 64 KiB in the middle of the log with garbage.
+  const fs::path bad = tmp.path() / "bad";
+  fs::create_directories(bad);
+  std::string bytes = slurp(fs::path(recorded) / "events.lcmlog");
+  const size_t at = bytes.size() / 2;
+  for (size_t i = 0; i < 65536; ++i) bytes[at + i] = static_cast<char>(0x5a ^ (i * 7));
+  std::ofstream(bad / "events.lcmlog", std::ios::binary) << bytes;
+  fs::copy_file(fs::path(recorded) / "manifest.json", bad / "manifest.json");
+
+  const replay::ReplayResult res = replay::run_replay(request_for(bad.string(), tmp.path() / "out"));
+  ASSERT_FALSE(res.issues.empty());
+  EXPECT_THAT(res.issues[0], HasSubstr("corrupt data at byte offset"));
+  EXPECT_THAT(res.issues[0], HasSubstr("resynchronised at byte offset"));
+  EXPECT_GT(res.source.gap_samples, 5);   // the samples inside the damage
+  EXPECT_EQ(res.source.samples, 1200);    // the clock did not slip
+  const auto m = nlohmann::json::parse(slurp(fs::path(res.summary.session_dir) / "manifest.json"));
+  EXPECT_THAT(m["replay_stats"]["source_issues"][0].get<std::string>(), HasSubstr("corrupt data at byte offset"));
+}
+
+TEST(Replay, ALogWithoutAManifestNeedsTheSubject) {
+  TempDir tmp("bws-replay");
+  const std::string recorded = record(tmp.path() / "rec", session::Strategy::ConstantBws, 6.0);
+  const fs::path bare = tmp.path() / "bare.lcmlog";
+  fs::copy_file(fs::path(recorded) / "events.lcmlog", bare);
+  replay::ReplayRequest r;
+  r.log_path = bare.string();
+  r.out_dir = (tmp.path() / "out").string();
+  try {
+    replay::run_replay(r);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("bare.lcmlog: no manifest next to the log gives the subject's body; pass --subject"));
+  }
+  // The subject the recording was made with (the lift's recorded positions
+  // fit that body's pelvis).
+  const auto p = nlohmann::json::parse(slurp(fs::path(recorded) / "manifest.json"))["parameters"];
+  SubjectFile s;
+  s.pseudonym = "T-01";
+  s.height_m = p["height_m"];
+  s.leg_length_m = p["leg_ratio"].get<double>() * s.height_m;
+  s.mass_kg = p["mass_kg"];
+  s.paretic_side = Side::Right;
+  s.lovett = 3;
+  r.subject = s;
+  const replay::ReplayResult res = replay::run_replay(r);
+  EXPECT_TRUE(res.lift);  // the lift streams are in the log
+  EXPECT_GE(res.summary.cycles[0], 1);
+  const auto m = nlohmann::json::parse(slurp(fs::path(res.summary.session_dir) / "manifest.json"));
+  EXPECT_EQ(m["subject"]["pseudonym"], "T-01");
+}
+
+TEST(Replay, RefusesWhatItCannotReplayFaithfully) {
+  TempDir tmp("bws-replay");
+  const fs::path model = tmp.path() / "model.bwsm";
+  fs::copy_file(BWS_DEFAULT_MODEL, model);
+  const std::string recorded = record(tmp.path() / "rec", session::Strategy::Vcha, 6.0, model.string());
+  {  // the model file changed since the recording
+    std::fstream f(model, std::ios::in | std::ios::out | std::ios::binary | std::ios::ate);
+    f << "tampered";
+  }
+  try {
+    replay::run_replay(request_for(recorded, tmp.path() / "out"));
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("model.bwsm has changed since (sha256 "));
+    EXPECT_THAT(e.what(), HasSubstr("pass --model to replay with it on purpose"));
+  }
+  // A manifest that is not a session manifest.
+  const fs::path other = tmp.path() / "other";
+  fs::create_directories(other);
+  fs::copy_file(fs::path(recorded) / "events.lcmlog", other / "events.lcmlog");
+  std::ofstream(other / "manifest.json") << R"({"format": "bws-analysis/1"})";
+  try {
+    replay::run_replay(request_for(other.string(), tmp.path() / "out"));
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("manifest.json: not a bws session manifest (format \"bws-analysis/1\""));
+  }
+}
+
+TEST(Replay, ResimulatingNeedsThePelvisPath) {
+  TempDir tmp("bws-replay");
+  const std::string recorded = record(tmp.path() / "rec", session::Strategy::ConstantBws);
+  // The same log without BWS_TRUTH, as a real session's would be.
+  const fs::path real = tmp.path() / "real";
+  fs::create_directories(real);
+  {
+    capture::LogReader reader(recorded + "/events.lcmlog");
+    lcm::LogFile out((real / "events.lcmlog").string(), "w");
+    capture::RawEvent ev;
+    while (reader.next(ev)) {
+      if (ev.channel == "BWS_TRUTH") continue;
+      lcm::LogEvent e{};
+      e.eventnum = ev.eventnum;
+      e.timestamp = ev.timestamp;
+      e.channel = std::string(ev.channel);
+      e.datalen = ev.size;
+      e.data = const_cast<uint8_t*>(ev.data);
+      out.writeEvent(&e);
+    }
+  }
+  fs::copy_file(fs::path(recorded) / "manifest.json", real / "manifest.json");
+  replay::ReplayRequest r = request_for(real.string(), tmp.path() / "out");
+  r.resimulate = true;
+  try {
+    replay::run_replay(r);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--resimulate needs the recorded pelvis path (BWS_TRUTH), and this log has none"));
+  }
+  // Without --resimulate it replays, with nothing to score against.
+  r.resimulate = false;
+  const replay::ReplayResult res = replay::run_replay(r);
+  EXPECT_GT(res.summary.cycles[1], 3);
+  EXPECT_TRUE(std::isnan(res.summary.hip_flexion_rmse_deg));
+}
+
+}  // namespace
+}  // namespace bws
