@@ -217,7 +217,10 @@ SessionWriter::Channel& SessionWriter::channel(const char* name, int64_t type_ha
     ch = last_;
   } else {
     for (auto& c : channels_) {
-      if (c->name == name) ch = c.get();
+      if (c->name == name) {  // names are unique: the first match is the one
+        ch = c.get();
+        break;
+      }
     }
   }
   if (ch == nullptr) {

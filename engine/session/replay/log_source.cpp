@@ -25,7 +25,6 @@ void angles_from(const double (&hip)[2][3], const double (&knee)[2][3], LegAngle
 LogSampleSource::LogSampleSource(RecordedLog& log, double rate_hz, double stand_s, double standing_pelvis_m,
                                  double speed_mps)
     : log_(log),
-      period_s_(1.0 / rate_hz),
       stand_s_(stand_s),
       standing_pelvis_m_(standing_pelvis_m),
       speed_mps_(speed_mps),

@@ -52,7 +52,7 @@ class LogSampleSource final : public session::SampleSource {
   void read_foot(int64_t until_us);
 
   RecordedLog& log_;
-  double period_s_, stand_s_, standing_pelvis_m_, speed_mps_;
+  double stand_s_, standing_pelvis_m_, speed_mps_;
   double truth_speed_mps_ = -1.0, requested_mps_ = -1.0;
   int64_t half_period_us_;
   subject::WalkerSample sample_{};

@@ -171,17 +171,15 @@ json manifest_next_to(const std::string& log_path, std::string* manifest_path) {
 
 ReplayResult run_replay(const ReplayRequest& r) {
   if (!std::ifstream(r.log_path)) throw Error(r.log_path + ": cannot read the log");
-  // First pass over the start of the log: which streams it has decides the
-  // set-up (lift or not, recorded requests or not).
-  RecordedLog probe(r.log_path, {});
-  probe.fill_until(0);
   const Recorded rec = recorded_setup(r);
-
-  const bool log_has_lift = rec.lift || !probe.lift_state.empty();
-  const bool lift = log_has_lift || r.resimulate;
   if (r.resimulate && !r.sim_plant) throw Error("replay: --resimulate needs the simulated plant");
-  RecordedLog log(r.log_path, {lift && !r.resimulate, r.script == nullptr});
+  // The recorded devices are read unless the plant is resimulated; a log
+  // without them simply leaves their queues empty.
+  RecordedLog log(r.log_path, {!r.resimulate, r.script == nullptr});
   log.fill_until(0);
+  // A lift if the recording had one (manifest, or its drive reports in the
+  // first look-ahead), or the plant is resimulated.
+  const bool lift = r.resimulate || rec.lift || !log.lift_state.empty();
   if (r.resimulate && log.truth.empty())
     throw Error(r.log_path + ": --resimulate needs the recorded pelvis path (BWS_TRUTH), and this log has none");
   if (log.imu.empty() && log.eof()) throw Error(r.log_path + ": no IMU samples (BWS_IMU) to replay");
