@@ -321,6 +321,72 @@ int l_lift_status(lua_State* L) {
   });
 }
 
+// The tunable gains, by their Lua names (bws.Gains).
+struct GainField {
+  const char* name;
+  double GainsInfo::*member;
+};
+const GainField kGainFields[] = {
+    {"admittance_bandwidth", &GainsInfo::admittance_bandwidth_rad_s},
+    {"admittance_damping", &GainsInfo::admittance_damping_ratio},
+    {"tracking_gain", &GainsInfo::tracking_gain_per_s},
+    {"beta_rate", &GainsInfo::beta_rate_per_s},
+    {"ratio_rate", &GainsInfo::ratio_rate_per_s},
+};
+
+int l_lift_gains(lua_State* L) {
+  return guarded(L, [&] {
+    const GainsInfo g = host_of(L).gains();
+    if (!g.available) {
+      lua_pushnil(L);
+      return 1;
+    }
+    lua_createtable(L, 0, 5);
+    for (const GainField& f : kGainFields) set_number(L, f.name, g.*f.member);
+    return 1;
+  });
+}
+
+int l_lift_set_gains(lua_State* L) {
+  if (lua_type(L, 1) != LUA_TTABLE) {
+    lua_pushfstring(L, "table of gains expected, got %s", luaL_typename(L, 1));
+    return arg_error_top(L, 1);
+  }
+  GainsInfo req;
+  for (const GainField& f : kGainFields) req.*f.member = std::nan("");
+  // Every key must be a known gain: a typo must not pass silently.
+  lua_pushnil(L);
+  while (lua_next(L, 1) != 0) {
+    const GainField* field = nullptr;
+    if (lua_type(L, -2) == LUA_TSTRING)
+      for (const GainField& f : kGainFields)
+        if (std::strcmp(lua_tostring(L, -2), f.name) == 0) field = &f;
+    if (field == nullptr) {
+      lua_pushfstring(L, "unknown gain '%s' (known: admittance_bandwidth, admittance_damping, tracking_gain, "
+                         "beta_rate, ratio_rate)",
+                      luaL_tolstring(L, -2, nullptr));
+      return arg_error_top(L, 1);
+    }
+    if (lua_type(L, -1) != LUA_TNUMBER || !std::isfinite(lua_tonumber(L, -1))) {
+      lua_pushfstring(L, "gain '%s': finite number expected, got %s", field->name, luaL_tolstring(L, -1, nullptr));
+      return arg_error_top(L, 1);
+    }
+    req.*field->member = lua_tonumber(L, -1);
+    lua_pop(L, 1);
+  }
+  return guarded(L, [&] {
+    ScriptHost& h = host_of(L);
+    const Granted g = h.set_gains(req);
+    if (g.clipped) h.report_clip(entry_of(L).full_name, g);
+    lua_pushboolean(L, g.clipped ? 0 : 1);
+    if (g.clipped) {
+      lua_pushlstring(L, g.limit.data(), g.limit.size());
+      return 2;
+    }
+    return 1;
+  });
+}
+
 int l_treadmill_speed(lua_State* L) {
   return guarded(L, [&] {
     lua_pushnumber(L, host_of(L).treadmill_speed());
@@ -402,6 +468,13 @@ std::vector<ApiFunction> build_functions() {
        l_lift_set_height_offset, {}},
       {"lift", "status", "The lift's mode, set points, position, force and safety state.", {},
        {{"status", "bws.LiftStatus", "", "A fresh table."}}, l_lift_status, {}},
+      {"lift", "gains", "The controller gains that may be tuned live.", {},
+       {{"gains", "bws.Gains|nil", "", "A fresh table; nil in a session without a lift."}}, l_lift_gains, {}},
+      {"lift", "set_gains", "Tunes controller gains live; a value outside its allowed range refuses the whole request.",
+       {{"gains", "bws.Gains", "", "The gains to change (others stay); an unknown name is an error."}},
+       {{"ok", "boolean", "", "True if applied; false if refused (reported on BWS_SAFETY)."},
+        {"reason", "string|nil", "", "Why it was refused (the gain, its value and its allowed range)."}},
+       l_lift_set_gains, {}},
       {"treadmill", "speed", "The belt speed.", {}, {{"speed", "number", "m/s", "Measured belt speed."}},
        l_treadmill_speed, {}},
       {"treadmill", "set_speed", "Requests a belt speed, reached with the given ramp.",
@@ -510,6 +583,12 @@ const std::vector<ApiType>& api_types() {
         {"force_n", "number", "N", "Harness force."},
         {"safety_state", "string", "", "\"normal\", \"degrade\", \"hold\" or \"stop\"."},
         {"safety_cause", "string", "", "Why, when not normal."}}},
+      {"bws.Gains", "Controller gains that may be tuned live (allowed ranges: docs/console.md).",
+       {{"admittance_bandwidth", "number", "rad/s", "Admittance bandwidth w_n (M = k / w_n^2).", true},
+        {"admittance_damping", "number", "1", "Admittance damping ratio zeta (D = 2 zeta k / w_n).", true},
+        {"tracking_gain", "number", "1/s", "K_t: how fast the admittance follows the lift near beta = 1.", true},
+        {"beta_rate", "number", "1/s", "Largest rate of change of beta.", true},
+        {"ratio_rate", "number", "1/s", "Largest rate of change of the support ratio.", true}}},
       {"bws.CycleEvent", "One finished gait cycle.",
        {{"index", "integer", "", "That side's cycle index."},
         {"side", "string", "", "\"right\" or \"left\"."},

@@ -59,6 +59,14 @@
 ---@field safety_state string "normal", "degrade", "hold" or "stop".
 ---@field safety_cause string Why, when not normal.
 
+---Controller gains that may be tuned live (allowed ranges: docs/console.md).
+---@class bws.Gains
+---@field admittance_bandwidth number? [rad/s] Admittance bandwidth w_n (M = k / w_n^2).
+---@field admittance_damping number? [1] Admittance damping ratio zeta (D = 2 zeta k / w_n).
+---@field tracking_gain number? [1/s] K_t: how fast the admittance follows the lift near beta = 1.
+---@field beta_rate number? [1/s] Largest rate of change of beta.
+---@field ratio_rate number? [1/s] Largest rate of change of the support ratio.
+
 ---One finished gait cycle.
 ---@class bws.CycleEvent
 ---@field index integer That side's cycle index.
@@ -188,6 +196,16 @@ function bws.lift.set_height_offset(offset) end
 ---The lift's mode, set points, position, force and safety state.
 ---@return bws.LiftStatus status A fresh table.
 function bws.lift.status() end
+
+---The controller gains that may be tuned live.
+---@return bws.Gains|nil gains A fresh table; nil in a session without a lift.
+function bws.lift.gains() end
+
+---Tunes controller gains live; a value outside its allowed range refuses the whole request.
+---@param gains bws.Gains The gains to change (others stay); an unknown name is an error.
+---@return boolean ok True if applied; false if refused (reported on BWS_SAFETY).
+---@return string|nil reason Why it was refused (the gain, its value and its allowed range).
+function bws.lift.set_gains(gains) end
 
 ---The belt speed.
 ---@return number speed [m/s] Measured belt speed.

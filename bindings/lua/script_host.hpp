@@ -83,6 +83,18 @@ struct LiftStatus {
   std::string safety_cause;
 };
 
+// The controller gains a session lets a script or the console tune live
+// (bws.lift.gains / bws.lift.set_gains; the allowed ranges are the host's and
+// are listed in docs/console.md). NaN in a request = leave unchanged.
+struct GainsInfo {
+  bool available = false;                 // false: this session has no lift
+  double admittance_bandwidth_rad_s = 0;  // w_n of the admittance (M = k / w_n^2, D = 2 zeta k / w_n)
+  double admittance_damping_ratio = 0;    // zeta
+  double tracking_gain_per_s = 0;         // K_t
+  double beta_rate_per_s = 0;             // max |d beta / dt|
+  double ratio_rate_per_s = 0;            // max |d r / dt|
+};
+
 class ScriptHost {
  public:
   virtual ~ScriptHost() = default;
@@ -109,6 +121,16 @@ class ScriptHost {
   virtual Granted set_support_ratio(double r) = 0;
   virtual Granted set_beta(double beta) = 0;
   virtual Granted set_height_offset(double m) = 0;
+  // Live gain tuning. A host without it (the default) has no gains to tune:
+  // every request is refused (clipped, with the reason in limit).
+  virtual GainsInfo gains() const { return {}; }
+  virtual Granted set_gains(const GainsInfo& request) {
+    (void)request;
+    Granted g;
+    g.clipped = true;
+    g.limit = "this session has no tunable gains";
+    return g;
+  }
 
   // Treadmill (through the envelope). ramp 0 = the device's limit.
   virtual double treadmill_speed() const = 0;

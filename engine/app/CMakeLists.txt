@@ -15,3 +15,14 @@ target_link_libraries(bws PRIVATE bws_monitor)
 # The shipped default model (docs/estimation.md says how it was trained).
 target_compile_definitions(bws PRIVATE
   BWS_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/engine/estimation/models/default.bwsm")
+# bws console: the client of a session's console socket (session/console); libedit
+# (BSD) gives line editing, history and completion when it is installed.
+target_sources(bws PRIVATE cmd_console.cpp)
+target_link_libraries(bws PRIVATE bws_console)
+pkg_check_modules(libedit IMPORTED_TARGET libedit)
+if(libedit_FOUND)
+  target_link_libraries(bws PRIVATE PkgConfig::libedit)
+  target_compile_definitions(bws PRIVATE BWS_HAVE_LIBEDIT=1)
+else()
+  message(STATUS "libedit not found: bws console runs without line editing, history and completion")
+endif()

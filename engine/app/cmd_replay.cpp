@@ -5,11 +5,11 @@
 #include "app/progress.hpp"
 #include "core/error.hpp"
 #include "core/subject_file.hpp"
-#include "estimation/model_file.hpp"
 #include "hardware/sim/sim_rig.hpp"
 #include "session/protocol/script_session.hpp"
 #include "session/replay/replay.hpp"
 #include "session/supervisor/shutdown.hpp"
+#include "core/sha256.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -51,6 +51,7 @@ int cmd_replay(const std::vector<std::string>& argv) {
           {"resimulate", "", "re-run the simulated plant (lift, harness, load cell, belt) too", ""},
           {"subject", "SUBJECT.json", "the subject's body, for a log without a manifest (or to override it)", ""},
           {"out", "DIR", "where the new session folder goes", "./sessions"},
+          {"no-csv", "", "write no csv/ folder (faster batch replays); `bws export SESSION --csv` makes it later", ""},
       },
       {"LOG"}, argv);
   if (args.print_help_if_requested()) return 0;
@@ -69,6 +70,7 @@ int cmd_replay(const std::vector<std::string>& argv) {
   r.resimulate = args.flag("resimulate");
   r.sim_plant = sim::make_sim_rig;
   r.out_dir = args.str("out");
+  r.write_csv = !args.flag("no-csv");
 
   std::unique_ptr<session::ScriptSession> script;
   if (args.has("script")) {
@@ -79,7 +81,7 @@ int cmd_replay(const std::vector<std::string>& argv) {
     so.subject = script_subject(replay::recorded_subject(r));
     script = std::make_unique<session::ScriptSession>(so);
     r.script = script.get();
-    r.script_manifest = {{"path", path}, {"sha256", estimation::file_sha256_hex(path)}, {"clinic", false}};
+    r.script_manifest = {{"path", path}, {"sha256", file_sha256_hex(path)}, {"clinic", false}};
   }
 
   ProgressBar bar("replay", 10);

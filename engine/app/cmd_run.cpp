@@ -5,23 +5,27 @@
 // request went outside the envelope.
 #include "app/cli.hpp"
 #include "app/commands.hpp"
+#include "app/console_option.hpp"
 #include "approval/approval.hpp"
 #include "core/clock.hpp"
 #include "core/device_config.hpp"
 #include "core/error.hpp"
 #include "core/subject_file.hpp"
-#include "estimation/model_file.hpp"
 #include "hardware/sim/sim_rig.hpp"
+#include "session/console/composite_driver.hpp"
+#include "session/console/console_driver.hpp"
 #include "session/lift/gains_file.hpp"
 #include "session/protocol/script_session.hpp"
 #include "session/simulation/simulate.hpp"
 #include "session/supervisor/shutdown.hpp"
+#include "core/sha256.hpp"
 
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 namespace bws::app {
 namespace {
@@ -82,6 +86,9 @@ struct ProtocolRun {
   double recalibration_s = 1800.0;
   bool clinic = false;
   lua::ModuleVerifier verifier;
+  bool realtime = false;      // pace on the wall clock (default: as fast as possible)
+  bool console = false;       // also drive the session from `bws console`
+  std::string console_path;   // "" = SESSION_DIR/console.sock
 };
 
 struct ProtocolResult {
@@ -100,6 +107,7 @@ ProtocolResult run_protocol(const ProtocolRun& p) {
   o.out_dir = p.out_dir;
   o.kind = "run";
   o.model_path = p.model_path;
+  o.realtime = p.realtime;
   session::LiftSessionOptions lift;
   lift.strategy = session::Strategy::ConstantBws;
   lift.support_ratio = p.subject.lovett == 3 ? 0.4 : 0.2;  // until the protocol says otherwise (paper: III 40 %, IV 20 %)
@@ -108,13 +116,13 @@ ProtocolResult run_protocol(const ProtocolRun& p) {
   lift.make_plant = sim::make_sim_rig;
   o.lift = lift;
   o.manifest_extra = {
-      {"protocol", {{"path", p.protocol}, {"sha256", estimation::file_sha256_hex(p.protocol)}, {"clinic", p.clinic}}},
+      {"protocol", {{"path", p.protocol}, {"sha256", file_sha256_hex(p.protocol)}, {"clinic", p.clinic}}},
       {"subject",
        {{"pseudonym", p.subject.pseudonym}, {"height_m", p.subject.height_m}, {"leg_length_m", p.subject.leg_length_m},
         {"mass_kg", p.subject.mass_kg}, {"paretic_side", script_subject(p.subject).paretic_side},
         {"lovett", script_subject(p.subject).lovett}}}};
   if (!p.device_path.empty())
-    o.manifest_extra["device_config_sha256"] = estimation::file_sha256_hex(p.device_path);
+    o.manifest_extra["device_config_sha256"] = file_sha256_hex(p.device_path);
 
   session::ScriptSessionOptions so;
   so.protocol_path = p.protocol;
@@ -124,8 +132,29 @@ ProtocolResult run_protocol(const ProtocolRun& p) {
   so.sandbox.verifier = p.verifier;
   session::ScriptSession script(so);
   o.driver = &script;
+  // With a console both drive; the protocol decides the end.
+  std::unique_ptr<console::ConsoleDriver> con;
+  std::unique_ptr<console::CompositeDriver> both;
+  if (p.console) {
+    console::ConsoleOptions co;
+    co.socket_path = p.console_path;
+    co.subject = so.subject;
+    co.protocol = p.protocol;
+    co.clinic = p.clinic;
+    co.sandbox = so.sandbox;
+    co.on_listening = [](const std::string& path) {
+      std::printf("console: %s (bws console %s)\n", path.c_str(), path.c_str());
+      std::fflush(stdout);
+    };
+    con = std::make_unique<console::ConsoleDriver>(co);
+    con->host().share_belt_with(script.host());  // one belt request at a time
+    both = std::make_unique<console::CompositeDriver>(script, *con);
+    o.driver = both.get();
+  }
 
-  SimClock clock;
+  SimClock sim_clock;
+  SteadyClock wall_clock;
+  Clock& clock = p.realtime ? static_cast<Clock&>(wall_clock) : static_cast<Clock&>(sim_clock);
   ProtocolResult r;
   r.summary = session::run_simulation(o, clock, std::time(nullptr));
   r.report = script.report();
@@ -176,12 +205,15 @@ int cmd_run(const std::vector<std::string>& argv) {
       {"max-duration", "S", "end the session after this much session time if the protocol is still running", "14400"},
       {"recalibrate-every", "MIN", "prompt an IMU recalibration (BWS_PROTOCOL) after this many minutes of walking "
                                    "since the last (the paper: 30)", "30"},
+      {"realtime", "", "pace the session on the wall clock (default: as fast as possible)", ""},
+      {"console", "PATH", "also take commands from `bws console` on this owner-only socket; a bare --console "
+                          "means SESSION_DIR/console.sock (docs/console.md)", ""},
   };
   for (auto& s : common_options()) specs.push_back(s);
   const Args args("run",
                   "Runs a protocol script: lift homing and harness pretension, the 3 s standing calibration,\n"
                   "the protocol's phases, rest and end. Writes a session folder (the last line printed).",
-                  specs, {"PROTOCOL.lua"}, argv);
+                  specs, {"PROTOCOL.lua"}, with_console_option(argv));
   if (args.print_help_if_requested()) return 0;
   if (!args.has("subject")) throw UsageError("run: --subject SUBJECT.json is required");
   if (args.flag("sim") == args.has("hw")) throw UsageError("run: give exactly one of --sim and --hw DEVICE.json");
@@ -195,6 +227,12 @@ int cmd_run(const std::vector<std::string>& argv) {
   p.max_duration_s = args.number_in("max-duration", 1.0, 7 * 24 * 3600.0);
   p.recalibration_s = 60.0 * args.number_in("recalibrate-every", 0.01, 24 * 60.0);
   p.clinic = args.flag("clinic");
+  p.realtime = args.flag("realtime");
+  p.console = args.has("console");
+  p.console_path = args.str("console");
+  if (p.console && !p.realtime)
+    std::fprintf(stderr, "bws run: warning: --console without --realtime: the session runs faster than the wall "
+                         "clock, and the console's heartbeat is watched in session time (docs/console.md)\n");
   if (p.clinic) {
     const fs::path root = approval::find_repo_root(p.protocol);
     const approval::ClinicCheck c = approval::check_for_clinic(root, p.protocol, p.model_path, p.device_path);

@@ -1,6 +1,7 @@
 // bws simulate: a virtual subject walking through the kinematics pipeline.
 #include "app/cli.hpp"
 #include "app/commands.hpp"
+#include "app/console_option.hpp"
 #include "core/clock.hpp"
 #include "kinematics/mounting_file.hpp"
 #include "core/device_config.hpp"
@@ -9,6 +10,7 @@
 #include "hardware/sim/sim_rig.hpp"
 #include "hardware/simcan/can_rig.hpp"
 #include "hardware/simcan/udp_rig.hpp"
+#include "session/console/console_driver.hpp"
 #include "session/lift/gains_file.hpp"
 #include "session/simulation/simulate.hpp"
 #include "session/supervisor/shutdown.hpp"
@@ -18,6 +20,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 namespace bws::app {
 namespace {
@@ -84,8 +87,10 @@ int cmd_simulate(const std::vector<std::string>& argv) {
                       {"fault", "NAME@S[,...]", "inject faults at session times, e.g. load_cell_stuck@20,"
                                                 "lift_drive_fault@30 (`--fault list` names them)", ""},
                       {"live-lcm", "URL", "also publish every message live, e.g. udpm://239.255.76.67:7667?ttl=0", ""},
+                      {"console", "PATH", "take commands from `bws console` on this owner-only socket (the session's "
+                                          "only driver); a bare --console means SESSION_DIR/console.sock", ""},
                   },
-                  {}, argv);
+                  {}, with_console_option(argv));
   if (args.print_help_if_requested()) return 0;
   session::SimulateOptions o;
   auto& w = o.walker;
@@ -189,6 +194,30 @@ int cmd_simulate(const std::vector<std::string>& argv) {
       if (args.has(name)) throw UsageError(std::string("simulate: --") + name + " needs --lift");
   }
   supervisor::install_shutdown_handlers();  // SIGINT/SIGTERM: hold, then end the session cleanly
+
+  // The console as the session's only driver (it never ends the session: --duration does).
+  std::unique_ptr<console::ConsoleDriver> con;
+  if (args.has("console")) {
+    console::ConsoleOptions co;
+    co.socket_path = args.str("console");
+    co.subject.pseudonym = "SIM";
+    co.subject.height_m = w.body.height_m;
+    co.subject.leg_length_m = w.body.height_m * w.body.leg_ratio;
+    co.subject.mass_kg = w.body.mass_kg;
+    co.subject.paretic_side = w.profile == subject::Profile::Healthy ? "none"
+                              : w.paretic_side == Side::Right      ? "right"
+                                                                   : "left";
+    co.subject.lovett = w.profile == subject::Profile::Healthy ? "" : w.severity == subject::Lovett::III ? "III" : "IV";
+    co.on_listening = [](const std::string& path) {
+      std::printf("console: %s (bws console %s)\n", path.c_str(), path.c_str());
+      std::fflush(stdout);
+    };
+    if (!o.realtime)
+      std::fprintf(stderr, "bws simulate: warning: --console without --realtime: the session runs faster than the "
+                           "wall clock, and the console's heartbeat is watched in session time (docs/console.md)\n");
+    con = std::make_unique<console::ConsoleDriver>(co);
+    o.driver = con.get();
+  }
 
   SimClock sim_clock;
   SteadyClock wall_clock;

@@ -26,5 +26,6 @@ int cmd_replay(const std::vector<std::string>& args);
 int cmd_analyze(const std::vector<std::string>& args);
 int cmd_report(const std::vector<std::string>& args);
 int cmd_monitor(const std::vector<std::string>& args);
+int cmd_console(const std::vector<std::string>& args);
 
 }  // namespace bws::app

@@ -45,6 +45,8 @@ const Command kCommands[] = {
     {"report", "a self-contained HTML report with plots of a session or an analysis", bws::app::cmd_report},
     {"monitor", "a live, read-only view of a session on LCM: safety, lift, force, belt, IMUs, gait, rates",
      bws::app::cmd_monitor},
+    {"console", "the interactive Lua console of a session run with --console (local, owner-only socket)",
+     bws::app::cmd_console},
 };
 
 void print_usage(std::FILE* out) {

@@ -48,15 +48,6 @@ std::string read_bytes(const std::filesystem::path& path, const std::string& wha
   return text.str();
 }
 
-std::string sha256_hex(const std::string& bytes) {
-  init_sodium();
-  unsigned char digest[crypto_hash_sha256_BYTES];
-  crypto_hash_sha256(digest, reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
-  char hex[2 * crypto_hash_sha256_BYTES + 1];
-  sodium_bin2hex(hex, sizeof hex, digest, sizeof digest);
-  return hex;
-}
-
 std::string sha256_file_hex(const std::filesystem::path& path, const std::string& what) {
   return sha256_hex(read_bytes(path, what));
 }

@@ -1,8 +1,10 @@
 #pragma once
-// The few cryptographic primitives approval needs, over libsodium: SHA-256 of
-// bytes and files, base64 (the ORIGINAL alphabet, padded), and Ed25519 keys
-// and detached signatures. Key files are one line of base64 (format in
+// The few cryptographic primitives approval needs: SHA-256 of files (over
+// core/sha256.hpp), and, over libsodium, base64 (the ORIGINAL alphabet,
+// padded) and Ed25519 keys and detached signatures. Key files are one line of base64 (format in
 // docs/approval.md); every load error names the file.
+
+#include "core/sha256.hpp"
 
 #include <array>
 #include <cstdint>
@@ -15,8 +17,6 @@ using PublicKey = std::array<uint8_t, 32>;  // Ed25519 public key
 using SecretKey = std::array<uint8_t, 64>;  // libsodium layout: seed (32) then public key (32)
 using Signature = std::array<uint8_t, 64>;  // Ed25519 detached signature
 
-// Lower-case hex SHA-256 (64 characters).
-std::string sha256_hex(const std::string& bytes);
 // Throws bws::Error "<path>: cannot read <what>" if the file cannot be read.
 std::string sha256_file_hex(const std::filesystem::path& path, const std::string& what = "file");
 // The whole file as bytes; throws bws::Error naming the file and `what`.

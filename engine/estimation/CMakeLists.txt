@@ -1,7 +1,6 @@
 # estimation: the CoM-height LSTM (model, fast inference, training, model
 # files, worker thread) and its datasets. Depends on core only (never on
 # subject or kinematics). docs/estimation.md.
-pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 
 option(BWS_ESTIMATION_AVX2 "Compile the LSTM kernels with AVX2+FMA (checked at run time)" ON)
 
@@ -19,7 +18,7 @@ add_library(bws_estimation
 
 target_include_directories(bws_estimation PUBLIC ${PROJECT_SOURCE_DIR}/engine)
 target_link_libraries(bws_estimation PUBLIC bws_core Threads::Threads
-  PRIVATE Eigen3::Eigen PkgConfig::SODIUM)
+  PRIVATE Eigen3::Eigen)
 # Eigen's alignment ABI is pinned to 16 bytes in every TU of this library so
 # that objects Eigen lays out here match the rest of the program (built without
 # AVX, linking Ceres); Eigen then uses unaligned AVX loads. No Eigen type

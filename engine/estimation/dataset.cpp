@@ -1,9 +1,9 @@
 #include "estimation/dataset.hpp"
 
 #include "core/error.hpp"
+#include "core/sha256.hpp"
 
 #include <nlohmann/json.hpp>
-#include <sodium.h>
 
 #include <algorithm>
 #include <cmath>
@@ -17,32 +17,9 @@
 namespace bws::estimation {
 namespace {
 
-constexpr size_t kHashBytes = 32;  // crypto_hash_sha256_BYTES
+constexpr size_t kHashBytes = std::tuple_size_v<Sha256Digest>;
 // magic + version + header length; then the header, then n_pairs (u64).
 constexpr size_t kPrefixBytes = kDatasetMagicBytes + 4 + 4;
-
-void init_sodium() {
-  // sodium_init is idempotent and thread-safe; < 0 means the library is unusable.
-  if (sodium_init() < 0) throw Error("libsodium could not be initialised");
-}
-
-std::array<unsigned char, kHashBytes> sha256(const unsigned char* data, size_t n) {
-  init_sodium();
-  std::array<unsigned char, kHashBytes> h{};
-  crypto_hash_sha256(h.data(), data, n);
-  return h;
-}
-
-std::string hex(const unsigned char* p, size_t n) {
-  static const char* digits = "0123456789abcdef";
-  std::string s;
-  s.reserve(2 * n);
-  for (size_t i = 0; i < n; ++i) {
-    s.push_back(digits[p[i] >> 4]);
-    s.push_back(digits[p[i] & 15]);
-  }
-  return s;
-}
 
 // Explicit little-endian encoding, independent of the host's byte order.
 void put_u32(std::vector<unsigned char>& b, uint32_t v) {
@@ -261,7 +238,7 @@ Dataset load_dataset(const std::string& path) {
 std::string dataset_hash(const std::string& path) {
   const std::vector<unsigned char> b = read_bytes(path);
   const auto h = sha256(b.data(), b.size());
-  return hex(h.data(), h.size());
+  return to_hex(h.data(), h.size());
 }
 
 void write_dataset_csv(const std::string& path, const Dataset& d) {

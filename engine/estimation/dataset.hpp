@@ -10,7 +10,7 @@
 //   "BWSDS\n" + uint32 version (=1) + uint32 header_bytes + header JSON
 //   (provenance: generator, settings, seed, subjects) + uint64 n_pairs +
 //   n_pairs fixed-size little-endian records (layout of CyclePairRecord) +
-//   32-byte SHA-256 (libsodium) of everything before it.
+//   32-byte SHA-256 (core/sha256.hpp) of everything before it.
 // All integers and floats little-endian; a record is kRecordBytes long.
 //
 // Errors: every refusal is a bws::Error whose message starts with the file

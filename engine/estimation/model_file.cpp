@@ -1,9 +1,9 @@
 #include "estimation/model_file.hpp"
 
 #include "core/error.hpp"
+#include "core/sha256.hpp"
 
 #include <nlohmann/json.hpp>
-#include <sodium.h>
 
 #include <cerrno>
 #include <cstdio>
@@ -17,12 +17,7 @@ static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "model files are little
 namespace bws::estimation {
 namespace {
 
-constexpr size_t kMagicLen = 8, kHashLen = crypto_hash_sha256_BYTES;
-
-void sha256(const unsigned char* data, size_t n, unsigned char* out) {
-  if (sodium_init() < 0) throw Error("libsodium failed to initialise");
-  crypto_hash_sha256(out, data, n);
-}
+constexpr size_t kMagicLen = 8, kHashLen = std::tuple_size_v<Sha256Digest>;
 
 template <typename U>
 void put(std::string& s, U v) {
@@ -41,16 +36,6 @@ std::string read_bytes(const std::string& path, const char* what) {
   return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
 }
 
-std::string hex(const unsigned char* h, size_t n) {
-  static const char* d = "0123456789abcdef";
-  std::string s;
-  for (size_t i = 0; i < n; ++i) {
-    s += d[h[i] >> 4];
-    s += d[h[i] & 15];
-  }
-  return s;
-}
-
 }  // namespace
 
 void write_container(const std::string& path, const char* magic, const std::string& json,
@@ -61,9 +46,8 @@ void write_container(const std::string& path, const char* magic, const std::stri
   s += json;
   put<uint64_t>(s, payload.size());
   s.append(reinterpret_cast<const char*>(payload.data()), payload.size() * sizeof(float));
-  unsigned char h[kHashLen];
-  sha256(reinterpret_cast<const unsigned char*>(s.data()), s.size(), h);
-  s.append(reinterpret_cast<const char*>(h), kHashLen);
+  const Sha256Digest h = sha256(s.data(), s.size());
+  s.append(reinterpret_cast<const char*>(h.data()), kHashLen);
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
@@ -100,9 +84,8 @@ Container read_container(const std::string& path, const char* magic, const char*
   if (s.size() > expected)
     throw Error(name + ": " + std::to_string(s.size() - expected) + " trailing bytes after the checksum (expected " +
                 std::to_string(expected) + " bytes, found " + std::to_string(s.size()) + ")");
-  unsigned char h[kHashLen];
-  sha256(reinterpret_cast<const unsigned char*>(s.data()), expected - kHashLen, h);
-  if (std::memcmp(h, s.data() + expected - kHashLen, kHashLen) != 0)
+  const Sha256Digest h = sha256(s.data(), expected - kHashLen);
+  if (std::memcmp(h.data(), s.data() + expected - kHashLen, kHashLen) != 0)
     throw Error(name + ": checksum mismatch (SHA-256 differs: the file is corrupted or was modified)");
   Container c;
   c.json = s.substr(kFixed, json_len);
@@ -157,24 +140,6 @@ LstmModel load_model(const std::string& path, int required_inputs) {
   m.params = std::move(c.payload);
   m.validate(name);
   return m;
-}
-
-// Streamed in 1 MiB blocks: session logs are hashed too (replay, verify), and
-// they run to hundreds of MB.
-std::string file_sha256_hex(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) throw Error("file " + path + ": cannot open (" + std::strerror(errno) + ")");
-  crypto_hash_sha256_state state;
-  crypto_hash_sha256_init(&state);
-  std::vector<unsigned char> block(1 << 20);
-  size_t n = 0;
-  while ((n = std::fread(block.data(), 1, block.size(), f)) > 0) crypto_hash_sha256_update(&state, block.data(), n);
-  const bool failed = std::ferror(f) != 0;
-  std::fclose(f);
-  if (failed) throw Error("file " + path + ": read error");
-  unsigned char h[kHashLen];
-  crypto_hash_sha256_final(&state, h);
-  return hex(h, kHashLen);
 }
 
 }  // namespace bws::estimation

@@ -9,7 +9,7 @@
 //             provenance; docs/estimation.md "Model file")
 //   8  uint64 n_floats
 //   4*n_floats float32 payload (model: the flat parameter vector)
-//   32 SHA-256 (libsodium crypto_hash_sha256) of every byte before it
+//   32 SHA-256 (core/sha256.hpp) of every byte before it
 // Files are written to PATH.tmp and renamed, so a reader never sees half a file.
 
 #include "estimation/model.hpp"
@@ -38,7 +38,5 @@ void save_model(const LstmModel& m, const std::string& path);
 // Reads and checks a model. required_inputs > 0: refuse a model whose input
 // size differs (the engine needs kInputFeatures = 4).
 LstmModel load_model(const std::string& path, int required_inputs = 4);
-// Hex SHA-256 of a file's bytes (model hash for session manifests).
-std::string file_sha256_hex(const std::string& path);
 
 }  // namespace bws::estimation

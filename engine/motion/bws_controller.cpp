@@ -82,6 +82,12 @@ BwsController::BwsController(const ControllerGains& gains, const LiftLimits& lif
   reset(MotionState{lift.park_position_m, 0.0, 0.0});
 }
 
+void BwsController::set_gains(const ControllerGains& gains) {
+  validate(gains);
+  gains_ = gains;
+  filter_alpha_ = 1.0 - std::exp(-2.0 * kPi * gains_.force_filter_hz * dt_);
+}
+
 void BwsController::reset(const MotionState& lift, double support_ratio) {
   cmd_ = lift;
   z_a_ = lift.z;

@@ -128,6 +128,10 @@ class BwsController {
   LiftMode mode() const { return mode_; }
   double admittance_position() const { return z_a_; }
   const ControllerGains& gains() const { return gains_; }
+  // Live tuning (the console, between ticks): validated like the constructor's
+  // (throws bws::Error naming the field); the state carries over, so the
+  // change is bumpless in position. The caller bounds what may change.
+  void set_gains(const ControllerGains& gains);
 
  private:
   static bool law_mode(LiftMode m) {

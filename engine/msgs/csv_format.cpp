@@ -12,7 +12,9 @@ void put_number(std::string& out, T v) {
   char buf[32];  // shortest double is at most 24 chars ("-1.2345678901234567e-308")
   const auto res = std::to_chars(buf, buf + sizeof buf, v);
   // Cannot fail with 32 bytes; if it ever did, an empty cell is still valid CSV.
-  if (res.ec == std::errc()) out.append(buf, res.ptr);
+  // append(pointer, count), not append(first, last): the iterator form goes
+  // through the general replace path, a measurable share of a replay's CSV time.
+  if (res.ec == std::errc()) out.append(buf, static_cast<size_t>(res.ptr - buf));
 }
 }  // namespace
 

@@ -26,3 +26,11 @@ target_link_libraries(bws_replay PUBLIC bws_simulation bws_capture_read bws_msgs
 add_library(bws_monitor monitor/monitor_state.cpp monitor/monitor_render.cpp)
 target_include_directories(bws_monitor PUBLIC ${PROJECT_SOURCE_DIR}/engine)
 target_link_libraries(bws_monitor PUBLIC bws_msgs)
+
+# console: `bws console`'s server side: the owner-only local socket, the REPL in
+# the session's sandbox, the link-loss watch (engine/session/console, docs/console.md).
+# The protocol library gains the bridge both Lua callers share (session_host).
+target_sources(bws_protocol_session PRIVATE protocol/session_host.cpp)
+add_library(bws_console console/wire.cpp console/console_server.cpp console/console_eval.cpp console/console_driver.cpp)
+target_include_directories(bws_console PUBLIC ${PROJECT_SOURCE_DIR}/engine)
+target_link_libraries(bws_console PUBLIC bws_protocol_session bws_simulation bws_lua_engine bws_msgs bws_core)

@@ -72,7 +72,7 @@ TEST(LuaApi, LiveBwsTableHoldsExactlyTheDescribedFunctions) {
   std::sort(got.begin(), got.end());
   std::sort(expected.begin(), expected.end());
   EXPECT_EQ(got, expected);
-  EXPECT_EQ(lua::api_functions().size(), 30u);
+  EXPECT_EQ(lua::api_functions().size(), 32u);  // + bws.lift.gains, bws.lift.set_gains (the console)
 }
 
 // The tables functions return carry exactly their described fields.

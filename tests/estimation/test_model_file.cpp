@@ -10,6 +10,7 @@
 #include <iterator>
 
 #include "synthetic.hpp"
+#include "core/sha256.hpp"
 
 namespace bws::estimation {
 namespace {

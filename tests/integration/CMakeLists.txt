@@ -35,3 +35,13 @@ add_test(NAME integration.monitor_live
 set_tests_properties(integration.monitor_live PROPERTIES
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tests/support;PYTHONDONTWRITEBYTECODE=1"
   SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)  # a real-time session watched over udpm: alone
+
+# bws console against a live --realtime --console session: the socket's modes, busy,
+# a piped command and its reply, the tmux prompt with completion and history (skipped
+# without tmux), and the command in the session's BWS_CONSOLE / BWS_REQUEST.
+add_test(NAME integration.console_live
+  COMMAND ${BWS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/console_live.py
+          $<TARGET_FILE:bws> ${CMAKE_CURRENT_BINARY_DIR}/console_live)
+set_tests_properties(integration.console_live PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python:${BWS_PYTHON_DIR}:${PROJECT_SOURCE_DIR}/tests/support;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 300 RUN_SERIAL TRUE)  # a real-time session: alone

@@ -8,6 +8,8 @@ add_library(bws_planning
   ompl_lift_model.cpp
   lift_planner.cpp
   plan_sampler.cpp
-  plan_message.cpp)
+  plan_message.cpp
+  pelvis_estimate.cpp
+  escape_path.cpp)
 target_include_directories(bws_planning PUBLIC ${PROJECT_SOURCE_DIR}/engine)
 target_link_libraries(bws_planning PUBLIC bws_core bws_msgs PRIVATE bws_ompl)

@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "motion/planning/escape_path.hpp"
 #include "motion/planning/ompl_lift_model.hpp"
 
 #include <ompl/base/ProblemDefinition.h>
@@ -117,6 +118,35 @@ double position_margin(const LiftZones& zones, double h) {
   return m;
 }
 
+// A start that no path within the limits can keep inside the (shrunk) zone:
+// even the highest path from it falls below the lower edge, or the lowest
+// rises above the upper edge, within kEscapeWindowS (escape_path.hpp). The
+// search could only spend its whole budget on it; this says why instead.
+std::string doomed_start(const LiftState& start, const LiftZones& zones, const ProblemRegion& region) {
+  const LiftLimits limits{zones.v_max(), zones.a_max(), zones.j_max()};
+  const double window = std::min(kEscapeWindowS, region.t1_s - region.t0_s);
+  const double m = region.margin_z_m;
+  auto edge_name = [&](double t, bool lower) {
+    const PelvisPath& p = zones.pelvis();
+    const double edge = lower ? zones.lower_at(t) : zones.upper_at(t);
+    const bool stop = lower ? edge == zones.z_min() : edge == zones.z_max();
+    return std::string(stop ? (lower ? "the lowest allowed position " : "the highest allowed position ")
+                            : (lower ? "the harness slack limit " : "the over-lift limit ")) +
+           format_number(edge) + " m" + (stop ? "" : " (pelvis " + format_number(p.height_at(t)) + " m)") +
+           " + the check margin " + format_number(m) + " m";
+  };
+  const Clearance up = clearance_above(start, limits, [&](double t) { return zones.lower_at(t) + m; }, window);
+  if (up.min_m < 0.0)
+    return "start " + state_text(start) + " cannot stay inside the zones: even at full upward jerk the lift is " +
+           format_number(-up.min_m * 1e3) + " mm below " + edge_name(up.t_s, true) + " at t " + format_number(up.t_s) + " s";
+  const Clearance down = clearance_below(start, limits, [&](double t) { return zones.upper_at(t) - m; }, window);
+  if (down.min_m < 0.0)
+    return "start " + state_text(start) + " cannot stay inside the zones: even at full downward jerk the lift is " +
+           format_number(-down.min_m * 1e3) + " mm above " + edge_name(down.t_s, false) + " at t " +
+           format_number(down.t_s) + " s";
+  return {};
+}
+
 void check_options(const PlannerOptions& o) {
   auto bad = [](const std::string& what) { throw Error("planner options: " + what); };
   if (o.max_iterations == 0) bad("max_iterations must be > 0");
@@ -229,6 +259,10 @@ LiftPlanner::LiftPlanner(const DeviceConfig& config, PlannerOptions options)
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);  // OMPL's per-solve info lines are noise here
 }
 
+double LiftPlanner::check_margin_m(const PelvisPath& pelvis) const {
+  return position_margin(LiftZones(config_, pelvis, std::nullopt), options_.step_s);
+}
+
 LiftPlan LiftPlanner::plan(const MoveRequest& r, uint64_t seed) const {
   const std::string who = std::string("planning (") + move_kind_name(r.kind) + "): ";
   const PlannerOptions& o = options_;
@@ -261,6 +295,7 @@ LiftPlan LiftPlanner::plan(const MoveRequest& r, uint64_t seed) const {
     throw Error(who + "start " + state_text(r.start) + " is within the planner's check margin (" +
                 format_number(region.margin_z_m) + " m, " + format_number(region.margin_v_mps) +
                 " m/s) of a limit");
+  if (const std::string why = doomed_start(r.start, zones, region); !why.empty()) throw Error(who + why);
   if (const std::string why = zones.unreachable("goal", goal.z_m, t0, t1); !why.empty()) throw Error(who + why);
   if (!(std::abs(goal.v_mps) <= zones.v_max() - region.margin_v_mps))
     throw Error(who + "goal velocity " + format_number(goal.v_mps) + " m/s exceeds lift.speed_max_mps " +

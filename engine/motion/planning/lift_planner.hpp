@@ -63,6 +63,10 @@ class LiftPlanner {
 
   const DeviceConfig& config() const { return config_; }
   const PlannerOptions& options() const { return options_; }
+  // The position allowance the planner keeps between its validity checks
+  // (docs/planning.md, "Between checks") for this pelvis path: a start must
+  // clear every zone edge by more than this.
+  double check_margin_m(const PelvisPath& pelvis) const;
 
  private:
   DeviceConfig config_;

@@ -8,4 +8,4 @@ target_compile_definitions(bws_capture PRIVATE BWS_SOFTWARE_VERSION="${PROJECT_V
 # bws_estimation only for the SHA-256 of recorded input files.
 add_library(bws_capture_read log_reader.cpp session_check.cpp log_export.cpp)
 target_include_directories(bws_capture_read PUBLIC ${PROJECT_SOURCE_DIR}/engine)
-target_link_libraries(bws_capture_read PUBLIC bws_msgs bws_core PRIVATE bws_estimation)
+target_link_libraries(bws_capture_read PUBLIC bws_msgs bws_core)

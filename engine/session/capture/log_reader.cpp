@@ -16,6 +16,13 @@ namespace capture {
 namespace {
 constexpr size_t kNone = static_cast<size_t>(-1);
 constexpr uint8_t kSyncBytes[4] = {0xED, 0xA1, 0xDA, 0x01};
+constexpr size_t kPrefetchAhead = 1024;  // bytes: ~6 typical events
+
+// A fixed 4-byte compare the compiler inlines: this runs on every event, and
+// a memcmp call there was 4 % of a replay's session thread.
+bool is_sync(const uint8_t* p) {
+  return p[0] == kSyncBytes[0] && p[1] == kSyncBytes[1] && p[2] == kSyncBytes[2] && p[3] == kSyncBytes[3];
+}
 
 uint32_t be32(const uint8_t* p) {
   return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
@@ -79,8 +86,8 @@ bool LogReader::sane_header(const Header& h) const {
 // as the file still holds: a truncated tail starts like an event too).
 bool LogReader::sync_or_end_at(size_t pos) const {
   if (pos >= size_) return true;
-  const size_t n = std::min<size_t>(4, size_ - pos);
-  return std::memcmp(data_ + pos, kSyncBytes, n) == 0;
+  if (size_ - pos >= 4) return is_sync(data_ + pos);
+  return std::memcmp(data_ + pos, kSyncBytes, size_ - pos) == 0;  // a truncated tail
 }
 
 // A resynchronisation candidate must look like a whole event: sane header,
@@ -104,7 +111,7 @@ size_t LogReader::find_plausible(size_t from) const {
     const void* hit = std::memchr(data_ + from, kSyncBytes[0], size_ - from);
     if (hit == nullptr) return kNone;
     const size_t p = static_cast<size_t>(static_cast<const uint8_t*>(hit) - data_);
-    if (p + 4 <= size_ && std::memcmp(data_ + p, kSyncBytes, 4) == 0 && plausible_at(p)) return p;
+    if (p + 4 <= size_ && is_sync(data_ + p) && plausible_at(p)) return p;
     from = p + 1;
   }
   return kNone;
@@ -115,7 +122,7 @@ bool LogReader::sync_inside(size_t from, size_t to) const {
     const void* hit = std::memchr(data_ + p, kSyncBytes[0], to - p);
     if (hit == nullptr) return false;
     p = static_cast<size_t>(static_cast<const uint8_t*>(hit) - data_);
-    if (p + 4 <= to && std::memcmp(data_ + p, kSyncBytes, 4) == 0) return true;
+    if (p + 4 <= to && is_sync(data_ + p)) return true;
     ++p;
   }
   return false;
@@ -175,6 +182,9 @@ bool LogReader::next(RawEvent& ev) {
       done_ = true;
       break;
     }
+    // Events are read in order but found by chasing their lengths, which the
+    // hardware prefetcher cannot follow: ask for the memory a few events ahead.
+    if (rem > kPrefetchAhead) __builtin_prefetch(data_ + pos_ + kPrefetchAhead);
     const Header h = header_at(pos_);
     if (!sane_header(h)) {
       if (!skip_corrupt(find_plausible(pos_ + 1))) break;

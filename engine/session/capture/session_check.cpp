@@ -11,8 +11,8 @@
 
 #include "bws/csv.hpp"
 #include "core/error.hpp"
-#include "estimation/model_file.hpp"
 #include "session/capture/log_reader.hpp"
+#include "core/sha256.hpp"
 
 namespace bws {
 namespace capture {
@@ -108,7 +108,7 @@ void check_hash(VerifyResult& r, const std::string& what, const std::string& pat
     r.warnings.push_back(what + " " + path + " is missing; its sha256 cannot be checked");
     return;
   }
-  const std::string actual = estimation::file_sha256_hex(path);
+  const std::string actual = file_sha256_hex(path);
   if (actual != expected)
     r.failures.push_back(what + " " + path + " has sha256 " + actual + ", the manifest records " + expected);
 }

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/stat.h>
+#include <stdio_ext.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -146,17 +147,24 @@ SessionWriter::SessionWriter(const SessionOptions& options) : options_(options) 
     id_ = base_id + "-" + std::to_string(n);
   }
   const std::string csv_dir = dir_ + "/csv";
-  if (::mkdir(csv_dir.c_str(), 0755) != 0) {
+  if (options_.write_csv && ::mkdir(csv_dir.c_str(), 0755) != 0) {
     throw Error(sys_error("cannot create folder", csv_dir, errno));
   }
   log_path_ = dir_ + "/" + kLogName;
-  log_ = std::make_unique<lcm::LogFile>(log_path_, "w");
-  if (!log_->good()) throw Error(sys_error("cannot create LCM log", log_path_, errno));
+  log_.reset(lcm_eventlog_create(log_path_.c_str(), "w"));
+  if (!log_) throw Error(sys_error("cannot create LCM log", log_path_, errno));
+  // LCM writes an event as seven small fwrite calls; behind the default 4 kB
+  // buffer that was a write(2) every ~20 events. Set before the first write.
+  log_buffer_.resize(1 << 20);
+  std::setvbuf(log_->f, log_buffer_.data(), _IOFBF, log_buffer_.size());
+  // One thread writes the log at a time (the publisher; finish() after it has
+  // stopped), so stdio's per-call locking is pure cost: seven lock pairs per event.
+  __fsetlocking(log_->f, FSETLOCKING_BYCALLER);
   write_manifest();
   reserve_space();
   if (options_.fsync_on_flush) {
     syncer_.reset(new Syncer());
-    syncer_->add(fileno(log_->getFilePtr()), log_path_);
+    syncer_->add(fileno(log_->f), log_path_);
   }
 }
 
@@ -233,11 +241,13 @@ SessionWriter::Channel& SessionWriter::channel(const char* name, int64_t type_ha
     fresh->name = n;
     fresh->type_hash = type_hash;
     fresh->type_name = type_name;
-    fresh->path = dir_ + "/csv/" + n + ".csv";
-    fresh->fd = ::open(fresh->path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-    if (fresh->fd < 0) fail(sys_error("cannot create", fresh->path, errno));
-    if (syncer_) syncer_->add(fresh->fd, fresh->path);
-    write_header(fresh->pending);
+    if (options_.write_csv) {
+      fresh->path = dir_ + "/csv/" + n + ".csv";
+      fresh->fd = ::open(fresh->path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+      if (fresh->fd < 0) fail(sys_error("cannot create", fresh->path, errno));
+      if (syncer_) syncer_->add(fresh->fd, fresh->path);
+      write_header(fresh->pending);
+    }
     channels_.push_back(std::move(fresh));
     ch = channels_.back().get();
   } else if (ch->type_hash != type_hash) {
@@ -245,6 +255,13 @@ SessionWriter::Channel& SessionWriter::channel(const char* name, int64_t type_ha
   }
   last_ = ch;
   return *ch;
+}
+
+SessionWriter::Channel& SessionWriter::table_channel(size_t index, const char* name, int64_t type_hash,
+                                                     const char* type_name, void (*write_header)(std::string&)) {
+  Channel& ch = channel(name, type_hash, type_name, write_header);
+  by_index_[index] = &ch;
+  return ch;
 }
 
 void SessionWriter::check_time(const Channel& ch, int64_t utime) const {
@@ -255,12 +272,14 @@ void SessionWriter::check_time(const Channel& ch, int64_t utime) const {
   }
 }
 
-void SessionWriter::record(Channel& ch, int64_t utime, int size) {
-  event_.timestamp = utime;  // session clock, never wall clock: logs are reproducible
-  event_.channel = ch.name;  // assign reuses capacity
-  event_.datalen = size;
-  event_.data = buffer_.data();
-  if (log_->writeEvent(&event_) != 0) fail(sys_error("cannot write", log_path_, errno));
+void SessionWriter::record(Channel& ch, int64_t utime, const uint8_t* data, int size) {
+  lcm_eventlog_event_t event{};
+  event.timestamp = utime;  // session clock, never wall clock: logs are reproducible
+  event.channellen = static_cast<int32_t>(ch.name.size());
+  event.channel = ch.name.data();
+  event.datalen = size;
+  event.data = const_cast<uint8_t*>(data);  // LCM's C struct is not const-correct; it only reads
+  if (lcm_eventlog_write_event(log_.get(), &event) != 0) fail(sys_error("cannot write", log_path_, errno));
   ++ch.count;
   ++event_count_;
   if (first_utime_ < 0) first_utime_ = utime;
@@ -289,10 +308,10 @@ void SessionWriter::flush() {
 }
 
 void SessionWriter::sync_now() {
-  FILE* f = log_->getFilePtr();
+  FILE* f = log_->f;
   if (::fsync(fileno(f)) != 0) fail(sys_error("cannot sync", log_path_, errno));
   for (auto& c : channels_) {
-    if (::fsync(c->fd) != 0) fail(sys_error("cannot sync", c->path, errno));
+    if (c->fd >= 0 && ::fsync(c->fd) != 0) fail(sys_error("cannot sync", c->path, errno));
   }
   last_sync_ns_ = monotonic_ns();
 }
@@ -306,7 +325,7 @@ void SessionWriter::write_out(bool sync) {
     if (!e.empty()) fail(e);
   }
   sync = sync && syncer_ != nullptr;
-  FILE* f = log_->getFilePtr();
+  FILE* f = log_->f;
   if (std::fflush(f) != 0) fail(sys_error("cannot write", log_path_, errno));
   for (auto& c : channels_) {
     if (!c->pending.empty()) {
@@ -356,7 +375,7 @@ void SessionWriter::finish(const std::string& outcome, std::time_t end_utc) {
 
 void SessionWriter::close_files() noexcept {
   syncer_.reset();  // joined before any descriptor it syncs is closed
-  log_.reset();  // lcm_eventlog_destroy closes the FILE
+  log_.reset();  // lcm_eventlog_destroy closes (and flushes) the FILE, before its buffer goes
   for (auto& c : channels_) {
     if (c->fd >= 0) ::close(c->fd);
     c->fd = -1;
@@ -378,10 +397,11 @@ void SessionWriter::write_manifest() {
   m["first_utime"] = first_utime_;
   m["last_utime"] = last_utime_;
   nlohmann::json files = {{"log", kLogName}};
+  if (!options_.write_csv) files["csv"] = nullptr;  // not written: `bws export SESSION --csv` makes it
   nlohmann::json chans = nlohmann::json::object();
   for (const auto& c : channels_) {
-    chans[c->name] = {{"type", c->type_name}, {"events", c->count},
-                      {"csv", "csv/" + c->name + ".csv"}};
+    chans[c->name] = {{"type", c->type_name}, {"events", c->count}};
+    if (options_.write_csv) chans[c->name]["csv"] = "csv/" + c->name + ".csv";
   }
   m["files"] = files;
   m["channels"] = chans;

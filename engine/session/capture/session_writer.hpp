@@ -6,7 +6,8 @@
 //                          (lcm-logplayer / lcm::LogFile / tools/python/bwslog read it);
 //                          event timestamps are the session clock utime, so the
 //                          same inputs give the same bytes
-//     csv/<CHANNEL>.csv    one row per message (generated bws/csv.hpp writers)
+//     csv/<CHANNEL>.csv    one row per message (generated bws/csv.hpp writers);
+//                          absent when SessionOptions::write_csv is false
 //     manifest.json        parameters, seed, software version, start/end/outcome,
 //                          per-channel counts; replaced atomically
 //
@@ -21,8 +22,9 @@
 // This is the capture sink, not real-time code: it formats CSV and writes
 // files. The control loop hands messages to it through its ring/publisher thread.
 
-#include <lcm/lcm-cpp.hpp>
+#include <lcm/eventlog.h>
 
+#include <array>
 #include <cstdint>
 #include <ctime>
 #include <memory>
@@ -65,6 +67,11 @@ struct SessionOptions {
   // final manifest is written) so that a full disk still gets a final manifest
   // naming the error. 0: none.
   int64_t manifest_reserve_bytes = 16 * 1024;  // a final lift-session manifest is ~5 kB
+  // false: no csv/ folder (`bws replay --no-csv`). The log is the record; the
+  // CSV files are a pure function of it, and `bws export SESSION --csv` makes
+  // them later byte for byte. Formatting them is most of a batch replay's
+  // publisher thread (shortest round-trip doubles, ~300 MB for 30 minutes).
+  bool write_csv = true;
 };
 
 // The version string compiled into this build ("0.1.0").
@@ -92,6 +99,12 @@ class SessionWriter {
   void publish(const Msg& msg) {
     publish(channel_of_v<Msg>, msg, msg.utime);
   }
+  // The capture path's form (control::Publisher): msg on its own channel,
+  // already LCM-encoded as `bytes` (straight from the MessageRing). The log
+  // takes the bytes as they are and the CSV the decoded fields, so nothing is
+  // encoded twice and the channel is found by its table index, not its name.
+  template <class Msg>
+  void publish_encoded(const Msg& msg, const uint8_t* bytes, int size, int64_t utime);
 
   // Adds or replaces a top-level manifest entry (protocol hash, subject, ...);
   // written at the next manifest write (finish). Reserved keys throw.
@@ -116,7 +129,9 @@ class SessionWriter {
   Channel& channel(const char* name, int64_t type_hash, const char* type_name,
                    void (*write_header)(std::string&));
   void check_time(const Channel& ch, int64_t utime) const;
-  void record(Channel& ch, int64_t utime, int size);
+  Channel& table_channel(size_t index, const char* name, int64_t type_hash, const char* type_name,
+                         void (*write_header)(std::string&));
+  void record(Channel& ch, int64_t utime, const uint8_t* data, int size);
   void check_usable() const;
   [[noreturn]] void fail(const std::string& message);
   void write_manifest();
@@ -137,11 +152,15 @@ class SessionWriter {
   std::string dir_;
   std::string log_path_;
   std::string reserve_path_;  // non-empty while the reserve file exists
-  std::unique_ptr<lcm::LogFile> log_;
-  lcm::LogEvent event_{};
+  struct EventLogCloser {
+    void operator()(lcm_eventlog_t* log) const noexcept { lcm_eventlog_destroy(log); }
+  };
+  std::vector<char> log_buffer_;  // the log FILE's buffer (1 MiB: a write(2) per flush, not per 4 kB); outlives log_
+  std::unique_ptr<lcm_eventlog_t, EventLogCloser> log_;  // LCM's own event-log writer
   std::vector<uint8_t> buffer_;  // encode buffer, grown once, reused
   std::vector<std::unique_ptr<Channel>> channels_;
   Channel* last_ = nullptr;  // most channels repeat: skip the lookup
+  std::array<Channel*, channels::kAll.size()> by_index_{};  // publish_encoded: channel table index -> channel
   nlohmann::json extra_ = nlohmann::json::object();
   int64_t event_count_ = 0;
   int64_t first_utime_ = -1;
@@ -166,8 +185,21 @@ void SessionWriter::publish(const char* channel_name, const Msg& msg, int64_t ut
   const int n = msg.encode(buffer_.data(), 0, size);
   BWS_DEMAND(n == size);
   check_time(ch, utime);
-  csv::Csv<Msg>::row(ch.pending, msg);
-  record(ch, utime, n);
+  if (options_.write_csv) csv::Csv<Msg>::row(ch.pending, msg);
+  record(ch, utime, buffer_.data(), n);
+}
+
+template <class Msg>
+void SessionWriter::publish_encoded(const Msg& msg, const uint8_t* bytes, int size, int64_t utime) {
+  check_usable();
+  constexpr size_t index = channel_of<Msg>::index;
+  Channel& ch = by_index_[index] != nullptr
+                    ? *by_index_[index]
+                    : table_channel(index, channel_of<Msg>::name, Msg::getHash(), Msg::getTypeName(),
+                                    &csv::Csv<Msg>::header);
+  check_time(ch, utime);
+  if (options_.write_csv) csv::Csv<Msg>::row(ch.pending, msg);
+  record(ch, utime, bytes, size);
 }
 
 }  // namespace capture

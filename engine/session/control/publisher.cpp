@@ -7,16 +7,17 @@
 namespace bws::control {
 namespace {
 
-// Decodes one message of type Msg and records it. The decoded object is reused
-// (this runs on the publisher thread only), so steady state allocates nothing
-// beyond what the writer's CSV formatting needs.
+// Decodes one message of type Msg (for its CSV row) and records it with the
+// ring's bytes as the log event. The decoded object is reused (this runs on
+// the publisher thread only), so steady state allocates nothing beyond what
+// the writer's CSV formatting needs.
 template <class Msg>
 void record_as(capture::SessionWriter& writer, const MessageRing::View& v) {
   static thread_local Msg msg;
   if (msg.decode(v.data, 0, v.size) != v.size)
     throw Error(std::string("capture ring: a ") + Msg::getTypeName() + " message did not decode (" +
                 std::to_string(v.size) + " bytes)");
-  writer.publish(channel_of<Msg>::name, msg, v.utime);
+  writer.publish_encoded(msg, v.data, v.size, v.utime);
 }
 
 using RecordFn = void (*)(capture::SessionWriter&, const MessageRing::View&);
@@ -57,7 +58,7 @@ void Publisher::run() {
   constexpr auto kPollInterval = std::chrono::milliseconds(5);
   while (running_.load(std::memory_order_acquire)) {
     drain();
-    std::this_thread::sleep_for(kPollInterval);
+    ring_.wait_for_messages(kPollInterval);  // a batch producer waiting for space wakes it
   }
   drain();
 }

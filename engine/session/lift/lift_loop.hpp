@@ -117,6 +117,16 @@ class LiftLoop {
     inputs_.script_heartbeat_us = heartbeat_us;
   }
   void set_bus_off(bool off) { inputs_.bus_off = off; }
+  // The console link (engine/session/console): connected, its latest
+  // heartbeat, and whether a console-commanded motion runs; the supervisor
+  // holds (ConsoleLost) when the link goes while a motion runs.
+  void set_console_link(bool connected, int64_t heartbeat_us, bool motion_active) {
+    inputs_.console_connected = connected;
+    inputs_.console_heartbeat_us = heartbeat_us;
+    inputs_.console_motion_active = motion_active;
+  }
+  // Live gain tuning, between ticks (throws bws::Error for invalid gains).
+  void set_gains(const motion::ControllerGains& gains) { controller_.set_gains(gains); }
   // Watchdogs that do not apply to this session (e.g. no IMU stream in a
   // lift-only test) are fed "alive" by the loop.
   void assume_imus_alive(bool on) { imus_alive_ = on; }
@@ -136,6 +146,8 @@ class LiftLoop {
   const motion::LiftEnvelopeResult& last_command() const { return env_; }
   const TrackingStats& stats() const { return stats_; }
   double force_target_n() const { return out_.force_target_n; }
+  // The controller's last output: β and r in effect (rate-limited toward the request).
+  const motion::ControllerOutput& output() const { return out_; }
   uint64_t ticks() const { return ticks_; }
   uint64_t refused_predictions() const { return refused_predictions_; }
 

@@ -3,9 +3,9 @@
 #include "core/device_config.hpp"
 #include "core/error.hpp"
 #include "core/mounting.hpp"
-#include "estimation/model_file.hpp"
 #include "session/replay/recorded_plant.hpp"
 #include "session/replay/recorded_requests.hpp"
+#include "core/sha256.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -112,7 +112,7 @@ void model_from_manifest(const json& m, const std::string& file, Recorded& rec) 
   const auto at = rec.model_id.find("@sha256:");
   if (at != std::string::npos) {
     const std::string want = rec.model_id.substr(at + 8);
-    const std::string have = estimation::file_sha256_hex(rec.model_path);
+    const std::string have = file_sha256_hex(rec.model_path);
     if (want != have)
       throw Error(file + ": the recorded model " + rec.model_path + " has changed since (sha256 " + have +
                   ", recorded " + want + "); pass --model to replay with it on purpose");
@@ -195,6 +195,7 @@ ReplayResult run_replay(const ReplayRequest& r) {
   o.duration_s = 30 * 24 * 3600.0;  // the log decides
   o.out_dir = r.out_dir;
   o.kind = "replay";
+  o.write_csv = r.write_csv;
   o.model_path = rec.model_path;
   o.source = &source;
   o.driver = r.script ? r.script : &recorded;
@@ -217,7 +218,7 @@ ReplayResult run_replay(const ReplayRequest& r) {
     o.lift = l;
   }
   json replay = {{"source_log", fs::absolute(r.log_path).lexically_normal().string()},
-                 {"source_log_sha256", estimation::file_sha256_hex(r.log_path)},
+                 {"source_log_sha256", file_sha256_hex(r.log_path)},
                  {"resimulate", r.resimulate},
                  {"driver", r.script ? "script" : "recorded requests"}};
   if (r.manifest.is_object()) replay["source_session"] = r.manifest.value("session_id", "");

@@ -47,6 +47,7 @@ struct ReplayRequest {
   session::SessionDriver* script = nullptr;  // a protocol driver instead of the recorded requests
   nlohmann::json script_manifest;        // its manifest entry ("protocol")
   std::string out_dir = "sessions";
+  bool write_csv = true;                 // false: the new session has no csv/ (--no-csv)
   std::function<void(double fraction, double t_s)> on_progress;  // ~ once per second of session time
 };
 

@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 #include "core/rotation.hpp"
 #include "estimation/model_file.hpp"
+#include "core/sha256.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -18,7 +19,7 @@ ComEstimator::ComEstimator(const std::string& model_path, double height_m, doubl
 
 void ComEstimator::load(const std::string& model_path) {
   const estimation::LstmModel model = estimation::load_model(model_path);  // throws naming the file
-  const std::string hash = estimation::file_sha256_hex(model_path);
+  const std::string hash = file_sha256_hex(model_path);
   const auto slash = model_path.find_last_of('/');
   model_id_ = (slash == std::string::npos ? model_path : model_path.substr(slash + 1)) + "@sha256:" + hash;
   worker_ = std::make_unique<estimation::EstimatorWorker>(model);

@@ -1,7 +1,9 @@
 #include "session/simulation/lift_session.hpp"
 
 #include "core/error.hpp"
+#include "motion/planning/escape_path.hpp"
 #include "motion/planning/plan_message.hpp"
+#include "session/supervisor/safety_message.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -12,13 +14,34 @@ namespace {
 
 constexpr double kGravity = 9.81;
 constexpr double kTautAboveMarginM = 0.001;  // parked: harness just taut, 1 mm above the slack zone
+// Planned moves in the session (docs/planning.md, "Planned moves in the session").
+constexpr double kMoveHorizonS = 4.0;      // a phase change or recovery must arrive within this
+constexpr double kRestMoveHorizonS = 1.0;  // the rest move: short, so the session ends within its rest time
+constexpr double kBeltStoppedMps = 0.01;   // the rest move starts once the belt is this slow
+constexpr double kFloorShare = 0.5;        // the zone keeps the harness force above half the support
+constexpr double kStartClearanceM = 1e-4;  // a start on the zone's edge is moved this far inside it
+constexpr double kStartRoomM = 0.002;      // a lowered zone leaves the start this much room
 
+// A plan's seed: the session seed and the plan counter. Plan 0 (pretension)
+// keeps the seed it always had, so sessions without other moves log the same
+// bytes as before; the others step a Weyl sequence (the planner forks its own
+// streams from this seed, so neighbouring seeds give independent searches).
+uint64_t plan_seed(uint64_t session_seed, int32_t plan_id) {
+  return session_seed ^ (0x9e3779b97f4a7c15ULL * (static_cast<uint64_t>(plan_id) + 1));
+}
+
+// The controller's weight of the VCHA part at blend β (BwsController::run_law):
+// below β_track the force loop sets the height, above it the trajectory.
+double vcha_weight(double beta, double beta_track) {
+  const double x = std::clamp((beta - beta_track) / (1.0 - beta_track), 0.0, 1.0);
+  return x * x * x * (x * (6.0 * x - 15.0) + 10.0);
+}
 
 // Faults the session itself injects (the sensing and protocol side); every
 // other name goes to the plant.
 bool session_fault(const std::string& name) {
   return name == "imu_dropout" || name == "prediction_missing" || name == "script_error" ||
-         name == "operator_pause" || name == "operator_stop";
+         name == "operator_pause" || name == "operator_stop" || name == "operator_resume";
 }
 
 }  // namespace
@@ -67,7 +90,12 @@ ScheduledFault parse_scheduled_fault(const std::string& text) {
 
 LiftSession::LiftSession(const LiftSessionOptions& options, const LiftSubject& subject, uint64_t seed,
                          control::MessageRing& ring)
-    : options_(options), subject_(subject), seed_(seed), ring_(ring), period_s_(1.0 / options.device.control.rate_hz) {
+    : options_(options),
+      subject_(subject),
+      seed_(seed),
+      ring_(ring),
+      period_s_(1.0 / options.device.control.rate_hz),
+      pelvis_(options.device.harness.rest_length_m, options.gains.harness_stiffness_npm) {
   validate(options_.device);
   if (!options_.make_plant) throw Error("lift session: no plant to run against");
   if (!(options_.support_ratio >= 0.0 && options_.support_ratio <= 1.0))
@@ -89,7 +117,7 @@ LiftSession::LiftSession(const LiftSessionOptions& options, const LiftSubject& s
   const std::vector<std::string> names = plant_->fault_names();
   for (const auto& f : options_.faults)
     if (!session_fault(f.name) && std::find(names.begin(), names.end(), f.name) == names.end()) {
-      std::string known = "imu_dropout, prediction_missing, script_error, operator_pause, operator_stop";
+      std::string known = "imu_dropout, prediction_missing, script_error, operator_pause, operator_stop, operator_resume";
       for (const auto& n : names) known += ", " + n;
       throw Error("unknown fault '" + f.name + "' (known: " + known + ")");
     }
@@ -120,7 +148,7 @@ void LiftSession::start(int64_t t_us) {
   d.height_offset_m = options_.height_offset_m;
   loop_->request(d);
   loop_->start(t_us);
-  now_us_ = t_us;
+  now_us_ = stamp_us_ = t_us;
   publish_request();
   plan_pretension(t_us);
 }
@@ -156,15 +184,166 @@ void LiftSession::plan_pretension(int64_t t_us) {
   req.goal = {0.0, subject_.standing_pelvis_m + h.rest_length_m + support_n / k, 0.0, 0.0};
   req.pelvis = planning::PelvisPath::constant(t_s, t_s + req.max_duration_s + 1.0, subject_.standing_pelvis_m);
   req.max_stretch_m = h.force_max_n / k;
+  MoveSpec move;
+  move.request = req;
+  move.pelvis_source = "standing";
+  // Nothing can move before this plan: a refusal ends the session's start.
+  const std::string error = plan_and_follow(move);
+  if (!error.empty()) throw Error(error);
+  plan_ms_ = plan_log_.back().plan_ms;
+}
+
+std::string LiftSession::plan_and_follow(const MoveSpec& move) {
+  PlanRecord rec;
+  rec.id = plan_ids_++;
+  rec.kind = move.request.kind;
+  rec.made_s = now_s();
+  rec.start_s = move.request.start.t_s;
+  rec.from_m = move.request.start.z_m;
+  rec.to_m = move.request.goal.z_m;
+  rec.pelvis_source = move.pelvis_source;
+  rec.pelvis_uncertainty_mm = move.uncertainty_m * 1e3;
+  rec.force_floor_n = move.force_floor_n;
   const auto t0 = std::chrono::steady_clock::now();
-  const planning::LiftPlan plan = planner_->plan(req, seed_ ^ 0x9e3779b97f4a7c15ULL);
-  plan_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  loop_->follow_plan(plan);
-  ring_.push(planning::to_lift_plan_message(plan, plans_++, t_us));
+  try {
+    const planning::LiftPlan plan = planner_->plan(move.request, plan_seed(seed_, rec.id));
+    rec.plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    rec.duration_s = plan.duration_s();
+    rec.iterations = plan.iterations;
+    rec.attempts = plan.attempts;
+    loop_->follow_plan(plan);
+    ring_.push(planning::to_lift_plan_message(plan, rec.id, stamp_us_));
+    ++plans_;
+  } catch (const Error& e) {
+    rec.plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    rec.error = e.what();
+  }
+  plan_log_.push_back(rec);
+  return rec.error;
+}
+
+void LiftSession::report_refusal(const std::string& text) {
+  ring_.push(supervisor::format_request_clip(stamp_us_, loop_->safety_state(), text, options_.device));
+}
+
+planning::PelvisForecast LiftSession::forecast() const {
+  return pelvis_.predict(now_s(), now_s() + kMoveHorizonS + 1.0, subject_.standing_pelvis_m);
+}
+
+LiftSession::Band LiftSession::band(double pelvis_mean_m) const {
+  const auto& h = options_.device.harness;
+  const double k = options_.gains.harness_stiffness_npm;
+  const double base = pelvis_mean_m + h.rest_length_m;
+  const double z_constant = base + std::max(h.pretension_n, options_.support_ratio * subject_.mass_kg * kGravity) / k;
+  // The trajectory's band: LiftTrajectory puts the attachment at the CoM +
+  // rest length + pretension stretch + offset. Without a trajectory yet, VCHA
+  // runs as constant BWS (LiftLoop), and so does the band.
+  const double z_vcha = base + h.pretension_n / k + options_.height_offset_m;
+  double w = 0.0;
+  if (walking_ && loop_->trajectory().has_trajectory()) {
+    if (options_.strategy == Strategy::Vcha) w = 1.0;
+    if (options_.strategy == Strategy::Blend) w = vcha_weight(options_.beta, options_.gains.tracking_blend_start);
+  }
+  Band b;
+  b.z_m = w * z_vcha + (1.0 - w) * z_constant;
+  b.force_n = std::max(0.0, k * (b.z_m - base));
+  return b;
+}
+
+planning::LiftLimits LiftSession::lift_limits() const {
+  const auto& l = options_.device.lift;
+  return {l.speed_max_mps, l.accel_max_mps2, l.jerk_max_mps3};
+}
+
+LiftSession::MoveSpec LiftSession::zone_move(planning::MoveKind kind, double goal_z_m, const planning::PelvisForecast& f,
+                                             double force_floor_n) const {
+  const auto& h = options_.device.harness;
+  const double k = options_.gains.harness_stiffness_npm;
+  const motion::MotionState& cmd = loop_->last_command().commanded;
+  MoveSpec m;
+  m.request.kind = kind;
+  m.request.start = {now_s(), cmd.z, cmd.v, cmd.a};
+  m.request.goal = {0.0, goal_z_m, 0.0, 0.0};
+  m.request.max_duration_s = kMoveHorizonS;
+  m.pelvis_source = planning::pelvis_source_name(f.source);
+  m.uncertainty_m = f.uncertainty_m;
+  // The planner's slack zone keeps z >= pelvis + rest + slack margin. Raising
+  // the pelvis path by floor/k + uncertainty makes it keep the force floor even
+  // where the real pelvis is that much higher than forecast. A start that is
+  // already below the raised zone (a hold let the force sag) lowers the floor
+  // to what the start has, with kStartRoomM to spare (a zone edge through
+  // the start that rises faster than the lift can accelerate has no
+  // solution), down to the forecast less its uncertainty: the move then
+  // climbs out of it.
+  // The start's room is not its height over the zone at t0 but the least
+  // height over it of the highest path the lift can take from the start
+  // (escape_path.hpp): a lift moving down while the pelvis rises needs room to
+  // turn round, and a zone that leaves it less is one no plan can keep
+  // (docs/planning.md, "Doomed starts").
+  const double margin = planner_->check_margin_m(f.path) + kStartClearanceM;
+  const planning::LiftLimits limits = lift_limits();
+  const planning::LiftState s0{now_s(), cmd.z, cmd.v, cmd.a};
+  const double room =
+      planning::clearance_above(s0, limits, [&](double t) {
+        return f.path.height_at(t) + h.rest_length_m + h.slack_margin_m + margin;
+      }).min_m;
+  const double shift =
+      std::clamp(std::min(force_floor_n / k + f.uncertainty_m, room - kStartRoomM), -f.uncertainty_m, h.force_max_n / k);
+  m.force_floor_n = std::max(0.0, k * (shift - f.uncertainty_m));
+  std::vector<planning::PelvisSample> raised = f.path.samples();
+  for (auto& s : raised) s.height_m += shift;
+  m.request.pelvis = planning::PelvisPath(std::move(raised));
+  // Over-lift: below force_max where the real pelvis is lower than forecast;
+  // a start above that (it cannot be, the envelope keeps force_max) is kept
+  // inside so that the planner names the goal rather than the start.
+  const double over = h.force_max_n / k - f.uncertainty_m - shift;
+  // Likewise over the lowest path the lift can take from the start.
+  const double above_pelvis =
+      -planning::clearance_below(s0, limits, [&](double t) { return f.path.height_at(t); }).min_m;
+  m.request.max_stretch_m = std::max(over, above_pelvis - h.rest_length_m - shift + margin);
+  return m;
+}
+
+bool LiftSession::change_request(const std::function<void()>& mutate, const std::string& what, bool band_move) {
+  const bool can_plan =
+      band_move && walking_ && !ending_ && loop_->safety_state() == supervisor::SafeState::Normal;
+  const LiftSessionOptions before_options = options_;
+  planning::PelvisForecast f;
+  Band before;
+  if (can_plan) {
+    f = forecast();
+    before = band(f.mean_m);
+  }
+  mutate();
+  if (can_plan) {
+    const Band after = band(f.mean_m);
+    if (std::abs(after.z_m - before.z_m) > kBandChangeM) {
+      const MoveSpec move = zone_move(planning::MoveKind::PhaseChange, after.z_m, f,
+                                      kFloorShare * std::min(before.force_n, after.force_n));
+      const std::string error = plan_and_follow(move);
+      if (!error.empty()) {
+        // A band move that cannot be planned is not made at all: the lift
+        // stays on its band and the request is refused.
+        options_ = before_options;
+        report_refusal("session request refused: " + what + ": " + error);
+        return false;
+      }
+    }
+  }
+  apply_request();
+  publish_request();
+  return true;
 }
 
 void LiftSession::on_walker_sample(double t_s, double com_height_m) {
-  plant_->on_walker_sample(t_s, com_height_m);
+  plant_->on_walker_sample(t_s, com_height_m);  // the simulated world only; the engine never reads it
+  // Messages made here carry the sample's time: the session log is in time order.
+  stamp_us_ = std::max(now_us_, static_cast<int64_t>(std::llround(t_s * 1e6)));
+  if (loop_->ticks() > 0) {
+    const devices::ForceReading& f = loop_->force();
+    if (f.status == 0) pelvis_.add_tracking(now_s(), loop_->lift_feedback().position_m, f.force_n);
+  }
+  service_moves();
   if (walking_ || ending_ || t_s < subject_.stand_s) return;
   walking_ = true;
   apply_request();
@@ -186,37 +365,32 @@ void LiftSession::apply_request() {
 }
 
 void LiftSession::set_strategy(Strategy s) {
-  options_.strategy = s;
-  apply_request();
-  publish_request();
+  // Strategy and β are the control law's own blend (docs/motion.md): both
+  // parts run all the time and the change is bumpless. VCHA's "band" is the
+  // moving CoM trajectory, not a height a planned move could end at: planning
+  // constant BWS -> VCHA to a fixed height inside a zone that moves with the
+  // pelvis was refused (and the study's VCHA condition with it).
+  change_request([&] { options_.strategy = s; }, std::string("strategy ") + strategy_name(s), false);
 }
 
 void LiftSession::set_support_ratio(double r) {
   if (!(r >= 0.0 && r <= 1.0)) throw Error("support ratio " + std::to_string(r) + " must be within [0, 1]");
-  options_.support_ratio = r;
-  apply_request();
-  publish_request();
+  change_request([&] { options_.support_ratio = r; }, "support ratio " + planning::format_number(r), true);
 }
 
 void LiftSession::set_beta(double beta) {
   if (!(beta >= 0.0 && beta <= 1.0)) throw Error("blend beta " + std::to_string(beta) + " must be within [0, 1]");
-  options_.beta = beta;
-  apply_request();
-  publish_request();
+  change_request([&] { options_.beta = beta; }, "blend beta " + planning::format_number(beta), false);
 }
 
 void LiftSession::set_height_offset(double m) {
   if (!std::isfinite(m)) throw Error("height offset must be a finite number of metres");
-  options_.height_offset_m = m;
-  apply_request();
-  publish_request();
+  change_request([&] { options_.height_offset_m = m; }, "height offset " + planning::format_number(m) + " m", true);
 }
 
 void LiftSession::set_belt_speed(double mps) {
   if (!(mps >= 0.0 && std::isfinite(mps))) throw Error("belt speed " + std::to_string(mps) + " must be >= 0 m/s");
-  subject_.speed_mps = mps;
-  apply_request();
-  publish_request();
+  change_request([&] { subject_.speed_mps = mps; }, "belt speed " + planning::format_number(mps) + " m/s", false);
 }
 
 void LiftSession::on_imu_samples(int64_t t_us, const std::array<bool, kNumSegments>& valid) {
@@ -225,10 +399,14 @@ void LiftSession::on_imu_samples(int64_t t_us, const std::array<bool, kNumSegmen
     if (valid[static_cast<size_t>(k)]) loop_->on_imu_sample(static_cast<Segment>(k), t_us);
 }
 
-void LiftSession::on_cycle_end(int64_t t_us) { loop_->on_cycle_end(t_us); }
+void LiftSession::on_cycle_end(int64_t t_us) {
+  loop_->on_cycle_end(t_us);
+  pelvis_.add_cycle_end(static_cast<double>(t_us) * 1e-6);
+}
 
 void LiftSession::on_prediction(const com_prediction_t& prediction, double cycle_start_s, int64_t t_us) {
-  if (!predictions_dropped_) loop_->on_prediction(prediction, cycle_start_s, t_us);
+  if (!predictions_dropped_ && loop_->on_prediction(prediction, cycle_start_s, t_us))
+    pelvis_.set_prediction(prediction, cycle_start_s);
 }
 
 void LiftSession::apply_due_faults(double t_s) {
@@ -239,6 +417,7 @@ void LiftSession::apply_due_faults(double t_s) {
     else if (name == "script_error") loop_->set_script_health(true, static_cast<int64_t>(t_s * 1e6));
     else if (name == "operator_pause") loop_->operator_pause();
     else if (name == "operator_stop") loop_->operator_stop();
+    else if (name == "operator_resume") loop_->operator_resume();
     else plant_->inject(name);
     applied_faults_.push_back(name);
     if (!faulted_) {
@@ -252,12 +431,17 @@ void LiftSession::apply_due_faults(double t_s) {
 }
 
 void LiftSession::tick(int64_t t_us) {
-  now_us_ = t_us;
+  now_us_ = stamp_us_ = t_us;
   const double t_s = static_cast<double>(t_us) * 1e-6;
   apply_due_faults(t_s);
   loop_->set_bus_off(plant_->bus_off());
   loop_->tick(t_us);
   plant_->advance(period_s_);
+  // Leaving hold for normal: the recovery move is planned at the next
+  // between-ticks service (never here, in the tick).
+  const supervisor::SafeState state = loop_->safety_state();
+  if (last_state_ >= supervisor::SafeState::Hold && state == supervisor::SafeState::Normal) recovery_pending_ = true;
+  last_state_ = state;
 
   const double f = plant_->true_harness_force_n();
   if (walking_ && !ending_) {
@@ -288,13 +472,86 @@ void LiftSession::tick(int64_t t_us) {
 }
 
 void LiftSession::end(int64_t) {
+  if (ending_) return;
   ending_ = true;
   LiftDemand d = loop_->requested();
   d.treadmill_mps = 0.0;
   loop_->request(d);
+  rest_ = Rest::WaitBelt;  // the lift keeps its support until the belt has stopped
+}
+
+void LiftSession::service_moves() {
+  if (loop_->safety_state() != supervisor::SafeState::Normal) return;
+  if (recovery_pending_) {
+    recovery_pending_ = false;
+    if (rest_ == Rest::Moving) rest_ = Rest::WaitBelt;  // the hold cut the rest move: plan it again
+    if (!ending_) {
+      // Back to the band of the current request (standing: the constant-BWS
+      // band over the standing estimate).
+      const planning::PelvisForecast f = forecast();
+      const Band to = band(f.mean_m);
+      const std::string error =
+          plan_and_follow(zone_move(planning::MoveKind::RecoveryAfterHold, to.z_m, f, kFloorShare * to.force_n));
+      if (!error.empty())
+        report_refusal("lift recovery after hold not planned: " + error +
+                       "; the requested mode resumes from where the lift is (bumpless)");
+    }
+  }
+  if (rest_ != Rest::WaitBelt || std::abs(loop_->treadmill_feedback().speed_mps) >= kBeltStoppedMps) return;
+  // Back to rest with the patient attached: the parked height over the
+  // standing pelvis (harness just taut), the slack zone from the standing
+  // pelvis (the patient stands once the belt has stopped). A lift that is
+  // lower than that zone (the patient still lower than standing: the
+  // simulated walker keeps stepping when the belt stops) lowers the zone to
+  // what the start clears, instead of refusing to bring the lift to rest.
+  const auto& h = options_.device.harness;
+  const motion::MotionState& cmd = loop_->last_command().commanded;
+  const planning::PelvisPath standing =
+      planning::PelvisPath::constant(now_s(), now_s() + kRestMoveHorizonS + 1.0, subject_.standing_pelvis_m);
+  // What the start clears: the least height of the highest path from it
+  // (a lift still moving down needs room to stop; see zone_move).
+  const double below = h.rest_length_m + h.slack_margin_m + planner_->check_margin_m(standing) + kStartClearanceM;
+  const double clear =
+      planning::clearance_above({now_s(), cmd.z, cmd.v, cmd.a}, lift_limits(), [&](double) { return below; }).min_m;
+  const double pelvis_m = std::min(subject_.standing_pelvis_m, clear);
+  MoveSpec move;
+  move.request.kind = planning::MoveKind::ToRest;
+  move.request.start = {now_s(), cmd.z, cmd.v, cmd.a};
+  move.request.goal = {0.0, subject_.standing_pelvis_m + h.rest_length_m + h.slack_margin_m + kTautAboveMarginM, 0.0, 0.0};
+  move.request.pelvis = planning::PelvisPath::constant(now_s(), now_s() + kRestMoveHorizonS + 1.0, pelvis_m);
+  move.request.max_stretch_m = h.force_max_n / options_.gains.harness_stiffness_npm;
+  move.request.max_duration_s = kRestMoveHorizonS;
+  move.pelvis_source = pelvis_m < subject_.standing_pelvis_m ? "standing_lowered" : "standing";
+  const std::string error = plan_and_follow(move);
+  // Whether the plan runs or not, the lift holds afterwards: at rest when the
+  // plan has ended, where it is when it was refused.
+  LiftDemand d = loop_->requested();
+  d.mode = motion::LiftMode::Hold;
+  d.treadmill_mps = 0.0;
+  loop_->request(d);
+  rest_ = error.empty() ? Rest::Moving : Rest::Holding;
+  if (!error.empty()) report_refusal("lift move to rest not planned: " + error + "; the lift holds where it is");
 }
 
 nlohmann::json LiftSession::summary() const {
+  nlohmann::json plan_log = nlohmann::json::array();
+  for (const PlanRecord& p : plan_log_) {
+    nlohmann::json r = {{"id", p.id},
+                        {"kind", planning::move_kind_name(p.kind)},
+                        {"made_s", p.made_s},
+                        {"start_s", p.start_s},
+                        {"duration_s", p.duration_s},
+                        {"from_m", p.from_m},
+                        {"to_m", p.to_m},
+                        {"iterations", p.iterations},
+                        {"attempts", p.attempts},
+                        {"plan_ms", p.plan_ms},
+                        {"pelvis_source", p.pelvis_source},
+                        {"pelvis_uncertainty_mm", p.pelvis_uncertainty_mm},
+                        {"force_floor_n", p.force_floor_n}};
+    if (!p.error.empty()) r["error"] = p.error;
+    plan_log.push_back(r);
+  }
   const TrackingStats& s = loop_->stats();
   const double bw_n = subject_.mass_kg * kGravity;
   auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
@@ -306,6 +563,7 @@ nlohmann::json LiftSession::summary() const {
       {"control_rate_hz", options_.device.control.rate_hz},
       {"plans", plans_},
       {"pretension_plan_ms", plan_ms_},
+      {"plan_log", plan_log},
       {"vcha_lift_error_rms_mm", finite_or_null(s.position_rmse_mm())},
       {"vcha_lift_error_max_mm", s.max_position_error_m * 1e3},
       {"force_error_rms_n", finite_or_null(s.force_rmse_n())},

@@ -4,8 +4,16 @@
 // barely taut; an OMPL-planned move takes it to the start of tracking (the
 // harness pretension for the chosen support); constant BWS holds the subject
 // through the standing calibration; when walking starts, the chosen strategy
-// runs (constant BWS at r, VCHA, or the blend β), the belt ramps up; at the
-// end the lift holds. Faults can be injected at given times.
+// runs (constant BWS at r, VCHA, or the blend β), the belt ramps up. A
+// request that moves the lift's height band by more than kBandChangeM is an
+// OMPL-planned phase change; after a hold, resuming returns the lift to its
+// band by a planned recovery move; at the end, once the belt has stopped, a
+// planned move takes the lift back to rest, where it holds. Every planned
+// move goes through one function (plan_and_follow): planned between ticks on
+// the session thread, seeded from the session seed and the plan counter,
+// logged on BWS_LIFT_PLAN and in the summary; a refusal is reported on
+// BWS_SAFETY (docs/planning.md, "Planned moves in the session"). Faults can
+// be injected at given times.
 //
 // Inputs : the plant (PlantLink: devices, physics, truth, fault switches),
 //          walker samples, IMU arrivals, cycle ends and CoM predictions from
@@ -17,13 +25,16 @@
 #include "bws/session_request_t.hpp"
 #include "core/device_config.hpp"
 #include "motion/bws_controller.hpp"
+#include "motion/planning/escape_path.hpp"
 #include "motion/planning/lift_planner.hpp"
+#include "motion/planning/pelvis_estimate.hpp"
 #include "session/lift/lift_loop.hpp"
 #include "session/simulation/plant_link.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -39,7 +50,8 @@ Strategy strategy_of_request(int8_t strategy);
 
 struct ScheduledFault {
   double t_s = 0.0;
-  std::string name;  // a PlantLink fault, or one of the session's: imu_dropout, prediction_missing, script_error
+  std::string name;  // a PlantLink fault, or one of the session's: imu_dropout, prediction_missing, script_error,
+                     // operator_pause, operator_stop, operator_resume
 };
 // "NAME@T" -> {T, NAME}; throws bws::Error naming the text.
 ScheduledFault parse_scheduled_fault(const std::string& text);
@@ -93,6 +105,12 @@ class LiftSession {
   // (DeviceConfig::watchdogs.script_timeout_s); beat at least that often.
   void watch_script() { loop_->assume_script_alive(false); }
   void script_heartbeat(int64_t t_us, bool healthy) { loop_->set_script_health(!healthy, t_us); }
+  // The console (engine/session/console): its link and console-commanded motion
+  // (the supervisor's ConsoleLost watchdog), and live gain tuning.
+  void console_link(bool connected, int64_t heartbeat_us, bool motion_active) {
+    loop_->set_console_link(connected, heartbeat_us, motion_active);
+  }
+  void set_gains(const motion::ControllerGains& gains) { loop_->set_gains(gains); }
   Strategy strategy() const { return options_.strategy; }
   double support_ratio() const { return options_.support_ratio; }
   double beta() const { return options_.beta; }
@@ -104,7 +122,33 @@ class LiftSession {
   void pause() { loop_->operator_pause(); }
   void capture_lost() { loop_->capture_lost(); }
   void stop() { loop_->operator_stop(); }
-  void end(int64_t t_us);  // the session is ending: hold
+  // Leave hold / degrade for normal (the supervisor refuses while a cause is
+  // active); leaving hold then returns the lift to its band by a planned move.
+  void resume() { loop_->operator_resume(); }
+  // The session is ending: the belt stops; once it has, a planned move takes
+  // the lift to rest (the parked height over the standing pelvis) and it holds
+  // there; if that plan is refused it holds where it is. Idempotent.
+  void end(int64_t t_us);
+
+  // A change of the lift's band height larger than this is a planned move
+  // (MoveKind::PhaseChange); smaller ones are the controller's bumpless
+  // transitions (docs/planning.md says why 10 mm).
+  static constexpr double kBandChangeM = 0.010;
+  // One planned move of the session, for the manifest.
+  struct PlanRecord {
+    int32_t id = 0;
+    planning::MoveKind kind = planning::MoveKind::PhaseChange;
+    double made_s = 0.0;             // session time the plan was made (between ticks)
+    double start_s = 0.0, duration_s = 0.0;
+    double from_m = 0.0, to_m = 0.0; // start and goal height
+    unsigned iterations = 0, attempts = 0;
+    double plan_ms = 0.0;            // wall-clock planning time (the record only; never steers anything)
+    std::string pelvis_source;       // planning::pelvis_source_name
+    double pelvis_uncertainty_mm = 0.0;
+    double force_floor_n = 0.0;      // the harness force the zone keeps (half the support)
+    std::string error;               // non-empty: refused (what BWS_SAFETY said)
+  };
+  const std::vector<PlanRecord>& plan_log() const { return plan_log_; }
 
   supervisor::SafeState safety_state() const { return loop_->safety_state(); }
   const LiftLoop& loop() const { return *loop_; }
@@ -116,6 +160,38 @@ class LiftSession {
   void apply_request();  // options_ and subject_.speed_mps -> the loop (once walking)
   void plan_pretension(int64_t t_us);
   void publish_request();  // BWS_REQUEST when the request changed
+  // The lift's band for the current request: its height at the mean pelvis
+  // and the harness force it carries there.
+  struct Band {
+    double z_m = 0.0;
+    double force_n = 0.0;
+  };
+  Band band(double pelvis_mean_m) const;
+  // A planned move and what the manifest records about its zone.
+  struct MoveSpec {
+    planning::MoveRequest request;
+    std::string pelvis_source;
+    double uncertainty_m = 0.0, force_floor_n = 0.0;
+  };
+  // The one "plan and follow" for every kind: plans, follows, logs
+  // (BWS_LIFT_PLAN, plan_log_). On a bws::Error it records the refusal and
+  // returns its text (empty = followed); the caller decides what the lift
+  // does and reports it (report_refusal).
+  std::string plan_and_follow(const MoveSpec& move);
+  void report_refusal(const std::string& text);  // BWS_SAFETY, state unchanged
+  // A move from the last commanded state to goal_z, with the harness zone over
+  // the forecast raised to keep force_floor_n plus the forecast's uncertainty.
+  MoveSpec zone_move(planning::MoveKind kind, double goal_z_m, const planning::PelvisForecast& f,
+                     double force_floor_n) const;
+  planning::PelvisForecast forecast() const;
+  planning::LiftLimits lift_limits() const;  // the device's speed, acceleration and jerk limits
+  // Applies a request change. band_move (r, height offset): a move of the
+  // lift's height band beyond kBandChangeM is planned, and a refused plan
+  // refuses the request (restored, reported). False if refused. Strategy, β
+  // and belt speed are never planned (the control law blends them).
+  bool change_request(const std::function<void()>& mutate, const std::string& what, bool band_move);
+  void service_moves();  // between ticks (walker-sample rate): pending recovery, the rest move
+  double now_s() const { return static_cast<double>(now_us_) * 1e-6; }
 
   LiftSessionOptions options_;
   LiftSubject subject_;
@@ -129,10 +205,17 @@ class LiftSession {
   bool imus_dropped_ = false, predictions_dropped_ = false;
   bool walking_ = false, ending_ = false;
   int64_t now_us_ = 0;  // the last tick: the time of requests made between ticks
+  int64_t stamp_us_ = 0;  // the latest session time known (tick or sample): stamps messages made between ticks
   session_request_t last_request_{};
   bool request_published_ = false;
-  int32_t plans_ = 0;
+  int32_t plans_ = 0;       // plans followed
+  int32_t plan_ids_ = 0;    // plans attempted: the plan id and the seed counter
   double plan_ms_ = 0.0;  // planning time of the pretension move (wall, for the record)
+  std::vector<PlanRecord> plan_log_;
+  planning::PelvisEstimate pelvis_;
+  supervisor::SafeState last_state_ = supervisor::SafeState::Normal;
+  bool recovery_pending_ = false;
+  enum class Rest { None, WaitBelt, Moving, Holding } rest_ = Rest::None;
   // Scoring against the plant's truth.
   double sum_sq_force_truth_ = 0.0;
   long n_force_truth_ = 0;

@@ -1,6 +1,6 @@
 #pragma once
 // What steers a simulated session besides its clock: a protocol script
-// (engine/session/protocol) or, later, the console. The session calls the
+// (engine/session/protocol) or the console (engine/session/console). The session calls the
 // driver at a low rate (every walker sample, 100 Hz), at every finished gait
 // cycle and at every safety transition, never inside the control tick; the
 // driver acts through SessionControl, which the session implements.
@@ -47,6 +47,9 @@ class SessionControl {
   // Capture directives, recorded in the manifest's "segments" and on BWS_PROTOCOL.
   virtual void capture_start(const std::string& segment) = 0;
   virtual void capture_stop() = 0;
+  // BWS_CONSOLE (kind = console_event_t::KIND_*): the console's connections,
+  // commands, replies and link losses (engine/session/console).
+  virtual void console_event(int8_t kind, const std::string& text) = 0;
 };
 
 class SessionDriver {
@@ -64,6 +67,9 @@ class SessionDriver {
   // True: the session is complete when its sample source runs out (a replay
   // steered by its recording); false: running out cuts the driver short.
   virtual bool ends_with_source() const { return false; }
+  // True: the driver never ends the session itself (the console alone), so
+  // the session's duration is its planned length: reaching it completes it.
+  virtual bool open_ended() const { return false; }
 };
 
 }  // namespace bws::session

@@ -5,6 +5,7 @@
 #include "bws/gait_event_t.hpp"
 #include "bws/imu_sample_t.hpp"
 #include "bws/joint_angles_t.hpp"
+#include "bws/console_event_t.hpp"
 #include "bws/protocol_event_t.hpp"
 #include "bws/treadmill_t.hpp"
 #include "bws/truth_t.hpp"
@@ -218,6 +219,16 @@ class SimulationRun final : public SessionControl {
     open_segment_.clear();
   }
 
+  void console_event(int8_t kind, const std::string& text) override {
+    console_event_t e{};
+    e.utime = last_utime_;
+    e.kind = kind;
+    // A slot holds kRingSlotBytes: a longer reply is cut (and says so) rather than dropped.
+    constexpr size_t kMaxText = kRingSlotBytes - 64;
+    e.text = text.size() <= kMaxText ? text : text.substr(0, kMaxText - 16) + " ... (cut)";
+    ring_.push(e);
+  }
+
   // A control tick between walker samples (lift only).
   void control_tick(int64_t utime) {
     if (lift_) lift_->tick(utime);
@@ -413,6 +424,7 @@ class SimulationRun final : public SessionControl {
     w.seed = o.seed;
     w.start_utc = start_utc;
     w.new_name_if_taken = true;  // two runs in the same second get two folders
+    w.write_csv = o.write_csv;
     // The capture bound (data on disk within 100 ms, fsynced) is for sessions
     // in real time, where a person is in the harness. A batch run (simulation,
     // replay, check) goes 100-1000x faster than real time: flushing every
@@ -677,7 +689,8 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
     }
   }
   // A replay steered by its recording is complete when the recording is.
-  const bool driver_done = resting || (source_ended && options.driver && options.driver->ends_with_source());
+  const bool driver_done = resting || (source_ended && options.driver && options.driver->ends_with_source()) ||
+                           (options.driver && options.driver->open_ended() && !source_ended);
   std::string outcome = interrupted                                  ? "interrupted"
                         : !options.driver || driver_done             ? "completed"
                         : source_ended                               ? "end_of_recording"

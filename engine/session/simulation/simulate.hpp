@@ -64,6 +64,7 @@ struct SimulateOptions {
   // More manifest keys known only at the end (a replay's statistics); called once in finish.
   std::function<nlohmann::json()> manifest_at_end;
   std::string kind = "sim";  // the session folder's kind ("sim", "run")
+  bool write_csv = true;     // false: no csv/ folder (capture::SessionOptions::write_csv)
   nlohmann::json manifest_extra = nullptr;  // more manifest keys (protocol, subject, ...)
 };
 

@@ -195,11 +195,14 @@ void Supervisor::tick(const SupervisorInputs& in) {
   now.set(Fault::OperatorPause, pause_latched_);
 
   // Newly active faults, most severe first, so the first transition of a tick
-  // is the one that decides the state.
-  for (int level = static_cast<int>(SafeState::Stop); level > static_cast<int>(SafeState::Normal); --level) {
-    for (int i = 0; i < kNumFaults; ++i) {
-      const Fault f = static_cast<Fault>(i);
-      if (static_cast<int>(state_for(f)) == level && now.has(f) && !active_.has(f)) raise(in.t_us, f, detail[i]);
+  // is the one that decides the state. Almost every tick has none: skip the
+  // table walk then (1000 ticks a second, and a replay runs millions).
+  if ((now.bits() & ~active_.bits()) != 0) {
+    for (int level = static_cast<int>(SafeState::Stop); level > static_cast<int>(SafeState::Normal); --level) {
+      for (int i = 0; i < kNumFaults; ++i) {
+        const Fault f = static_cast<Fault>(i);
+        if (static_cast<int>(state_for(f)) == level && now.has(f) && !active_.has(f)) raise(in.t_us, f, detail[i]);
+      }
     }
   }
   active_ = now;

@@ -2,3 +2,7 @@
 bws_add_test(test_lift_faults SOURCES test_faults.cpp fault_run.cpp LIBS bws_simulation bws_sim bws_simcan)
 target_compile_definitions(test_lift_faults PRIVATE
   BWS_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/engine/estimation/models/default.bwsm")
+# Planned lift moves in the session workflow (phase change, rest, recovery): docs/planning.md.
+bws_add_test(test_lift_moves SOURCES test_lift_moves.cpp LIBS bws_simulation bws_sim)
+target_compile_definitions(test_lift_moves PRIVATE
+  BWS_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/engine/estimation/models/default.bwsm")

@@ -3,10 +3,12 @@
 #include "core/error.hpp"
 #include "estimation/model_file.hpp"
 #include "hardware/sim/sim_rig.hpp"
+#include "session/capture/log_export.hpp"
 #include "session/capture/log_reader.hpp"
 #include "session/replay/replay.hpp"
 #include "session/simulation/simulate.hpp"
 #include "support/temp_dir.hpp"
+#include "core/sha256.hpp"
 
 #include <gmock/gmock.h>
 #include <lcm/lcm-cpp.hpp>
@@ -98,7 +100,7 @@ TEST(Replay, ResimulatingReproducesTheRecordedSessionBitForBit) {
   EXPECT_EQ(slurp(fs::path(recorded) / "events.lcmlog"), slurp(fs::path(res.summary.session_dir) / "events.lcmlog"));
   const auto m = nlohmann::json::parse(slurp(fs::path(res.summary.session_dir) / "manifest.json"));
   EXPECT_EQ(m["kind"], "replay");
-  EXPECT_EQ(m["replay"]["source_log_sha256"], estimation::file_sha256_hex(recorded + "/events.lcmlog"));
+  EXPECT_EQ(m["replay"]["source_log_sha256"], file_sha256_hex(recorded + "/events.lcmlog"));
   EXPECT_EQ(m["replay"]["resimulate"], true);
   EXPECT_EQ(m["replay_stats"]["samples"], 1200);
 }
@@ -131,6 +133,31 @@ TEST(Replay, TheSameLogReplaysToTheSameBytes) {
   const std::string a = replay::run_replay(request_for(recorded, tmp.path() / "a")).summary.session_dir;
   const std::string b = replay::run_replay(request_for(recorded, tmp.path() / "b")).summary.session_dir;
   EXPECT_EQ(slurp(fs::path(a) / "events.lcmlog"), slurp(fs::path(b) / "events.lcmlog"));
+}
+
+// --no-csv: the same log, no csv/ folder, a manifest that says so, and the
+// CSV files `bws export` makes from it are the ones the replay would have written.
+TEST(Replay, WithoutCsvTheLogIsTheSameAndExportWritesTheSameFiles) {
+  TempDir tmp("bws-replay");
+  const std::string recorded = record(tmp.path() / "rec");
+  const std::string with = replay::run_replay(request_for(recorded, tmp.path() / "a")).summary.session_dir;
+  replay::ReplayRequest r = request_for(recorded, tmp.path() / "b");
+  r.write_csv = false;
+  const std::string without = replay::run_replay(r).summary.session_dir;
+  EXPECT_EQ(slurp(fs::path(with) / "events.lcmlog"), slurp(fs::path(without) / "events.lcmlog"));
+  EXPECT_FALSE(fs::exists(fs::path(without) / "csv"));
+  const auto m = nlohmann::json::parse(slurp(fs::path(without) / "manifest.json"));
+  EXPECT_TRUE(m["files"]["csv"].is_null());
+  EXPECT_FALSE(m["channels"]["BWS_IMU"].contains("csv"));
+  EXPECT_EQ(m["channels"]["BWS_IMU"]["events"], 6000);  // 5 sensors x 100 Hz x 12 s
+  const fs::path exported = tmp.path() / "exported";
+  capture::export_csv(without + "/events.lcmlog", exported.string());
+  int files = 0;
+  for (const auto& f : fs::directory_iterator(fs::path(with) / "csv")) {
+    EXPECT_EQ(slurp(f.path()), slurp(exported / f.path().filename())) << f.path().filename();
+    ++files;
+  }
+  EXPECT_GE(files, 14);
 }
 
 TEST(Replay, ADamagedLogIsReplayedAroundTheDamageOnTheRecordedClock) {
