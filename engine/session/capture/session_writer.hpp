@@ -132,6 +132,9 @@ class SessionWriter {
   Channel& table_channel(size_t index, const char* name, int64_t type_hash, const char* type_name,
                          void (*write_header)(std::string&));
   void record(Channel& ch, int64_t utime, const uint8_t* data, int size);
+  // Both publish forms end here: the CSV row from msg, the log event from its encoding.
+  template <class Msg>
+  void record_message(Channel& ch, const Msg& msg, const uint8_t* bytes, int size, int64_t utime);
   void check_usable() const;
   [[noreturn]] void fail(const std::string& message);
   void write_manifest();
@@ -184,9 +187,7 @@ void SessionWriter::publish(const char* channel_name, const Msg& msg, int64_t ut
   if (buffer_.size() < static_cast<size_t>(size)) buffer_.resize(static_cast<size_t>(size));
   const int n = msg.encode(buffer_.data(), 0, size);
   BWS_DEMAND(n == size);
-  check_time(ch, utime);
-  if (options_.write_csv) csv::Csv<Msg>::row(ch.pending, msg);
-  record(ch, utime, buffer_.data(), n);
+  record_message(ch, msg, buffer_.data(), n, utime);
 }
 
 template <class Msg>
@@ -197,6 +198,11 @@ void SessionWriter::publish_encoded(const Msg& msg, const uint8_t* bytes, int si
                     ? *by_index_[index]
                     : table_channel(index, channel_of<Msg>::name, Msg::getHash(), Msg::getTypeName(),
                                     &csv::Csv<Msg>::header);
+  record_message(ch, msg, bytes, size, utime);
+}
+
+template <class Msg>
+void SessionWriter::record_message(Channel& ch, const Msg& msg, const uint8_t* bytes, int size, int64_t utime) {
   check_time(ch, utime);
   if (options_.write_csv) csv::Csv<Msg>::row(ch.pending, msg);
   record(ch, utime, bytes, size);

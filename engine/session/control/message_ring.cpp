@@ -101,11 +101,8 @@ void MessageRing::release() {
   const uint64_t tail = tail_.load(std::memory_order_relaxed);
   const uint64_t head = head_.load(std::memory_order_acquire);
   BWS_DEMAND(tail != head);
-  if (when_full_ == WhenFull::Drop) {
-    tail_.store(tail + 1, std::memory_order_release);
-    return;
-  }
   tail_.store(tail + 1, std::memory_order_release);
+  if (when_full_ == WhenFull::Drop) return;  // a real-time producer never waits
   // Look for a waiting producer every kWakeCheckEvery releases and when the
   // ring runs empty (the consumer is about to sleep): the full fence it takes
   // was, on every release, a tenth of the publisher thread. The producer waits

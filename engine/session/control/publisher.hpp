@@ -71,7 +71,8 @@ class Publisher {
     if (failed()) return;
     try {
       record();
-      recorded_.fetch_add(1, std::memory_order_relaxed);
+      // One writer (this thread): a plain store, not a locked read-modify-write per message.
+      recorded_.store(recorded_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     } catch (const std::exception& e) {
       fail(e.what());
     }

@@ -185,11 +185,13 @@ class LiftSession {
                      double force_floor_n) const;
   planning::PelvisForecast forecast() const;
   planning::LiftLimits lift_limits() const;  // the device's speed, acceleration and jerk limits
-  // Applies a request change. band_move (r, height offset): a move of the
-  // lift's height band beyond kBandChangeM is planned, and a refused plan
-  // refuses the request (restored, reported). False if refused. Strategy, β
-  // and belt speed are never planned (the control law blends them).
-  bool change_request(const std::function<void()>& mutate, const std::string& what, bool band_move);
+  // How a request change reaches the lift. BandMove (r, height offset): a
+  // move of the lift's height band beyond kBandChangeM is planned, and a
+  // refused plan refuses the request (restored, reported). ControlLaw
+  // (strategy, β, belt speed): never planned, the control law blends it.
+  enum class ChangeKind { BandMove, ControlLaw };
+  // Applies a request change; false if it was refused.
+  bool change_request(const std::function<void()>& mutate, const std::string& what, ChangeKind kind);
   void service_moves();  // between ticks (walker-sample rate): pending recovery, the rest move
   double now_s() const { return static_cast<double>(now_us_) * 1e-6; }
 
