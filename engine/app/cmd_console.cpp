@@ -12,6 +12,7 @@
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "lua/api.hpp"
+#include "session/console/unix_address.hpp"
 #include "session/console/wire.hpp"
 
 #include <cerrno>
@@ -23,7 +24,6 @@
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
-#include <sys/un.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -32,6 +32,7 @@
 #include <iostream>
 #include <mutex>
 #include <string>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -54,15 +55,19 @@ std::string socket_path_for(const std::string& arg) {
 }
 
 int connect_to(const std::string& path) {
-  sockaddr_un a{};
-  a.sun_family = AF_UNIX;
-  if (path.size() >= sizeof a.sun_path) throw ConsoleFailure{path + ": path too long for a Unix socket"};
-  std::memcpy(a.sun_path, path.c_str(), path.size() + 1);
-  const int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) throw ConsoleFailure{std::string("cannot create a socket: ") + std::strerror(errno)};
-  if (connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0) return fd;
-  const int err = errno;
-  close(fd);
+  int err = 0;
+  try {
+    const console::UnixAddress addr(path);  // a long path goes through its directory
+    const int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd < 0) throw ConsoleFailure{std::string("cannot create a socket: ") + std::strerror(errno)};
+    if (connect(fd, addr.get(), addr.size()) == 0) return fd;
+    err = errno;
+    close(fd);
+  } catch (const std::system_error& e) {
+    err = e.code().value();
+  } catch (const Error& e) {
+    throw ConsoleFailure{e.what()};
+  }
   if (err == ENOENT) throw ConsoleFailure{"no console socket at " + path + " (is the session running with --console?)"};
   if (err == EACCES || err == EPERM)
     throw ConsoleFailure{"permission denied on " + path + " (the console is owner-only: run as the session's user)"};

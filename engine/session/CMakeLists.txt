@@ -31,6 +31,6 @@ target_link_libraries(bws_monitor PUBLIC bws_msgs)
 # the session's sandbox, the link-loss watch (engine/session/console, docs/console.md).
 # The protocol library gains the bridge both Lua callers share (session_host).
 target_sources(bws_protocol_session PRIVATE protocol/session_host.cpp)
-add_library(bws_console console/wire.cpp console/console_server.cpp console/console_eval.cpp console/console_driver.cpp)
+add_library(bws_console console/wire.cpp console/unix_address.cpp console/console_server.cpp console/console_eval.cpp console/console_driver.cpp)
 target_include_directories(bws_console PUBLIC ${PROJECT_SOURCE_DIR}/engine)
 target_link_libraries(bws_console PUBLIC bws_protocol_session bws_simulation bws_lua_engine bws_msgs bws_core)

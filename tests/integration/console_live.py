@@ -58,9 +58,23 @@ def start_session(bws, work, env):
     return proc, path
 
 
+def connect_unix(path):
+    """Connects as bws console does: a path too long for a socket address
+    (107 bytes) is reached through its directory, /proc/self/fd/N/NAME."""
+    sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    if len(path.encode()) < 108:
+        sock.connect(path)
+        return sock
+    dir_fd = os.open(os.path.dirname(path), os.O_PATH | os.O_DIRECTORY)
+    try:
+        sock.connect("/proc/self/fd/%d/%s" % (dir_fd, os.path.basename(path)))
+    finally:
+        os.close(dir_fd)
+    return sock
+
+
 def check_busy(bws, path, env):
-    holder = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-    holder.connect(path)
+    holder = connect_unix(path)
     hello = holder.recv(4096).decode()
     if not hello.startswith("hello bws-console 1 "):
         fail("hello line: %r" % hello)

@@ -1,6 +1,7 @@
 #include "session/console/console_server.hpp"
 
 #include "core/error.hpp"
+#include "session/console/unix_address.hpp"
 #include "session/console/wire.hpp"
 
 #include <cerrno>
@@ -8,7 +9,7 @@
 #include <fcntl.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
-#include <sys/un.h>
+#include <system_error>
 #include <unistd.h>
 
 namespace bws::console {
@@ -24,17 +25,6 @@ std::string parent_of(const std::string& path) {
   const size_t slash = path.find_last_of('/');
   if (slash == std::string::npos) return ".";
   return slash == 0 ? "/" : path.substr(0, slash);
-}
-
-sockaddr_un address_of(const std::string& path) {
-  sockaddr_un a{};
-  a.sun_family = AF_UNIX;
-  if (path.size() >= sizeof a.sun_path)
-    throw Error("console: socket path " + path + " is " + std::to_string(path.size()) +
-                " bytes; a Unix socket path must be shorter than " + std::to_string(sizeof a.sun_path) +
-                " (give a shorter --console PATH)");
-  std::memcpy(a.sun_path, path.c_str(), path.size() + 1);
-  return a;
 }
 
 // The socket's directory: ours and owner-only, so nobody else can even reach
@@ -59,7 +49,7 @@ void check_directory(const std::string& dir) {
 }
 
 // An existing path: a stale socket (nobody accepts) is removed; anything else stops us.
-void clear_stale(const std::string& path, const sockaddr_un& addr) {
+void clear_stale(const std::string& path, const UnixAddress& addr) {
   struct stat st{};
   if (lstat(path.c_str(), &st) != 0) {
     if (errno == ENOENT) return;
@@ -68,7 +58,7 @@ void clear_stale(const std::string& path, const sockaddr_un& addr) {
   if (!S_ISSOCK(st.st_mode)) throw Error("console: " + path + " exists and is not a socket; refusing to replace it");
   const int probe = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (probe < 0) throw Error(sys_error("cannot create a socket for", path));
-  const int rc = connect(probe, reinterpret_cast<const sockaddr*>(&addr), sizeof addr);
+  const int rc = connect(probe, addr.get(), addr.size());
   const int err = errno;
   close(probe);
   if (rc == 0) throw Error("console: " + path + " is in use (another session's console is listening there)");
@@ -89,12 +79,18 @@ bool send_all_nowait(int fd, const std::string& line) {
 std::string ConsoleServer::default_path(const std::string& session_dir) { return session_dir + "/console.sock"; }
 
 ConsoleServer::ConsoleServer(std::string path) : path_(std::move(path)) {
-  const sockaddr_un addr = address_of(path_);
   check_directory(parent_of(path_));
+  const UnixAddress addr = [&] {
+    try {
+      return UnixAddress(path_);
+    } catch (const std::system_error& e) {
+      throw Error("console: " + std::string(e.what()));
+    }
+  }();
   clear_stale(path_, addr);
   listen_fd_ = socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (listen_fd_ < 0) throw Error(sys_error("cannot create a socket for", path_));
-  if (bind(listen_fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+  if (bind(listen_fd_, addr.get(), addr.size()) != 0) {
     const std::string msg = sys_error("cannot bind", path_);
     close(listen_fd_);
     throw Error(msg);

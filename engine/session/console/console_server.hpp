@@ -11,9 +11,10 @@
 // Outputs: events (connected, requests, heartbeats, quit, disconnected,
 //          refused) for the driver; the replies it is given, queued and sent
 //          as the socket accepts them.
-// Errors : the constructor throws bws::Error naming the path: the path is
-//          too long for a socket, exists and is not a socket, is a live
-//          socket (another session), or its directory is not owner-only.
+// Errors : the constructor throws bws::Error naming the path: the path
+//          exists and is not a socket, is a live socket (another session),
+//          its directory is not owner-only, or its file name alone is too
+//          long for a socket. A long path is fine (unix_address.hpp).
 //          A stale socket (nobody listening) is replaced.
 
 #include <cstddef>

@@ -2,12 +2,13 @@
 // A console client for tests: a real Unix-socket connection, driven step by
 // step (non-blocking reads), so a test decides exactly when it talks.
 
+#include "session/console/unix_address.hpp"
+
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 #include <sys/socket.h>
-#include <sys/un.h>
 #include <unistd.h>
 #include <vector>
 
@@ -17,10 +18,8 @@ class ConsoleClient {
  public:
   explicit ConsoleClient(const std::string& path) {
     fd_ = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    sockaddr_un a{};
-    a.sun_family = AF_UNIX;
-    std::strncpy(a.sun_path, path.c_str(), sizeof a.sun_path - 1);
-    if (connect(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0)
+    const console::UnixAddress a(path);
+    if (connect(fd_, a.get(), a.size()) != 0)
       throw std::runtime_error("connect " + path + ": " + std::strerror(errno));
   }
   ~ConsoleClient() { close(); }

@@ -8,6 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -105,10 +106,33 @@ TEST(ConsoleServer, ReplacesAStaleSocketButNotALiveOne) {
   }
 }
 
-TEST(ConsoleServer, RefusesAPathTooLongForASocket) {
-  const std::string path = "/tmp/" + std::string(120, 'x') + "/console.sock";
+// A session folder deep in a data tree: the socket stays where it was asked
+// for, and a client reaches it by the same long path.
+TEST(ConsoleServer, APathLongerThanASocketAddressIsReachedThroughItsDirectory) {
+  test::TempDir tmp("bws-console-long");
+  std::filesystem::path dir = tmp.path();
+  for (int i = 0; i < 4; ++i) dir /= std::string(40, static_cast<char>('a' + i));
+  std::filesystem::create_directories(dir);
+  std::filesystem::permissions(dir, std::filesystem::perms::owner_all);
+  const std::string path = (dir / "console.sock").string();
+  ASSERT_GT(path.size(), sizeof(sockaddr_un{}.sun_path));
+  {
+    ConsoleServer server(path);
+    EXPECT_TRUE(std::filesystem::is_socket(path));
+    EXPECT_EQ(server.path(), path);
+    test::ConsoleClient client(path);
+    auto e = poll(server);
+    ASSERT_EQ(e.size(), 1u);
+    EXPECT_EQ(e[0].kind, Kind::Connected);
+  }
+  EXPECT_FALSE(std::filesystem::exists(path)) << "the server removes its socket file";
+}
+
+TEST(ConsoleServer, RefusesAFileNameTooLongForASocket) {
+  test::TempDir tmp("bws-console-longname");
+  const std::string path = (tmp.path() / (std::string(110, 'x') + ".sock")).string();
   EXPECT_THAT([&] { ConsoleServer s(path); },
-              ::testing::ThrowsMessage<Error>(HasSubstr("a Unix socket path must be shorter than 108")));
+              ::testing::ThrowsMessage<Error>(HasSubstr("a Unix socket's file name must be well under 108")));
 }
 
 TEST(ConsoleServer, OneClientAtATimeASecondIsToldBusy) {
