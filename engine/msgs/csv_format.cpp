@@ -1,39 +1,39 @@
 #include "msgs/csv_format.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <system_error>
 
 namespace bws {
 namespace csv {
 
-namespace {
-template <class T>
-void put_number(std::string& out, T v) {
-  char buf[32];  // shortest double is at most 24 chars ("-1.2345678901234567e-308")
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  // Cannot fail with 32 bytes; if it ever did, an empty cell is still valid CSV.
-  // append(pointer, count), not append(first, last): the iterator form goes
-  // through the general replace path, a measurable share of a replay's CSV time.
-  if (res.ec == std::errc()) out.append(buf, static_cast<size_t>(res.ptr - buf));
+// The single-cell forms are rows of one cell.
+void put_double(std::string& out, double v) { RowWriter(out, kMaxDoubleChars).num(v); }
+void put_float(std::string& out, float v) { RowWriter(out, kMaxFloatChars).num(v); }
+void put_int(std::string& out, int64_t v) { RowWriter(out, kMaxIntChars).num(v); }
+void put_bool(std::string& out, int8_t v) { RowWriter(out, 1).boolean(v); }
+void put_string(std::string& out, const std::string& s) { RowWriter(out, 0).text(s); }
+
+void RowWriter::grow(std::size_t bytes) {
+  // Added at the end, so the numeric reservation still lies ahead of the cursor.
+  const std::size_t at = static_cast<std::size_t>(p_ - out_.data());
+  out_.resize(out_.size() + bytes);
+  p_ = out_.data() + at;
+  end_ = out_.data() + out_.size();
 }
-}  // namespace
 
-void put_double(std::string& out, double v) { put_number(out, v); }
-void put_float(std::string& out, float v) { put_number(out, v); }
-void put_int(std::string& out, int64_t v) { put_number(out, v); }
-void put_bool(std::string& out, int8_t v) { out += v != 0 ? '1' : '0'; }
-
-void put_string(std::string& out, const std::string& s) {
+void RowWriter::text(const std::string& s) {
+  grow(2 * s.size() + 2);  // every char doubled (all quotes) plus the two quotes
   if (s.find_first_of(",\"\r\n") == std::string::npos) {
-    out += s;
+    p_ = std::copy(s.begin(), s.end(), p_);
     return;
   }
-  out += '"';
+  *p_++ = '"';
   for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
+    if (c == '"') *p_++ = '"';
+    *p_++ = c;
   }
-  out += '"';
+  *p_++ = '"';
 }
 
 }  // namespace csv

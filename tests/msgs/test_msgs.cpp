@@ -98,6 +98,51 @@ TEST(CsvFormat, IntegersBooleansAndQuoting) {
   EXPECT_EQ(quoted("two\nlines"), "\"two\nlines\"");
 }
 
+// The generated rows reserve kMax*Chars per cell up front (csv_format.hpp):
+// the widest values of each kind must fit those bounds exactly.
+TEST(CsvFormat, TheWidestCellsFitTheirReservedWidths) {
+  const double widest_double[] = {-2.2250738585072014e-308, -1.7976931348623157e+308};
+  for (double v : widest_double) EXPECT_EQ(fmt_double(v).size(), bws::csv::kMaxDoubleChars) << fmt_double(v);
+  std::string f;
+  bws::csv::put_float(f, -1.00000075e-36f);  // the widest of all 2^32 floats (searched)
+  EXPECT_EQ(f.size(), bws::csv::kMaxFloatChars) << f;
+  std::string i;
+  bws::csv::put_int(i, std::numeric_limits<int64_t>::min());
+  EXPECT_EQ(i.size(), bws::csv::kMaxIntChars);
+}
+
+// A row with every cell at its widest, after text already in the buffer:
+// nothing is cut, and the earlier text is kept.
+TEST(Csv, ARowOfTheWidestValuesIsWhole) {
+  bws::imu_sample_t m{};
+  m.utime = m.device_time_us = m.receive_time_us = std::numeric_limits<int64_t>::min();
+  m.sequence = std::numeric_limits<int32_t>::min();
+  m.sensor_id = -128;
+  for (double& q : m.q_ws) q = -2.2250738585072014e-308;
+  for (double& g : m.gyro_radps) g = -1.7976931348623157e+308;
+  for (double& a : m.accel_mps2) a = std::numeric_limits<double>::quiet_NaN();
+  m.status = std::numeric_limits<int32_t>::min();
+  std::string out = "previous line\n";
+  bws::csv::Csv<bws::imu_sample_t>::row(out, m);
+  EXPECT_EQ(out,
+            "previous line\n-9223372036854775808,-9223372036854775808,-9223372036854775808,-2147483648,-128,"
+            "-2.2250738585072014e-308,-2.2250738585072014e-308,-2.2250738585072014e-308,-2.2250738585072014e-308,"
+            "-1.7976931348623157e+308,-1.7976931348623157e+308,-1.7976931348623157e+308,nan,nan,nan,-2147483648\n");
+}
+
+// Text cells grow the row by what they need, quoted where RFC 4180 says.
+TEST(Csv, ARowWithTextCellsQuotesAndKeepsLongText) {
+  bws::protocol_event_t e{};
+  e.utime = 12;
+  e.phase_index = -1;
+  e.phase = "warm-up, \"slow\"";
+  e.kind = 5;
+  e.text = std::string(5000, 'x');
+  std::string out;
+  bws::csv::Csv<bws::protocol_event_t>::row(out, e);
+  EXPECT_EQ(out, "12,-1,\"warm-up, \"\"slow\"\"\",5," + std::string(5000, 'x') + "\n");
+}
+
 TEST(Csv, HeaderTakesFieldNamesWithUnits) {
   std::string h;
   bws::csv::Csv<bws::gait_event_t>::header(h);

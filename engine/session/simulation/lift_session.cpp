@@ -304,7 +304,8 @@ LiftSession::MoveSpec LiftSession::zone_move(planning::MoveKind kind, double goa
   return m;
 }
 
-bool LiftSession::change_request(const std::function<void()>& mutate, const std::string& what, ChangeKind kind) {
+bool LiftSession::change_request(const std::function<void()>& mutate, const std::function<std::string()>& what,
+                                 ChangeKind kind) {
   const bool can_plan =
       kind == ChangeKind::BandMove && walking_ && !ending_ && loop_->safety_state() == supervisor::SafeState::Normal;
   const LiftSessionOptions before_options = options_;
@@ -325,7 +326,7 @@ bool LiftSession::change_request(const std::function<void()>& mutate, const std:
         // A band move that cannot be planned is not made at all: the lift
         // stays on its band and the request is refused.
         options_ = before_options;
-        report_refusal("session request refused: " + what + ": " + error);
+        report_refusal("session request refused: " + what() + ": " + error);
         return false;
       }
     }
@@ -370,27 +371,32 @@ void LiftSession::set_strategy(Strategy s) {
   // moving CoM trajectory, not a height a planned move could end at: planning
   // constant BWS -> VCHA to a fixed height inside a zone that moves with the
   // pelvis was refused (and the study's VCHA condition with it).
-  change_request([&] { options_.strategy = s; }, std::string("strategy ") + strategy_name(s), ChangeKind::ControlLaw);
+  change_request([&] { options_.strategy = s; }, [&] { return std::string("strategy ") + strategy_name(s); },
+                 ChangeKind::ControlLaw);
 }
 
 void LiftSession::set_support_ratio(double r) {
   if (!(r >= 0.0 && r <= 1.0)) throw Error("support ratio " + std::to_string(r) + " must be within [0, 1]");
-  change_request([&] { options_.support_ratio = r; }, "support ratio " + planning::format_number(r), ChangeKind::BandMove);
+  change_request([&] { options_.support_ratio = r; }, [&] { return "support ratio " + planning::format_number(r); },
+                 ChangeKind::BandMove);
 }
 
 void LiftSession::set_beta(double beta) {
   if (!(beta >= 0.0 && beta <= 1.0)) throw Error("blend beta " + std::to_string(beta) + " must be within [0, 1]");
-  change_request([&] { options_.beta = beta; }, "blend beta " + planning::format_number(beta), ChangeKind::ControlLaw);
+  change_request([&] { options_.beta = beta; }, [&] { return "blend beta " + planning::format_number(beta); },
+                 ChangeKind::ControlLaw);
 }
 
 void LiftSession::set_height_offset(double m) {
   if (!std::isfinite(m)) throw Error("height offset must be a finite number of metres");
-  change_request([&] { options_.height_offset_m = m; }, "height offset " + planning::format_number(m) + " m", ChangeKind::BandMove);
+  change_request([&] { options_.height_offset_m = m; }, [&] { return "height offset " + planning::format_number(m) + " m"; },
+                 ChangeKind::BandMove);
 }
 
 void LiftSession::set_belt_speed(double mps) {
   if (!(mps >= 0.0 && std::isfinite(mps))) throw Error("belt speed " + std::to_string(mps) + " must be >= 0 m/s");
-  change_request([&] { subject_.speed_mps = mps; }, "belt speed " + planning::format_number(mps) + " m/s", ChangeKind::ControlLaw);
+  change_request([&] { subject_.speed_mps = mps; }, [&] { return "belt speed " + planning::format_number(mps) + " m/s"; },
+                 ChangeKind::ControlLaw);
 }
 
 void LiftSession::on_imu_samples(int64_t t_us, const std::array<bool, kNumSegments>& valid) {

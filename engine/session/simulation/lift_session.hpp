@@ -190,8 +190,10 @@ class LiftSession {
   // refused plan refuses the request (restored, reported). ControlLaw
   // (strategy, β, belt speed): never planned, the control law blends it.
   enum class ChangeKind { BandMove, ControlLaw };
-  // Applies a request change; false if it was refused.
-  bool change_request(const std::function<void()>& mutate, const std::string& what, ChangeKind kind);
+  // Applies a request change; false if it was refused. `what` names the
+  // change for a refusal only: a belt ramp calls this every tick, and
+  // formatting a description each time was 3 % of a replay.
+  bool change_request(const std::function<void()>& mutate, const std::function<std::string()>& what, ChangeKind kind);
   void service_moves();  // between ticks (walker-sample rate): pending recovery, the rest move
   double now_s() const { return static_cast<double>(now_us_) * 1e-6; }
 
