@@ -216,7 +216,7 @@ TEST(Channels, TheDesignedSetOneTypeEach) {
       "BWS_IMU",       "BWS_JOINTS",     "BWS_GAIT_EVENT", "BWS_GAIT_CYCLE", "BWS_COM_PREDICTION",
       "BWS_LIFT_CMD",  "BWS_LIFT_STATE", "BWS_LIFT_PLAN",  "BWS_TREADMILL",  "BWS_FORCE",
       "BWS_FOOT",      "BWS_PROTOCOL",   "BWS_SAFETY",     "BWS_TRUTH",      "BWS_LOOP",
-      "BWS_REQUEST",   "BWS_CONSOLE"};
+      "BWS_REQUEST",   "BWS_CONSOLE",    "BWS_GAINS"};
   std::set<std::string> got, types;
   for (const auto& c : bws::channels::kAll) {
     got.insert(std::string(c.channel));

@@ -54,6 +54,11 @@ void RecordedLog::fill_until(int64_t t_us) {
       case channel_of<session_request_t>::index:
         if (streams_.requests && reader_.decode(ev, msgs_.BWS_REQUEST)) queue(request, msgs_.BWS_REQUEST, last_utime_[8]);
         break;
+      case channel_of<controller_gains_t>::index:
+        // Always: the first sets the replay up (replay.cpp); the recorded
+        // requests re-apply later changes. A handful per session.
+        if (reader_.decode(ev, msgs_.BWS_GAINS)) queue(gains, msgs_.BWS_GAINS, last_utime_[9]);
+        break;
       default:
         // Outputs of the recorded engine (joints, cycles, predictions, safety)
         // are recomputed, not replayed; unknown channels are someone else's.

@@ -14,6 +14,7 @@
 //          the events that survive; messages whose utime goes backwards on
 //          their channel are dropped and counted (a merged or damaged log).
 
+#include "bws/controller_gains_t.hpp"
 #include "bws/foot_contact_t.hpp"
 #include "bws/harness_force_t.hpp"
 #include "bws/imu_sample_t.hpp"
@@ -72,6 +73,7 @@ class RecordedLog {
   std::deque<treadmill_t> treadmill;
   std::deque<protocol_event_t> protocol;
   std::deque<session_request_t> request;
+  std::deque<controller_gains_t> gains;  // BWS_GAINS, queued whatever the streams
 
   const std::string& path() const { return reader_.path(); }
   // Share of the file read so far, 0..1 (progress).
@@ -96,7 +98,7 @@ class RecordedLog {
   int64_t last_offset_ = 0;  // the largest utime read so far
   int64_t out_of_order_ = 0;
   int64_t ignored_ = 0;
-  std::array<int64_t, 9> last_utime_{{-1, -1, -1, -1, -1, -1, -1, -1, -1}};
+  std::array<int64_t, 10> last_utime_{{-1, -1, -1, -1, -1, -1, -1, -1, -1, -1}};
 };
 
 }  // namespace bws::replay

@@ -32,11 +32,18 @@ RecordedRequests::RecordedRequests(RecordedLog& log, const nlohmann::json& recor
 void RecordedRequests::on_sample(session::SessionControl& session) {
   const int64_t now = session.now_us();
   log_.fill_until(now);
+  // The recorded end is read ahead of its time: the session then knows where to stop.
+  if (last_tick_us_ < 0 && !log_.protocol.empty() && log_.protocol.back().kind == protocol_event_t::KIND_SESSION_END)
+    last_tick_us_ = log_.protocol.back().utime;
   session::LiftSession* lift = session.lift();
   while (!log_.request.empty() && log_.request.front().utime <= now) {
     have_requests_ = true;
     if (lift) apply_request(*lift, log_.request.front());
     log_.request.pop_front();
+  }
+  while (!log_.gains.empty() && log_.gains.front().utime <= now) {
+    if (lift) apply_gains(*lift, log_.gains.front());
+    log_.gains.pop_front();
   }
   while (!log_.lift_command.empty() && log_.lift_command.front().utime <= now) {
     if (lift && !have_requests_) infer_from_command(*lift, log_.lift_command.front());
@@ -68,6 +75,15 @@ void RecordedRequests::apply_request(session::LiftSession& lift, const session_r
   lift.set_belt_speed(r.belt_speed_mps);
 }
 
+void RecordedRequests::apply_gains(session::LiftSession& lift, const controller_gains_t& g) {
+  try {
+    lift.set_gains(session::with_recorded_gains(lift.loop().controller().gains(), g));
+  } catch (const Error& e) {
+    throw Error(log_.path() + ": the gains recorded at " + std::to_string(static_cast<double>(g.utime) * 1e-6) +
+                " s (BWS_GAINS) are refused: " + e.what());
+  }
+}
+
 // Only the tracking modes stand for requests; planned moves, hold and quick
 // stop were the recorded session's own reactions, which the replay makes itself.
 void RecordedRequests::infer_from_command(session::LiftSession& lift, const lift_command_t& cmd) {
@@ -91,8 +107,9 @@ void RecordedRequests::infer_from_command(session::LiftSession& lift, const lift
 
 void RecordedRequests::replay_protocol(session::SessionControl& session, const protocol_event_t& e) {
   using P = protocol_event_t;
-  // The session makes these itself: the calibration milestones and its end.
-  if (e.kind == P::KIND_SESSION_END) {
+  // The session makes these itself: the calibration milestones, the rest and its end.
+  // (Logs from before the rest mark finish at the session's end.)
+  if (e.kind == P::KIND_SESSION_END || (e.kind == P::KIND_MARK && e.text == session::kSessionRestMark)) {
     finished_ = true;
     return;
   }

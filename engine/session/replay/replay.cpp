@@ -199,7 +199,9 @@ ReplayResult run_replay(const ReplayRequest& r) {
   o.model_path = rec.model_path;
   o.source = &source;
   o.driver = r.script ? r.script : &recorded;
-  o.rest_s = r.script ? 3.0 : 0.0;  // the recording already holds its rest
+  // A script rests as `bws run` does; the recorded requests rest until the
+  // recording ends (it holds its rest).
+  o.rest_s = r.script ? 3.0 : o.duration_s;
   if (lift) {
     session::LiftSessionOptions l;
     l.strategy = rec.strategy;
@@ -212,6 +214,16 @@ ReplayResult run_replay(const ReplayRequest& r) {
       l.support_ratio = q.support_ratio;
       l.beta = q.beta;
       l.height_offset_m = q.height_offset_m;
+    }
+    // ... and so are its gains (a gains file, or the defaults it had).
+    if (!log.gains.empty() && log.gains.front().utime <= 0) {
+      const motion::ControllerGains g = session::with_recorded_gains(l.gains, log.gains.front());
+      try {
+        motion::validate(g);
+      } catch (const Error& e) {
+        throw Error(r.log_path + ": the session's starting gains (BWS_GAINS) are refused: " + e.what());
+      }
+      l.gains = g;
     }
     if (!rec.device_source.empty()) l.device = load_device_config(rec.device_source);
     l.make_plant = r.resimulate ? r.sim_plant : recorded_plant_factory(log);

@@ -150,7 +150,52 @@ void LiftSession::start(int64_t t_us) {
   loop_->start(t_us);
   now_us_ = stamp_us_ = t_us;
   publish_request();
+  publish_gains();
   plan_pretension(t_us);
+}
+
+void LiftSession::set_gains(const motion::ControllerGains& gains) {
+  loop_->set_gains(gains);
+  publish_gains();
+}
+
+// Only when they changed: a replay re-applies the recorded gains, and must
+// not record them twice.
+void LiftSession::publish_gains() {
+  const controller_gains_t m = gains_message(loop_->controller().gains(), now_us_);
+  const controller_gains_t& p = last_gains_;
+  if (gains_published_ && m.harness_stiffness_npm == p.harness_stiffness_npm &&
+      m.admittance_mass_kg == p.admittance_mass_kg && m.admittance_damping_nspm == p.admittance_damping_nspm &&
+      m.force_filter_hz == p.force_filter_hz && m.tracking_gain_per_s == p.tracking_gain_per_s &&
+      m.beta_rate_per_s == p.beta_rate_per_s && m.ratio_rate_per_s == p.ratio_rate_per_s)
+    return;
+  last_gains_ = m;
+  gains_published_ = true;
+  ring_.push(m);
+}
+
+controller_gains_t gains_message(const motion::ControllerGains& g, int64_t utime) {
+  controller_gains_t m{};
+  m.utime = utime;
+  m.harness_stiffness_npm = g.harness_stiffness_npm;
+  m.admittance_mass_kg = g.admittance_mass_kg;
+  m.admittance_damping_nspm = g.admittance_damping_nspm;
+  m.force_filter_hz = g.force_filter_hz;
+  m.tracking_gain_per_s = g.tracking_gain;
+  m.beta_rate_per_s = g.beta_rate_per_s;
+  m.ratio_rate_per_s = g.ratio_rate_per_s;
+  return m;
+}
+
+motion::ControllerGains with_recorded_gains(motion::ControllerGains g, const controller_gains_t& m) {
+  g.harness_stiffness_npm = m.harness_stiffness_npm;
+  g.admittance_mass_kg = m.admittance_mass_kg;
+  g.admittance_damping_nspm = m.admittance_damping_nspm;
+  g.force_filter_hz = m.force_filter_hz;
+  g.tracking_gain = m.tracking_gain_per_s;
+  g.beta_rate_per_s = m.beta_rate_per_s;
+  g.ratio_rate_per_s = m.ratio_rate_per_s;
+  return g;
 }
 
 // BWS_REQUEST on every change: what replay re-issues (the commands that follow

@@ -22,6 +22,7 @@
 //          a summary for the manifest (tracking and force errors vs truth,
 //          safety transitions, refused predictions).
 
+#include "bws/controller_gains_t.hpp"
 #include "bws/session_request_t.hpp"
 #include "core/device_config.hpp"
 #include "motion/bws_controller.hpp"
@@ -44,6 +45,12 @@ namespace bws::session {
 enum class Strategy { ConstantBws, Vcha, Blend };
 const char* strategy_name(Strategy s);
 Strategy parse_strategy(const std::string& name);  // "constant", "vcha", "blend"; throws bws::Error
+// controller_gains_t (BWS_GAINS) <-> motion::ControllerGains: the message
+// holds the gains a session can change (design and live tuning); applying
+// one changes those and keeps the rest of `base`.
+controller_gains_t gains_message(const motion::ControllerGains& gains, int64_t utime);
+motion::ControllerGains with_recorded_gains(motion::ControllerGains base, const controller_gains_t& recorded);
+
 // session_request_t::STRATEGY_* <-> Strategy (BWS_REQUEST; unknown values are constant BWS).
 int8_t request_strategy(Strategy s);
 Strategy strategy_of_request(int8_t strategy);
@@ -110,7 +117,9 @@ class LiftSession {
   void console_link(bool connected, int64_t heartbeat_us, bool motion_active) {
     loop_->set_console_link(connected, heartbeat_us, motion_active);
   }
-  void set_gains(const motion::ControllerGains& gains) { loop_->set_gains(gains); }
+  // Applies and records (BWS_GAINS) new controller gains; bws::Error if the
+  // controller refuses them (nothing changes then).
+  void set_gains(const motion::ControllerGains& gains);
   Strategy strategy() const { return options_.strategy; }
   double support_ratio() const { return options_.support_ratio; }
   double beta() const { return options_.beta; }
@@ -160,6 +169,7 @@ class LiftSession {
   void apply_request();  // options_ and subject_.speed_mps -> the loop (once walking)
   void plan_pretension(int64_t t_us);
   void publish_request();  // BWS_REQUEST when the request changed
+  void publish_gains();    // BWS_GAINS: the controller's gains now
   // The lift's band for the current request: its height at the mean pelvis
   // and the harness force it carries there.
   struct Band {
@@ -212,6 +222,8 @@ class LiftSession {
   int64_t stamp_us_ = 0;  // the latest session time known (tick or sample): stamps messages made between ticks
   session_request_t last_request_{};
   bool request_published_ = false;
+  controller_gains_t last_gains_{};
+  bool gains_published_ = false;
   int32_t plans_ = 0;       // plans followed
   int32_t plan_ids_ = 0;    // plans attempted: the plan id and the seed counter
   double plan_ms_ = 0.0;  // planning time of the pretension move (wall, for the record)

@@ -52,6 +52,11 @@ class SessionControl {
   virtual void console_event(int8_t kind, const std::string& text) = 0;
 };
 
+// The BWS_PROTOCOL mark the session makes when its driver has finished and
+// the rest begins (the belt stops, the lift goes to rest). A replay steered
+// by its recording ends its requests there and rests as the recording did.
+inline constexpr char kSessionRestMark[] = "session rest: the belt stops and the lift goes to rest";
+
 class SessionDriver {
  public:
   virtual ~SessionDriver() = default;
@@ -70,6 +75,10 @@ class SessionDriver {
   // True: the driver never ends the session itself (the console alone), so
   // the session's duration is its planned length: reaching it completes it.
   virtual bool open_ended() const { return false; }
+  // The session time of the last tick, when the driver knows it (a replay
+  // steered by its recording: the recorded end); -1 otherwise. The session
+  // ends after that tick, so a replayed rest is as long as the recorded one.
+  virtual int64_t last_tick_us() const { return -1; }
 };
 
 }  // namespace bws::session

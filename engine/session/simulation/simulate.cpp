@@ -316,6 +316,7 @@ class SimulationRun final : public SessionControl {
 
   // The driver has finished: the belt stops, the lift keeps its support.
   void begin_rest() {
+    protocol_event(current_phase_, protocol_event_t::KIND_MARK, kSessionRestMark, last_utime_);
     if (lift_) lift_->end(last_utime_);
   }
   bool driver_finished() const { return opt_.driver && opt_.driver->finished(); }
@@ -687,6 +688,8 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
       tick_max_us = 0.0;
       if (options.on_progress) options.on_progress(static_cast<double>(utime) * 1e-6);
     }
+    if (resting && options.driver && options.driver->last_tick_us() >= 0 && utime >= options.driver->last_tick_us())
+      break;
   }
   // A replay steered by its recording is complete when the recording is.
   const bool driver_done = resting || (source_ended && options.driver && options.driver->ends_with_source()) ||

@@ -7,6 +7,7 @@
 #include "session/capture/log_reader.hpp"
 #include "session/replay/replay.hpp"
 #include "session/simulation/simulate.hpp"
+#include "support/schedule_driver.hpp"
 #include "support/temp_dir.hpp"
 #include "core/sha256.hpp"
 
@@ -133,6 +134,53 @@ TEST(Replay, TheSameLogReplaysToTheSameBytes) {
   const std::string a = replay::run_replay(request_for(recorded, tmp.path() / "a")).summary.session_dir;
   const std::string b = replay::run_replay(request_for(recorded, tmp.path() / "b")).summary.session_dir;
   EXPECT_EQ(slurp(fs::path(a) / "events.lcmlog"), slurp(fs::path(b) / "events.lcmlog"));
+}
+
+// A session started with designed gains (a gains file) and retuned live at
+// 6 s (bws.lift.set_gains from a protocol or the console): both are on
+// BWS_GAINS, and the replay runs with them. Resimulated, it is the recorded
+// session again, byte for byte; before BWS_GAINS it ran on the defaults.
+TEST(Replay, TheRecordedGainsAreAppliedFromTheStartAndAtEveryChange) {
+  TempDir tmp("bws-replay-gains");
+  const motion::ControllerGains start = motion::admittance_for(8000.0, 45.0, 0.9);
+  test::ScheduleDriver driver({{6.0, [](session::LiftSession& l) {
+                                  l.set_gains(motion::admittance_for(8000.0, 62.5, 0.7, l.loop().controller().gains()));
+                                }}},
+                              11.0);
+  session::SimulateOptions o;
+  o.walker.profile = subject::Profile::Hemiplegic;
+  o.walker.paretic_side = Side::Right;
+  o.walker.speed_mps = 1.0;
+  o.duration_s = 30.0;
+  o.rest_s = 1.0;
+  o.seed = 5;
+  o.out_dir = (tmp.path() / "rec").string();
+  o.model_path = BWS_DEFAULT_MODEL;
+  o.driver = &driver;
+  session::LiftSessionOptions lift;
+  lift.strategy = session::Strategy::ConstantBws;
+  lift.support_ratio = 0.3;
+  lift.gains = start;
+  lift.make_plant = sim::make_sim_rig;
+  o.lift = lift;
+  SimClock clock;
+  const std::string recorded = session::run_simulation(o, clock, kStartUtc).session_dir;
+
+  const auto gains = read_channel<controller_gains_t>(recorded);
+  ASSERT_EQ(gains.size(), 2u);
+  EXPECT_EQ(gains[0].utime, 0);
+  EXPECT_EQ(gains[0].harness_stiffness_npm, 8000.0);
+  EXPECT_DOUBLE_EQ(gains[0].admittance_mass_kg, 8000.0 / (45.0 * 45.0));
+  EXPECT_NEAR(static_cast<double>(gains[1].utime) * 1e-6, 6.0, 0.011);
+  EXPECT_DOUBLE_EQ(gains[1].admittance_mass_kg, 8000.0 / (62.5 * 62.5));
+
+  replay::ReplayRequest r = request_for(recorded, tmp.path() / "out");
+  r.resimulate = true;
+  const replay::ReplayResult res = replay::run_replay(r);
+  EXPECT_EQ(res.summary.outcome, "completed");
+  for (const auto& f : fs::directory_iterator(fs::path(recorded) / "csv"))
+    EXPECT_TRUE(same_csv(recorded, res.summary.session_dir, f.path().stem().c_str())) << f.path().filename();
+  EXPECT_TRUE(slurp(fs::path(recorded) / "events.lcmlog") == slurp(fs::path(res.summary.session_dir) / "events.lcmlog"));
 }
 
 // --no-csv: the same log, no csv/ folder, a manifest that says so, and the
