@@ -183,6 +183,47 @@ TEST(Replay, TheRecordedGainsAreAppliedFromTheStartAndAtEveryChange) {
   EXPECT_TRUE(slurp(fs::path(recorded) / "events.lcmlog") == slurp(fs::path(res.summary.session_dir) / "events.lcmlog"));
 }
 
+// A log whose starting gains the controller would refuse (hand-edited or
+// damaged): refused before anything runs, naming the log, channel and gain.
+TEST(Replay, RefusesRecordedGainsTheControllerWouldRefuse) {
+  TempDir tmp("bws-replay-badgains");
+  const std::string recorded = record(tmp.path() / "rec", session::Strategy::ConstantBws, 6.0);
+  const fs::path bad = tmp.path() / "bad";
+  fs::create_directories(bad);
+  {
+    lcm::LogFile in(recorded + "/events.lcmlog", "r");
+    lcm::LogFile out((bad / "events.lcmlog").string(), "w");
+    ASSERT_TRUE(in.good() && out.good());
+    int edited = 0;
+    while (const lcm::LogEvent* ev = in.readNextEvent()) {
+      lcm::LogEvent copy = *ev;
+      std::vector<uint8_t> buf;
+      if (ev->channel == "BWS_GAINS") {
+        controller_gains_t g{};
+        ASSERT_GT(g.decode(ev->data, 0, ev->datalen), 0);
+        g.admittance_mass_kg = -1.0;
+        buf.resize(static_cast<size_t>(g.getEncodedSize()));
+        g.encode(buf.data(), 0, static_cast<int>(buf.size()));
+        copy.data = buf.data();
+        copy.datalen = static_cast<int32_t>(buf.size());
+        ++edited;
+      }
+      ASSERT_EQ(out.writeEvent(&copy), 0);
+    }
+    ASSERT_EQ(edited, 1);
+  }
+  fs::copy_file(fs::path(recorded) / "manifest.json", bad / "manifest.json");
+  try {
+    replay::run_replay(request_for(bad.string(), tmp.path() / "out"));
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr((bad / "events.lcmlog").string() +
+                                    ": the session's starting gains (BWS_GAINS) are refused: "));
+    EXPECT_THAT(e.what(), HasSubstr("admittance_mass_kg"));
+  }
+  EXPECT_FALSE(fs::exists(tmp.path() / "out")) << "refused before a session folder was made";
+}
+
 // --no-csv: the same log, no csv/ folder, a manifest that says so, and the
 // CSV files `bws export` makes from it are the ones the replay would have written.
 TEST(Replay, WithoutCsvTheLogIsTheSameAndExportWritesTheSameFiles) {
