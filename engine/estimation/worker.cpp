@@ -1,5 +1,7 @@
 #include "estimation/worker.hpp"
 
+#include "core/thread_role.hpp"
+
 #include <chrono>
 
 namespace bws::estimation {
@@ -43,6 +45,7 @@ uint64_t EstimatorWorker::submit(const float* features, int64_t cycle) {
 }
 
 void EstimatorWorker::run() {
+  yield_to_control(kEstimatorPriority);  // core/thread_role.hpp: the control thread comes first
   std::vector<float> x(n_in_);
   Prediction work = make_prediction();
   uint64_t done = 0;

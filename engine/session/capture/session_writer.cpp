@@ -14,6 +14,7 @@
 #include <thread>
 #include <utility>
 
+#include "core/thread_role.hpp"
 #include "session/capture/atomic_file.hpp"
 #include "session/capture/session_id.hpp"
 
@@ -93,6 +94,7 @@ class SessionWriter::Syncer {
 
  private:
   void run() {
+    yield_to_control(kCapturePriority);  // core/thread_role.hpp: the control thread comes first
     std::unique_lock<std::mutex> lock(mutex_);
     std::vector<std::pair<int, std::string>> files;
     for (;;) {

@@ -1,5 +1,7 @@
 #include "session/control/publisher.hpp"
 
+#include "core/thread_role.hpp"
+
 #include <lcm/lcm-cpp.hpp>
 
 #include <chrono>
@@ -56,6 +58,7 @@ void Publisher::run() {
   // wake-ups alone on the build machine (tests/bench/capture/bench_capture_overhead),
   // 5 ms a fifth of that. The ring holds seconds of messages.
   constexpr auto kPollInterval = std::chrono::milliseconds(5);
+  yield_to_control(kCapturePriority);  // core/thread_role.hpp: the control thread comes first
   while (running_.load(std::memory_order_acquire)) {
     drain();
     ring_.wait_for_messages(kPollInterval);  // a batch producer waiting for space wakes it

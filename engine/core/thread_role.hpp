@@ -1,0 +1,36 @@
+#pragma once
+// Worker threads (the LSTM estimator, the capture publisher and its fsync
+// thread) yield the CPU to the control thread. Two cores carry the control
+// loop, the workers and whatever else the machine runs, and a worker that
+// competes at the control thread's own priority delays ticks: under
+// SCHED_FIFO a 0.3 ms LSTM prediction at the same priority is a 0.3 ms late
+// tick when both want the same core.
+//
+// A worker calls yield_to_control() on itself as it starts:
+//   - when it inherited SCHED_FIFO or SCHED_RR (the process was started
+//     real time: chrt, a systemd unit, bench_loop --fifo), it keeps the
+//     policy `levels_below` priority levels under the inherited one (at
+//     least the policy's minimum), so the control thread always preempts it
+//     and it still preempts ordinary processes;
+//   - under SCHED_OTHER it raises its own nice value by `nice_increment`
+//     (per thread on Linux).
+// Never fails a session: a refused change leaves the thread as it was.
+
+namespace bws {
+
+struct WorkerPriority {
+  int levels_below;    // real-time priority levels under the control thread
+  int nice_increment;  // nice steps above the control thread otherwise
+};
+
+// The roles (docs/faults.md "Loop"): the estimator must deliver within the
+// paper's 10 ms of a cycle end, so it sits just under the control thread;
+// capture only has to stay within its 100 ms bound.
+inline constexpr WorkerPriority kEstimatorPriority{5, 2};
+inline constexpr WorkerPriority kCapturePriority{10, 4};
+
+// Returns a short description of what it did ("SCHED_FIFO 75", "nice 4",
+// or why nothing changed), for logs and tests.
+const char* yield_to_control(WorkerPriority priority);
+
+}  // namespace bws
