@@ -159,16 +159,31 @@ void LiftSession::set_gains(const motion::ControllerGains& gains) {
   publish_gains();
 }
 
+namespace {
+// The gains BWS_GAINS carries, one table for both directions and the
+// comparison, so the message and the controller cannot drift apart.
+struct GainField {
+  double motion::ControllerGains::*gains;
+  double controller_gains_t::*message;
+};
+constexpr GainField kGainFields[] = {
+    {&motion::ControllerGains::harness_stiffness_npm, &controller_gains_t::harness_stiffness_npm},
+    {&motion::ControllerGains::admittance_mass_kg, &controller_gains_t::admittance_mass_kg},
+    {&motion::ControllerGains::admittance_damping_nspm, &controller_gains_t::admittance_damping_nspm},
+    {&motion::ControllerGains::force_filter_hz, &controller_gains_t::force_filter_hz},
+    {&motion::ControllerGains::tracking_gain, &controller_gains_t::tracking_gain_per_s},
+    {&motion::ControllerGains::beta_rate_per_s, &controller_gains_t::beta_rate_per_s},
+    {&motion::ControllerGains::ratio_rate_per_s, &controller_gains_t::ratio_rate_per_s},
+};
+}  // namespace
+
 // Only when they changed: a replay re-applies the recorded gains, and must
 // not record them twice.
 void LiftSession::publish_gains() {
   const controller_gains_t m = gains_message(loop_->controller().gains(), now_us_);
-  const controller_gains_t& p = last_gains_;
-  if (gains_published_ && m.harness_stiffness_npm == p.harness_stiffness_npm &&
-      m.admittance_mass_kg == p.admittance_mass_kg && m.admittance_damping_nspm == p.admittance_damping_nspm &&
-      m.force_filter_hz == p.force_filter_hz && m.tracking_gain_per_s == p.tracking_gain_per_s &&
-      m.beta_rate_per_s == p.beta_rate_per_s && m.ratio_rate_per_s == p.ratio_rate_per_s)
-    return;
+  bool same = gains_published_;
+  for (const GainField& f : kGainFields) same = same && m.*f.message == last_gains_.*f.message;
+  if (same) return;
   last_gains_ = m;
   gains_published_ = true;
   ring_.push(m);
@@ -177,24 +192,12 @@ void LiftSession::publish_gains() {
 controller_gains_t gains_message(const motion::ControllerGains& g, int64_t utime) {
   controller_gains_t m{};
   m.utime = utime;
-  m.harness_stiffness_npm = g.harness_stiffness_npm;
-  m.admittance_mass_kg = g.admittance_mass_kg;
-  m.admittance_damping_nspm = g.admittance_damping_nspm;
-  m.force_filter_hz = g.force_filter_hz;
-  m.tracking_gain_per_s = g.tracking_gain;
-  m.beta_rate_per_s = g.beta_rate_per_s;
-  m.ratio_rate_per_s = g.ratio_rate_per_s;
+  for (const GainField& f : kGainFields) m.*f.message = g.*f.gains;
   return m;
 }
 
 motion::ControllerGains with_recorded_gains(motion::ControllerGains g, const controller_gains_t& m) {
-  g.harness_stiffness_npm = m.harness_stiffness_npm;
-  g.admittance_mass_kg = m.admittance_mass_kg;
-  g.admittance_damping_nspm = m.admittance_damping_nspm;
-  g.force_filter_hz = m.force_filter_hz;
-  g.tracking_gain = m.tracking_gain_per_s;
-  g.beta_rate_per_s = m.beta_rate_per_s;
-  g.ratio_rate_per_s = m.ratio_rate_per_s;
+  for (const GainField& f : kGainFields) g.*f.gains = m.*f.message;
   return g;
 }
 
