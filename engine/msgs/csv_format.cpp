@@ -19,7 +19,6 @@ void RowWriter::grow(std::size_t bytes) {
   const std::size_t at = static_cast<std::size_t>(p_ - out_.data());
   out_.resize(out_.size() + bytes);
   p_ = out_.data() + at;
-  end_ = out_.data() + out_.size();
 }
 
 void RowWriter::text(const std::string& s) {

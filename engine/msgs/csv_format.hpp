@@ -34,10 +34,10 @@ inline constexpr std::size_t kMaxDoubleChars = 24, kMaxFloatChars = 15, kMaxIntC
 // written (the newline is written by end_line()).
 class RowWriter {
  public:
-  RowWriter(std::string& out, std::size_t max_numeric_bytes) : out_(out), start_(out.size()) {
-    out_.resize(start_ + max_numeric_bytes);
-    p_ = out_.data() + start_;
-    end_ = out_.data() + out_.size();
+  RowWriter(std::string& out, std::size_t max_numeric_bytes) : out_(out) {
+    const std::size_t start = out_.size();
+    out_.resize(start + max_numeric_bytes);
+    p_ = out_.data() + start;
   }
   ~RowWriter() { out_.resize(static_cast<std::size_t>(p_ - out_.data())); }
   RowWriter(const RowWriter&) = delete;
@@ -62,9 +62,7 @@ class RowWriter {
   void grow(std::size_t bytes);
 
   std::string& out_;
-  std::size_t start_;
   char* p_ = nullptr;
-  char* end_ = nullptr;
 };
 
 }  // namespace csv

@@ -26,7 +26,6 @@ class UnixAddress {
 
   const sockaddr* get() const { return reinterpret_cast<const sockaddr*>(&addr_); }
   socklen_t size() const { return sizeof addr_; }
-  bool via_directory() const { return dir_fd_ >= 0; }  // the path was too long to use directly
 
  private:
   sockaddr_un addr_{};
