@@ -164,6 +164,18 @@ void gait_rows(std::string& out, const json& v) {
   }
 }
 
+void gains_rows(std::string& out, const json& v) {
+  const json& g = v["gains"];
+  if (g.is_null()) {
+    line(out, "GAINS     - (no BWS_GAINS yet)");
+    return;
+  }
+  line(out, "GAINS     since %s  k %s N/m  admittance %s rad/s, damping %s  tracking %s /s  rates beta %s r %s /s",
+       clock_of(g, "t_s").c_str(), f(g, "harness_stiffness_npm", "%.0f").c_str(),
+       f(g, "admittance_bandwidth_rad_s", "%.1f").c_str(), f(g, "admittance_damping_ratio").c_str(),
+       f(g, "tracking_gain_per_s", "%.1f").c_str(), f(g, "beta_rate_per_s").c_str(), f(g, "ratio_rate_per_s").c_str());
+}
+
 void loop_rows(std::string& out, const json& v) {
   const json& l = v["loop"];
   if (l.is_null()) {
@@ -203,6 +215,7 @@ std::string render_table(const json& v) {
   force_belt_protocol_rows(out, v);
   imu_rows(out, v);
   gait_rows(out, v);
+  gains_rows(out, v);
   loop_rows(out, v);
   channel_rows(out, v);
   return out;

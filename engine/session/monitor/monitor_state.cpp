@@ -191,6 +191,7 @@ bool MonitorState::feed(const std::string& channel, const void* data, size_t siz
       {channels::BWS_GAIT_CYCLE, &decode_into<gait_cycle_t>},
       {channels::BWS_COM_PREDICTION, &decode_into<com_prediction_t>},
       {channels::BWS_LOOP, &decode_into<loop_stats_t>},
+      {channels::BWS_GAINS, &decode_into<controller_gains_t>},
   };
   const auto it = kDecoders.find(channel);
   if (it != kDecoders.end()) {
@@ -298,6 +299,12 @@ void MonitorState::feed(const loop_stats_t& m, double recv_s) {
   note(channels::BWS_LOOP, recv_s);
   clock(m.utime);
   loop_ = m;
+}
+
+void MonitorState::feed(const controller_gains_t& m, double recv_s) {
+  note(channels::BWS_GAINS, recv_s);
+  clock(m.utime);
+  gains_ = m;
 }
 
 // ---------------------------------------------------------------- reading
@@ -432,6 +439,22 @@ nlohmann::json MonitorState::to_json(double now_s) const {
                            {"tick_max_us", loop_->tick_max_us},     {"ring_dropped", loop_->ring_dropped},
                            {"ring_high_water", loop_->ring_high_water}, {"ring_capacity", loop_->ring_capacity}}
                     : json();
+
+  // The admittance as the console tunes it: w_n = sqrt(k / M), zeta = D w_n / (2 k).
+  if (gains_) {
+    const controller_gains_t& g = *gains_;
+    const double wn = std::sqrt(g.harness_stiffness_npm / g.admittance_mass_kg);
+    j["gains"] = {{"t_s", secs(g.utime)},
+                  {"harness_stiffness_npm", g.harness_stiffness_npm},
+                  {"admittance_bandwidth_rad_s", wn},
+                  {"admittance_damping_ratio", g.admittance_damping_nspm * wn / (2.0 * g.harness_stiffness_npm)},
+                  {"tracking_gain_per_s", g.tracking_gain_per_s},
+                  {"beta_rate_per_s", g.beta_rate_per_s},
+                  {"ratio_rate_per_s", g.ratio_rate_per_s},
+                  {"force_filter_hz", g.force_filter_hz}};
+  } else {
+    j["gains"] = json();
+  }
 
   j["channels"] = json::array();
   for (const auto& [name, c] : channels_) {

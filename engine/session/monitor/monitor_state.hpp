@@ -17,6 +17,7 @@
 // own time.
 
 #include "bws/com_prediction_t.hpp"
+#include "bws/controller_gains_t.hpp"
 #include "bws/gait_cycle_t.hpp"
 #include "bws/harness_force_t.hpp"
 #include "bws/imu_sample_t.hpp"
@@ -92,6 +93,7 @@ class MonitorState {
   void feed(const gait_cycle_t& m, double recv_s);
   void feed(const com_prediction_t& m, double recv_s);
   void feed(const loop_stats_t& m, double recv_s);
+  void feed(const controller_gains_t& m, double recv_s);
 
   int64_t messages() const { return messages_; }
 
@@ -146,6 +148,7 @@ class MonitorState {
   std::optional<com_prediction_t> prediction_;
   std::optional<double> prediction_actual_s_;  // duration of the predicted cycle, once it closed
   std::optional<loop_stats_t> loop_;
+  std::optional<controller_gains_t> gains_;  // the gains in force (a console tuning shows here)
 };
 
 }  // namespace bws::monitor

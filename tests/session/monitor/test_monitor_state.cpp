@@ -275,6 +275,31 @@ TEST(MonitorState, LiftBeltProtocolAndForceBandAreShown) {
   EXPECT_FALSE(st.to_json(0.2)["force"]["in_band"].get<bool>());
 }
 
+// The gains in force, in the console's terms (bandwidth and damping ratio
+// of the admittance), from the raw BWS_GAINS payload.
+TEST(MonitorState, TheGainsInForceAreShownAsTheConsoleTunesThem) {
+  MonitorState st;
+  EXPECT_THAT(st.render(0.0), HasSubstr("GAINS     - (no BWS_GAINS yet)"));
+  controller_gains_t g{};
+  g.utime = 6'000'000;
+  g.harness_stiffness_npm = 8000.0;
+  g.admittance_mass_kg = 8000.0 / (62.5 * 62.5);
+  g.admittance_damping_nspm = 2.0 * 0.7 * 8000.0 / 62.5;
+  g.force_filter_hz = 25.0;
+  g.tracking_gain_per_s = 20.0;
+  g.beta_rate_per_s = 0.5;
+  g.ratio_rate_per_s = 0.2;
+  std::vector<uint8_t> buf(static_cast<size_t>(g.getEncodedSize()));
+  g.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  ASSERT_TRUE(st.feed("BWS_GAINS", buf.data(), buf.size(), 0.1));
+  const nlohmann::json j = st.to_json(0.2)["gains"];
+  EXPECT_NEAR(j["admittance_bandwidth_rad_s"].get<double>(), 62.5, 1e-9);
+  EXPECT_NEAR(j["admittance_damping_ratio"].get<double>(), 0.7, 1e-12);
+  EXPECT_EQ(j["t_s"].get<double>(), 6.0);
+  EXPECT_THAT(st.render(0.2), HasSubstr("GAINS     since 00:06.0  k 8000 N/m  admittance 62.5 rad/s, damping 0.70  "
+                                        "tracking 20.0 /s  rates beta 0.50 r 0.20 /s"));
+}
+
 TEST(MonitorState, GaitCyclePerSideAndThePredictionAgainstTheCycleItPredicted) {
   MonitorState st;
   com_prediction_t p{};
