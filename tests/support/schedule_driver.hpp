@@ -3,6 +3,8 @@
 // fixed session times, finished at finish_s. Subclasses observe every sample
 // (observe()), e.g. to record the plant's truth.
 
+#include "hardware/sim/sim_rig.hpp"
+#include "session/simulation/lift_session.hpp"
 #include "session/simulation/session_driver.hpp"
 
 #include <functional>
@@ -11,6 +13,18 @@
 #include <vector>
 
 namespace bws::test {
+
+// The lift of these sessions: the simulated rig, a strategy, r and scheduled
+// faults ("name@seconds", as `bws simulate --fault`).
+inline session::LiftSessionOptions sim_rig_lift(session::Strategy strategy, double support_ratio,
+                                                const std::vector<std::string>& faults = {}) {
+  session::LiftSessionOptions lift;
+  lift.strategy = strategy;
+  lift.support_ratio = support_ratio;
+  lift.make_plant = sim::make_sim_rig;
+  for (const auto& f : faults) lift.faults.push_back(session::parse_scheduled_fault(f));
+  return lift;
+}
 
 struct ScheduledRequest {
   double t_s;

@@ -46,12 +46,7 @@ nlohmann::json run(const std::string& out_dir, uint64_t seed, session::Strategy 
   sim.seed = seed;
   sim.out_dir = out_dir;
   sim.model_path = model;
-  session::LiftSessionOptions lift;
-  lift.strategy = strategy;
-  lift.support_ratio = r;
-  lift.make_plant = sim::make_sim_rig;
-  for (const auto& f : faults) lift.faults.push_back(session::parse_scheduled_fault(f));
-  sim.lift = lift;
+  sim.lift = test::sim_rig_lift(strategy, r, faults);
   ScheduleDriver driver(std::move(steps), 12.0);
   sim.driver = &driver;
   SimClock clock;

@@ -121,12 +121,7 @@ MoveRun run_session(Strategy strategy, double r, std::vector<Step> steps, double
   sim.seed = seed;
   sim.out_dir = out.path().string();
   if (model) sim.model_path = BWS_DEFAULT_MODEL;
-  session::LiftSessionOptions lift;
-  lift.strategy = strategy;
-  lift.support_ratio = r;
-  lift.make_plant = sim::make_sim_rig;
-  for (const auto& f : faults) lift.faults.push_back(session::parse_scheduled_fault(f));
-  sim.lift = lift;
+  sim.lift = test::sim_rig_lift(strategy, r, faults);
   TruthRecorder driver(std::move(steps), finish_s);
   sim.driver = &driver;
   SimClock clock;
@@ -137,7 +132,7 @@ MoveRun run_session(Strategy strategy, double r, std::vector<Step> steps, double
   run.truth = driver.truth;
   run.height_offset = driver.height_offset;
   run.duration_s = summary.duration_s;
-  run.device = lift.device;
+  run.device = sim.lift->device;
   lcm::LogFile log(summary.session_dir + "/events.lcmlog", "r");
   if (!log.good()) throw Error("cannot open the session log");
   while (const lcm::LogEvent* e = log.readNextEvent()) {

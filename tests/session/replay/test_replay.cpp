@@ -157,11 +157,8 @@ TEST(Replay, TheRecordedGainsAreAppliedFromTheStartAndAtEveryChange) {
   o.out_dir = (tmp.path() / "rec").string();
   o.model_path = BWS_DEFAULT_MODEL;
   o.driver = &driver;
-  session::LiftSessionOptions lift;
-  lift.strategy = session::Strategy::ConstantBws;
-  lift.support_ratio = 0.3;
+  session::LiftSessionOptions lift = test::sim_rig_lift(session::Strategy::ConstantBws, 0.3);
   lift.gains = start;
-  lift.make_plant = sim::make_sim_rig;
   o.lift = lift;
   SimClock clock;
   const std::string recorded = session::run_simulation(o, clock, kStartUtc).session_dir;
