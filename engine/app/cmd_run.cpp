@@ -87,6 +87,7 @@ struct ProtocolRun {
   bool clinic = false;
   lua::ModuleVerifier verifier;
   bool realtime = false;      // pace on the wall clock (default: as fast as possible)
+  double stall_limit_s = 10.0;  // a script inside one call this long (wall) is stopped
   bool console = false;       // also drive the session from `bws console`
   std::string console_path;   // "" = SESSION_DIR/console.sock
 };
@@ -129,6 +130,10 @@ ProtocolResult run_protocol(const ProtocolRun& p) {
   so.subject = script_subject(p.subject);
   so.clinic = p.clinic;
   so.recalibration_s = p.recalibration_s;
+  // In real time the control loop never waits for the script (a stuck one
+  // goes silent and the supervisor holds); a batch run waits for every step.
+  so.pacing = p.realtime ? session::ScriptPacing::Free : session::ScriptPacing::Lockstep;
+  so.stall_limit_s = p.stall_limit_s;
   so.sandbox.verifier = p.verifier;
   session::ScriptSession script(so);
   o.driver = &script;
@@ -169,6 +174,8 @@ std::vector<OptionSpec> common_options() {
       {"model", "PATH", "CoM-height LSTM for VCHA and the blend", BWS_DEFAULT_MODEL},
       {"gains", "GAINS.json", "controller gains from `bws identify`", ""},
       {"seed", "N", "seed of every random draw", "1"},
+      {"script-stall-limit", "S", "stop the protocol as failed when it has been inside one step or callback for this "
+                                  "long (wall time; only a library call can take that long)", "10"},
   };
 }
 
@@ -181,6 +188,7 @@ void fill_common(const Args& args, ProtocolRun& p) {
   const long seed = args.integer("seed");
   if (seed < 0) throw UsageError(args.command() + ": --seed must be >= 0, got " + args.str("seed"));
   p.seed = static_cast<uint64_t>(seed);
+  p.stall_limit_s = args.number_in("script-stall-limit", 0.1, 3600.0);
 }
 
 void print_phases(const nlohmann::json& report) {

@@ -1,7 +1,8 @@
 #pragma once
-// Worker threads (the LSTM estimator, the capture publisher and its fsync
-// thread) yield the CPU to the control thread. Two cores carry the control
-// loop, the workers and whatever else the machine runs, and a worker that
+// Worker threads (the LSTM estimator, the protocol script in real-time runs,
+// the capture publisher and its fsync thread) yield the CPU to the control
+// thread. Two cores carry the control loop, the workers and whatever else the
+// machine runs, and a worker that
 // competes at the control thread's own priority delays ticks: under
 // SCHED_FIFO a 0.3 ms LSTM prediction at the same priority is a 0.3 ms late
 // tick when both want the same core.
@@ -25,8 +26,11 @@ struct WorkerPriority {
 
 // The roles (docs/faults.md "Loop"): the estimator must deliver within the
 // paper's 10 ms of a cycle end, so it sits just under the control thread;
-// capture only has to stay within its 100 ms bound.
+// the protocol script must answer within the supervisor's script watchdog
+// (50 ms by default) but does nothing in a tick's time; capture only has to
+// stay within its 100 ms bound.
 inline constexpr WorkerPriority kEstimatorPriority{5, 2};
+inline constexpr WorkerPriority kScriptPriority{7, 3};
 inline constexpr WorkerPriority kCapturePriority{10, 4};
 
 // Returns a short description of what it did ("SCHED_FIFO 75", "nice 4",

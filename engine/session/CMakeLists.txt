@@ -12,7 +12,7 @@ target_include_directories(bws_simulation PUBLIC ${PROJECT_SOURCE_DIR}/engine)
 target_link_libraries(bws_simulation PUBLIC bws_lift_loop bws_subject bws_kinematics bws_estimation bws_capture bws_control bws_msgs bws_core)
 
 # protocol: a Lua protocol script driving a simulated session (`bws run --sim`, `bws check`).
-add_library(bws_protocol_session protocol/script_session.cpp)
+add_library(bws_protocol_session protocol/script_session.cpp protocol/script_thread.cpp)
 target_include_directories(bws_protocol_session PUBLIC ${PROJECT_SOURCE_DIR}/engine)
 target_link_libraries(bws_protocol_session PUBLIC bws_simulation bws_lua_engine bws_supervisor)
 

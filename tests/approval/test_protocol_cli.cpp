@@ -19,11 +19,6 @@ fs::path source_dir() {
   return src ? fs::path(src) : fs::path(".");
 }
 
-void write(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary) << text;
-}
-
 // A repository with one protocol requiring one module, and the test key.
 fs::path make_repo(const std::string& name) {
   const fs::path root = fresh_dir(name);

@@ -4,6 +4,10 @@ foreach(t test_cli test_estimation_cli test_lift_cli test_run_cli test_sessions_
   target_compile_definitions(${t} PRIVATE BWS_BINARY="$<TARGET_FILE:bws>")
   add_dependencies(${t} bws)
 endforeach()
+# A real-time session whose assertions are about the script thread: alone.
+bws_add_test(test_run_realtime_cli SERIAL SOURCES test_run_realtime_cli.cpp LIBS bws_core)
+target_compile_definitions(test_run_realtime_cli PRIVATE BWS_BINARY="$<TARGET_FILE:bws>")
+add_dependencies(test_run_realtime_cli bws)
 
 # Inbound LCM never commands the lift: the same seeded session is byte-identical
 # with and without a flood of every message type on its live udpm bus.

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -53,6 +54,29 @@ inline std::string slurp(const fs::path& p) {
   std::stringstream ss;
   ss << f.rdbuf();
   return ss.str();
+}
+
+inline fs::path write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+// Rows of a session CSV (header skipped), split on commas (no quoting: for
+// columns before any free text).
+inline std::vector<std::vector<std::string>> rows(const fs::path& csv) {
+  std::vector<std::vector<std::string>> out;
+  std::istringstream in(slurp(csv));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    out.push_back(cells);
+  }
+  return out;
 }
 
 inline fs::path fresh_dir(const std::string& name) {

@@ -12,12 +12,6 @@ namespace {
 using namespace bws_cli;
 using ::testing::HasSubstr;
 
-fs::path write(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary) << text;
-  return p;
-}
-
 int count_mode(const fs::path& session, int mode) {
   std::istringstream in(slurp(session / "csv" / "BWS_LIFT_CMD.csv"));
   std::string line;

@@ -19,31 +19,15 @@ namespace {
 
 fs::path source_dir() { return fs::path(std::getenv("BWS_SOURCE_DIR")); }
 
-fs::path write(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary) << text;
-  return p;
-}
-
-// Rows of a session CSV (header skipped), split on commas.
-std::vector<std::vector<std::string>> rows(const fs::path& csv) {
-  std::vector<std::vector<std::string>> out;
-  std::istringstream in(slurp(csv));
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) cells.push_back(c);
-    out.push_back(cells);
-  }
-  return out;
-}
-
 // Walks two seconds after the standing calibration, then does `body`.
 std::string protocol_after_walking(const std::string& body) {
   return "bws.protocol.phase(\"walk\")\nbws.treadmill.set_speed(0.8, 0.2)\nbws.wait.seconds(2)\n" + body;
+}
+
+// A library call the instruction budget cannot interrupt: a string pattern
+// that backtracks, O(n^4): about 0.7 s for n = 100 and 25 s for n = 200 here.
+std::string slow_library_call(int n) {
+  return "string.find(string.rep('a', " + std::to_string(n) + "), string.rep('a-', 4) .. 'b')\n";
 }
 
 }  // namespace
@@ -240,4 +224,40 @@ TEST(RunCli, ClinicModeRunsOnlyAnApprovedUnchangedProtocol) {
   r = run(run_clinic);
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_THAT(r.err, HasSubstr("clinic mode refuses"));
+}
+
+TEST(RunCli, InABatchRunTheSessionWaitsForASlowScriptCall) {
+  // As fast as possible the session waits for every script step, so a slow
+  // call costs wall time only: no session time passes and nothing holds.
+  const fs::path dir = fresh_dir("run_slow_call");
+  const fs::path p = write(dir / "slow.lua", protocol_after_walking("bws.capture.mark('before')\n" +
+                                                                     slow_library_call(100) +
+                                                                     "bws.capture.mark('after')\nbws.wait.seconds(1)\n"));
+  const CliResult r = run("run " + p.string() + " --sim --subject " +
+                          (source_dir() / "protocols/subjects/sim-hemi-01.json").string() + " --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path session = last_line(r.out);
+  const nlohmann::json m = nlohmann::json::parse(slurp(session / "manifest.json"));
+  EXPECT_EQ(m["outcome"], "completed");
+  EXPECT_EQ(m["lift"]["final_safety_state"], "normal");
+  long long before_us = -1, after_us = -1;
+  // Columns: utime, phase_index, phase, kind (2 = KIND_MARK), text.
+  for (const auto& row : rows(session / "csv/BWS_PROTOCOL.csv")) {
+    if (row.size() > 4 && row[3] == "2" && row[4] == "before") before_us = std::stoll(row[0]);
+    if (row.size() > 4 && row[3] == "2" && row[4] == "after") after_us = std::stoll(row[0]);
+  }
+  ASSERT_GT(before_us, 0);
+  EXPECT_EQ(after_us, before_us);
+}
+
+TEST(RunCli, AScriptInsideOneCallLongerThanItsStallLimitIsStoppedAsFailed) {
+  const fs::path dir = fresh_dir("run_stalled");
+  const fs::path p = write(dir / "stuck.lua", protocol_after_walking(slow_library_call(200)));
+  CliResult r = run("check " + p.string() + " --script-stall-limit 1");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr(p.string() + ": the script has been inside one call for more than 1 s of wall time "
+                               "and was stopped"));
+  r = run("check " + p.string() + " --script-stall-limit 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--script-stall-limit"));
 }

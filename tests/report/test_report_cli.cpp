@@ -11,10 +11,6 @@
 using namespace bws_cli;
 using ::testing::HasSubstr;
 
-namespace {
-void write(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
-}  // namespace
-
 TEST(ReportCli, UsageErrorsExitTwo) {
   const CliResult none = run("report");
   EXPECT_EQ(none.code, 2);

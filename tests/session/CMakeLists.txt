@@ -1,7 +1,7 @@
 # session tests: capture (the session-folder writer).
 bws_add_test(test_capture SOURCES test_session_writer.cpp LIBS bws_capture)
 add_subdirectory(capture)
-foreach(dir supervisor control lift replay)
+foreach(dir supervisor control lift replay protocol)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

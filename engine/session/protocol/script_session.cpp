@@ -3,6 +3,7 @@
 #include "bws/protocol_event_t.hpp"
 #include "core/error.hpp"
 #include "core/rotation.hpp"
+#include "session/protocol/gated_host.hpp"
 #include "session/supervisor/faults.hpp"
 
 #include <algorithm>
@@ -31,8 +32,29 @@ SessionHostOptions host_options(const ScriptSessionOptions& o) {
 
 }  // namespace
 
+// What the script thread works with. Everything in it is touched by the
+// script thread, or by the session thread under the gate; the status fields
+// are the runner's, published under the gate after every job, so the session
+// thread never reads the runner while the script runs.
+struct ScriptSession::Core {
+  Core(lua::ScriptHost& host, control::SessionGate& gate, std::string protocol, lua::SandboxOptions sb)
+      : gated(host, gate), path(std::move(protocol)), sandbox(std::move(sb)) {}
+  GatedHost gated;
+  const std::string path;  // the protocol file (a copy: the thread may outlive the session)
+  lua::SandboxOptions sandbox;
+  std::unique_ptr<lua::ProtocolRunner> runner;
+  lua::ProtocolRunner::Status status = lua::ProtocolRunner::Status::NotStarted;
+  std::string error;
+};
+
 ScriptSession::ScriptSession(ScriptSessionOptions options) : options_(std::move(options)), host_(host_options(options_)) {}
-ScriptSession::~ScriptSession() = default;
+
+ScriptSession::~ScriptSession() {
+  // A session that ended closed the host already; one cut short by an
+  // exception did not, and its script must not reach it any more.
+  if (core_) core_->gated.close("the session has ended");
+  thread_.reset();
+}
 
 // ---------------------------------------------------------------- driver
 
@@ -41,18 +63,79 @@ void ScriptSession::start(SessionControl& s) {
   host_.attach(s);
   lua::SandboxOptions sb = options_.sandbox;
   sb.seed = s.seed();
-  sb.print = [this](const std::string& line) { host_.log(line); };
-  lua::ScriptHost& host = host_;
-  runner_ = std::make_unique<lua::ProtocolRunner>(host, sb);
+  core_ = std::make_shared<Core>(host_, s.gate(), options_.protocol_path, sb);
+  GatedHost* gated = &core_->gated;
+  core_->sandbox.print = [gated](const std::string& line) { gated->log(line); };
+  thread_ = std::make_unique<ScriptThread>([core = core_, this](const ScriptJob& job) { run_job(*core, job); });
   steps_every_ = std::max(1, static_cast<int>(std::lround(100.0 / kStepHz)));
   if (LiftSession* l = s.lift()) {
     l->watch_script();
     l->script_heartbeat(s.now_us(), true);
   }
-  // Loaded now, so that a script that does not even load stops the session
-  // before the subject walks; its main chunk starts after the standing
-  // calibration (begin()).
-  runner_->start(options_.protocol_path);
+  // Loaded now, in every pacing, so that a script that does not even load
+  // stops the session before the subject walks; its main chunk starts after
+  // the standing calibration (begin()).
+  ScriptJob load;
+  load.kind = ScriptJob::Kind::Load;
+  load.posted_us = s.now_us();
+  thread_->post(load);
+  if (!thread_->wait_idle(s.gate(), options_.stall_limit_s)) stalled(options_.stall_limit_s);
+}
+
+// The script thread. Outside with_gate it touches only `core`: the session
+// (and `this`) may have ended while a job was stuck.
+void ScriptSession::run_job(Core& core, const ScriptJob& job) {
+  std::string thrown;
+  try {
+    switch (job.kind) {
+      case ScriptJob::Kind::Load:
+        core.runner = std::make_unique<lua::ProtocolRunner>(core.gated, core.sandbox);
+        core.runner->start(core.path);
+        break;
+      case ScriptJob::Kind::Step: core.runner->step(job.now_s); break;
+      case ScriptJob::Kind::Cycle: core.runner->deliver_cycle(job.cycle); break;
+      case ScriptJob::Kind::Safety: core.runner->deliver_safety(job.state, job.cause); break;
+    }
+  } catch (const std::exception& e) {
+    thrown = core.path + ": " + e.what();  // the runner keeps script failures itself
+  }
+  // Published under the gate, unless the session has closed the host (it
+  // ended, or stopped this script as stalled): then nothing here is the
+  // session's business any more, and `this` may be gone.
+  core.gated.with_gate([&] {
+    if (!core.runner || !thrown.empty()) {
+      core.status = lua::ProtocolRunner::Status::Error;
+      core.error = thrown.empty() ? core.path + ": the script did not start" : thrown;
+    } else {
+      core.status = core.runner->status();
+      core.error = core.runner->error();
+    }
+    check_health();
+  });
+}
+
+bool ScriptSession::running() const { return core_ && core_->status == lua::ProtocolRunner::Status::Running; }
+
+void ScriptSession::dispatch(const ScriptJob& job) {
+  if (!running()) return;
+  if (!thread_->post(job) && !dropped_reported_) {
+    // Only a script that has stopped answering lets its slots fill; the
+    // supervisor holds the lift for that already. Said once.
+    dropped_reported_ = true;
+    session_->protocol_event(protocol_event_t::KIND_LOG, "",
+                             "the protocol script is behind: its events are being dropped");
+  }
+  if (options_.pacing == ScriptPacing::Lockstep && !thread_->wait_idle(session_->gate(), options_.stall_limit_s))
+    stalled(options_.stall_limit_s);
+}
+
+void ScriptSession::stalled(double for_s) {
+  core_->gated.close("stalled in a library call");
+  core_->status = lua::ProtocolRunner::Status::Error;
+  core_->error = options_.protocol_path + ": the script has been inside one call for more than " +
+                 number_text(for_s) +
+                 " s of wall time and was stopped (a library call, e.g. a string pattern or table.sort on a huge "
+                 "input: the instruction budget cannot interrupt it)";
   check_health();
 }
 
@@ -82,13 +165,23 @@ void ScriptSession::on_sample(SessionControl& s) {
                          " min old (the paper recalibrates every 30 min); stand the subject still for 3 s at the "
                          "next rest");
   }
-  if (begun_ && runner_->status() == lua::ProtocolRunner::Status::Running && samples_ % steps_every_ == 0) {
-    runner_->step(s.now_s());
-    check_health();
+  if (begun_ && running() && samples_ % steps_every_ == 0) {
+    ScriptJob step;
+    step.kind = ScriptJob::Kind::Step;
+    step.posted_us = s.now_us();
+    step.now_s = s.now_s();
+    dispatch(step);
   }
   ++samples_;
-  // The host's heartbeat (the supervisor's script watchdog), every sample.
-  if (LiftSession* l = s.lift()) l->script_heartbeat(s.now_us(), runner_->healthy());
+  if (running() && thread_->running_for_s() > options_.stall_limit_s) stalled(options_.stall_limit_s);
+  // The script's heartbeat (the supervisor's script watchdog), every sample:
+  // now while the script thread keeps up, else when it last did (the
+  // posting time of the oldest job it has not finished).
+  if (LiftSession* l = s.lift()) {
+    const int64_t busy_since = thread_->busy_since_us();
+    l->script_heartbeat(busy_since < 0 ? s.now_us() : busy_since,
+                        core_->status != lua::ProtocolRunner::Status::Error);
+  }
 }
 
 void ScriptSession::on_cycle(SessionControl& s, const kinematics::GaitCycle& c, bool paretic) {
@@ -97,7 +190,10 @@ void ScriptSession::on_cycle(SessionControl& s, const kinematics::GaitCycle& c, 
   ++cycles_total_;
   host_.count_cycle();
   stance_pct_[index(c.side)] = c.stance_pct;
-  lua::CycleEvent e;
+  ScriptJob job;
+  job.kind = ScriptJob::Kind::Cycle;
+  job.posted_us = s.now_us();
+  lua::CycleEvent& e = job.cycle;
   e.index = c.index;
   e.side = side_word(c.side);
   e.paretic = paretic;
@@ -111,34 +207,53 @@ void ScriptSession::on_cycle(SessionControl& s, const kinematics::GaitCycle& c, 
   e.speed_mps = host_.treadmill_speed();
   const double a = stance_pct_[0], b = stance_pct_[1];
   e.stance_symmetry_pct = (a >= 0.0 && b >= 0.0) ? 100.0 * std::abs(a - b) / (0.5 * (a + b)) : std::nan("");
-  runner_->deliver_cycle(e);
-  check_health();
+  dispatch(job);
 }
 
 void ScriptSession::on_safety(SessionControl& s, const safety_state_t& t) {
   session_ = &s;
   host_.set_session(s);
-  runner_->deliver_safety(supervisor::safe_state_name(static_cast<supervisor::SafeState>(t.state)), t.text);
-  check_health();
+  ScriptJob job;
+  job.kind = ScriptJob::Kind::Safety;
+  job.posted_us = s.now_us();
+  job.state = supervisor::safe_state_name(static_cast<supervisor::SafeState>(t.state));
+  job.cause = t.text;
+  dispatch(job);
 }
 
-bool ScriptSession::finished() const { return runner_ && runner_->status() != lua::ProtocolRunner::Status::Running; }
+bool ScriptSession::finished() const { return core_ && core_->status != lua::ProtocolRunner::Status::Running; }
+
+std::string ScriptSession::failure() const {
+  return core_ && core_->status == lua::ProtocolRunner::Status::Error ? "script_error" : "";
+}
 
 void ScriptSession::end(SessionControl& s, const std::string& outcome) {
   session_ = &s;
   host_.set_session(s);
   host_.close_phase();
-  s.protocol_event(protocol_event_t::KIND_LOG, "", "protocol " + std::string(lua::to_string(runner_->status())) +
-                                                        ", session " + outcome);
+  const lua::ProtocolRunner::Status status = core_ ? core_->status : lua::ProtocolRunner::Status::NotStarted;
+  bool stopped = true;
+  if (core_) {
+    core_->gated.close("the session has ended");
+    // A job in progress may be waiting for the gate: let go while it finishes.
+    control::SessionGate::Released waiting(s.gate());
+    stopped = thread_->stop(ScriptThread::kStopWaitS);
+  }
+  if (!stopped)
+    s.protocol_event(protocol_event_t::KIND_LOG, "",
+                     "the protocol script was still inside a library call when the session ended; it is left to "
+                     "finish on its own and can no longer reach the session");
+  s.protocol_event(protocol_event_t::KIND_LOG, "",
+                   "protocol " + std::string(lua::to_string(status)) + ", session " + outcome);
 }
 
 const std::string& ScriptSession::error() const {
   static const std::string none;
-  return runner_ ? runner_->error() : none;
+  return core_ ? core_->error : none;
 }
 
 bool ScriptSession::script_finished() const {
-  return runner_ && runner_->status() == lua::ProtocolRunner::Status::Finished;
+  return core_ && core_->status == lua::ProtocolRunner::Status::Finished;
 }
 
 nlohmann::json ScriptSession::report() const {
@@ -154,9 +269,9 @@ nlohmann::json ScriptSession::report() const {
 }
 
 void ScriptSession::check_health() {
-  if (error_reported_ || runner_->healthy()) return;
+  if (error_reported_ || core_->status != lua::ProtocolRunner::Status::Error) return;
   error_reported_ = true;
-  session_->protocol_event(protocol_event_t::KIND_SCRIPT_ERROR, "", runner_->error());
+  session_->protocol_event(protocol_event_t::KIND_SCRIPT_ERROR, "", core_->error);
   // The supervisor holds the lift (CAUSE_SCRIPT_ERROR) from the next tick.
   if (LiftSession* l = session_->lift()) l->report_script_error(session_->now_us());
 }

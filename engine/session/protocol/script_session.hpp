@@ -14,10 +14,16 @@
 // "file:line: message", the supervisor goes to hold (CAUSE_SCRIPT_ERROR), and
 // the session ends after its rest.
 //
-// The script runs between control ticks on the session thread, stepped at
-// kStepHz of session time, so a batch run is deterministic tick for tick.
+// The script runs on its own thread (script_thread.hpp), stepped at kStepHz
+// of session time, and reaches the session only between control ticks (the
+// session gate). A batch run waits for each step, so it is deterministic tick
+// for tick; a real-time run never waits, so a script stuck in a library call
+// that the instruction hook cannot interrupt stops answering, the
+// supervisor's script watchdog holds the lift (CAUSE_SCRIPT_ERROR, "protocol
+// host silent"), and after stall_limit_s the script is stopped as failed.
 
 #include "lua/protocol_runner.hpp"
+#include "session/protocol/script_thread.hpp"
 #include "session/protocol/session_host.hpp"
 #include "session/simulation/session_driver.hpp"
 
@@ -29,12 +35,23 @@
 
 namespace bws::session {
 
+// How the session waits for its script: Lockstep, for every job before it
+// goes on (batch runs: the same inputs give the same log); Free, never
+// (real-time runs: the control loop keeps its ticks whatever the script does).
+enum class ScriptPacing { Lockstep, Free };
+
 struct ScriptSessionOptions {
   std::string protocol_path;
   lua::SubjectInfo subject;
   bool clinic = false;
   double recalibration_s = 1800.0;  // prompt a recalibration this often (the paper: 30 min)
   lua::SandboxOptions sandbox;  // seed and print are set by the session
+  ScriptPacing pacing = ScriptPacing::Lockstep;
+  // A script inside one step or callback for this long (wall time) is
+  // stopped as failed: a script error, the lift holds, the session rests
+  // and ends. Only a library call can take that long (the instruction
+  // budget bounds Lua code).
+  double stall_limit_s = 10.0;
 };
 
 class ScriptSession final : public SessionDriver {
@@ -51,7 +68,7 @@ class ScriptSession final : public SessionDriver {
   void on_safety(SessionControl& session, const safety_state_t& transition) override;
   bool finished() const override;
   void end(SessionControl& session, const std::string& outcome) override;
-  std::string failure() const override { return runner_ && !runner_->healthy() ? "script_error" : ""; }
+  std::string failure() const override;
 
   // Results.
   const std::string& error() const;  // "file:line: message", "" if the script did not fail
@@ -64,13 +81,22 @@ class ScriptSession final : public SessionDriver {
   SessionHost& host() { return host_; }
 
  private:
+  struct Core;
   bool ready_to_begin(SessionControl& s) const;
+  bool running() const;
+  void run_job(Core& core, const ScriptJob& job);  // the script thread
+  void dispatch(const ScriptJob& job);             // the session thread
+  void stalled(double for_s);  // stop a script stuck in one job: a script error
   void check_health();       // a failed script: report once, hold the lift
 
   ScriptSessionOptions options_;
   SessionHost host_;
   SessionControl* session_ = nullptr;  // valid between start() and end()
-  std::unique_ptr<lua::ProtocolRunner> runner_;
+  // What the script thread uses (its runner, its gated host, the status it
+  // publishes), shared with that thread so that it outlives a stuck job.
+  std::shared_ptr<Core> core_;
+  std::unique_ptr<ScriptThread> thread_;  // after core_ and host_: it ends first
+  bool dropped_reported_ = false;
   bool error_reported_ = false;
   bool begun_ = false;
   double calibrated_at_s_ = 0.0;

@@ -3,7 +3,10 @@
 // (engine/session/protocol) or the console (engine/session/console). The session calls the
 // driver at a low rate (every walker sample, 100 Hz), at every finished gait
 // cycle and at every safety transition, never inside the control tick; the
-// driver acts through SessionControl, which the session implements.
+// driver acts through SessionControl, which the session implements. The calls
+// come on the session thread; a driver may hand the work to a thread of its
+// own (the protocol script does in real time), which then reaches
+// SessionControl under its gate().
 //
 // With a driver the session's length is the driver's: the session runs until
 // finished() (then rests and ends) or until SimulateOptions::duration_s,
@@ -12,6 +15,7 @@
 #include "bws/com_prediction_t.hpp"
 #include "bws/safety_state_t.hpp"
 #include "kinematics/segmentation.hpp"
+#include "session/control/session_gate.hpp"
 #include "session/simulation/lift_session.hpp"
 
 #include <array>
@@ -50,6 +54,10 @@ class SessionControl {
   // BWS_CONSOLE (kind = console_event_t::KIND_*): the console's connections,
   // commands, replies and link losses (engine/session/console).
   virtual void console_event(int8_t kind, const std::string& text) = 0;
+  // The session thread holds it whenever it works and lets go only while it
+  // waits for its next tick: a driver's own thread (the protocol script in
+  // real time) calls this interface only while holding it.
+  virtual control::SessionGate& gate() = 0;
 };
 
 // The BWS_PROTOCOL mark the session makes when its driver has finished and

@@ -30,6 +30,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 namespace bws::session {
@@ -179,6 +180,7 @@ class SimulationRun final : public SessionControl {
   const std::string& session_dir() const override { return writer_.dir(); }
   uint64_t seed() const override { return opt_.seed; }
   LiftSession* lift() override { return lift_.get(); }
+  control::SessionGate& gate() override { return gate_; }
   ImuHealth imu(Segment seg) const override {
     const auto k = static_cast<size_t>(index(seg));
     ImuHealth h;
@@ -595,6 +597,7 @@ class SimulationRun final : public SessionControl {
   }
 
   const SimulateOptions& opt_;
+  control::SessionGate gate_;  // held by the session thread except while it waits for a tick
   std::unique_ptr<SampleSource> own_source_;  // the walker, unless the options bring a source
   SampleSource* source_;
   bool has_truth_ = false;  // the current sample carries the truth
@@ -637,6 +640,9 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
     throw Error("--duration (" + fmt_seconds(options.duration_s) + ") must be longer than the standing window (" +
                 fmt_seconds(options.walker.stand_s) + ")");
   SimulationRun run(options, start_utc);
+  // The session thread works under the gate and lets go of it only while it
+  // waits for the next tick, when a driver's own thread may reach the session.
+  std::lock_guard<control::SessionGate> working(run.gate());
   const int per_sample = run.ticks_per_sample();
   const double control_hz = options.walker.rate_hz * per_sample;
   const int64_t period_ns = static_cast<int64_t>(std::llround(1e9 / control_hz));
@@ -655,7 +661,10 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
   const int64_t stats_every = static_cast<int64_t>(std::llround(control_hz));
   double tick_max_us = 0.0;
   for (int64_t i = 0; i < stop_at; ++i) {
-    if (i > 0) lateness.add(schedule.wait_next());
+    if (i > 0) {
+      control::SessionGate::Released waiting(run.gate());
+      lateness.add(schedule.wait_next());
+    }
     const auto tick_start = options.realtime ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
     const bool capture_lost = run.capture_failed();
     if (!interrupted && (supervisor::shutdown_requested() || capture_lost)) {

@@ -1,5 +1,6 @@
-// ns per simple binding call (bws.clock.now from Lua) and per on_cycle
-// callback delivered by the runner. Run: bench_lua.
+// ns per simple binding call (bws.clock.now from Lua), also through the
+// session gate a real-time protocol's calls take (GatedHost), and per
+// on_cycle callback delivered by the runner. Run: bench_lua.
 
 #include <benchmark/benchmark.h>
 
@@ -9,6 +10,7 @@
 #include "bindings/lua_test_support.hpp"
 #include "lua/api.hpp"
 #include "lua/sandbox.hpp"
+#include "session/protocol/gated_host.hpp"
 
 namespace {
 
@@ -16,8 +18,7 @@ constexpr int kCallsPerRun = 1000;
 
 // A Lua loop of kCallsPerRun calls; the loop's own cost is in the figure
 // (BM_EmptyLuaLoop gives it alone).
-void run_loop(benchmark::State& state, const char* body) {
-  bws::test::FakeHost host;
+void run_loop(benchmark::State& state, const char* body, bws::lua::ScriptHost& host) {
   bws::lua::LuaSandbox sandbox;
   sandbox.set_environment_extension([&](lua_State* L) {
     bws::lua::push_api(L, &host);
@@ -44,8 +45,22 @@ void run_loop(benchmark::State& state, const char* body) {
   state.SetItemsProcessed(state.iterations() * kCallsPerRun);
 }
 
-void BM_ClockNowCall(benchmark::State& state) { run_loop(state, "now()"); }
-void BM_EmptyLuaLoop(benchmark::State& state) { run_loop(state, ""); }
+void BM_ClockNowCall(benchmark::State& state) {
+  bws::test::FakeHost host;
+  run_loop(state, "now()", host);
+}
+void BM_EmptyLuaLoop(benchmark::State& state) {
+  bws::test::FakeHost host;
+  run_loop(state, "", host);
+}
+// The same call from a script on its own thread: an uncontended lock and
+// unlock of the (priority-inheritance) session gate around it.
+void BM_ClockNowCallThroughTheGate(benchmark::State& state) {
+  bws::test::FakeHost host;
+  bws::control::SessionGate gate;
+  bws::session::GatedHost gated(host, gate);
+  run_loop(state, "now()", gated);
+}
 
 void BM_OnCycleCallback(benchmark::State& state) {
   bws::test::TempDir dir{"bws-bench-lua"};
@@ -104,6 +119,7 @@ BENCHMARK_CAPTURE(BM_RunawayLoopStopped, memory_bomb, "local t = {}\nwhile true 
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK(BM_ClockNowCall);
+BENCHMARK(BM_ClockNowCallThroughTheGate);
 BENCHMARK(BM_EmptyLuaLoop);
 BENCHMARK(BM_OnCycleCallback);
 BENCHMARK(BM_MainChunkStep);
