@@ -66,8 +66,16 @@ void LiftLoop::start(int64_t t_us) {
   const motion::MotionState at{lift_fb_.position_m, 0.0, 0.0};
   controller_.reset(at, request_.support_ratio);
   envelope_.reset(at, belt_fb_.speed_mps);
+  belt_demand_mps_ = belt_fb_.speed_mps;
+  belt_slew_mps2_ = config_.device.treadmill.accel_max_mps2;
   next_publish_us_ = t_us;
   inputs_.t_us = t_us;
+}
+
+void LiftLoop::request(const LiftDemand& d) {
+  if (d.treadmill_mps != request_.treadmill_mps)
+    belt_slew_mps2_ = std::abs(d.treadmill_mps - belt_demand_mps_) / config_.belt_request_period_s;
+  request_ = d;
 }
 
 void LiftLoop::follow_plan(const planning::LiftPlan& plan) {
@@ -158,9 +166,20 @@ void LiftLoop::tick(int64_t t_us) {
   controller_.commit(env_);
   if (state != SafeState::Stop) lift_.write({env_.commanded.z, env_.commanded.v, env_.commanded.a});
 
-  const double belt_target = state >= SafeState::Hold ? 0.0 : request_.treadmill_mps;
+  double belt_target = 0.0;  // hold and stop: the belt ramps down at the envelope's limit
+  if (state < SafeState::Hold) {
+    const double step = belt_slew_mps2_ * period_s_;
+    const double to_go = request_.treadmill_mps - belt_demand_mps_;
+    belt_demand_mps_ = std::abs(to_go) <= step ? request_.treadmill_mps : belt_demand_mps_ + std::copysign(step, to_go);
+    belt_target = belt_demand_mps_;
+  }
   const motion::TreadmillEnvelopeResult belt = envelope_.treadmill(belt_target);
   if (state != SafeState::Stop) treadmill_.write(belt.speed_mps);
+  if (state >= SafeState::Hold) {
+    // A resume starts from the belt's speed, toward the request at the limit.
+    belt_demand_mps_ = belt.speed_mps;
+    belt_slew_mps2_ = config_.device.treadmill.accel_max_mps2;
+  }
 
   if (state == SafeState::Normal && !plan_sampler_) score(lift_fb_);
   report_safety(t_us, belt);

@@ -59,6 +59,12 @@ struct LiftLoopConfig {
   motion::ControllerGains gains;  // body mass goes in gains.body_mass_kg
   double publish_rate_hz = 100.0;
   double safety_report_hz = 10.0;
+  // The session steps its belt request at its sample rate (a scripted ramp
+  // arrives as a staircase at 100 Hz). The loop reaches each new request
+  // over one such period, so a ramp reaches the drive as the ramp it is and
+  // the envelope's acceleration limit acts on real steps only (a staircase
+  // had it limiting, and reporting so, for 4 ticks in every 10).
+  double belt_request_period_s = 0.01;
   bool patient_attached = true;
 };
 
@@ -96,7 +102,7 @@ class LiftLoop {
   void start(int64_t t_us);
 
   // ---- from the session, between ticks (same thread) ----
-  void request(const LiftDemand& d) { request_ = d; }
+  void request(const LiftDemand& d);
   const LiftDemand& requested() const { return request_; }
   // A planned move (made off the tick); streamed until it ends, then the
   // requested mode takes over. The plan is copied.
@@ -171,6 +177,8 @@ class LiftLoop {
   int64_t next_publish_us_ = 0;
 
   LiftDemand request_;
+  double belt_demand_mps_ = 0.0;  // moving toward request_.treadmill_mps
+  double belt_slew_mps2_ = 0.0;   // at this rate
   supervisor::SupervisorInputs inputs_;
   bool resume_requested_ = false;
   bool imus_alive_ = false, script_alive_ = true, predictions_alive_ = false;

@@ -3,10 +3,10 @@
 // messages it pushes on the ring — over thousands of ticks in every mode,
 // against the simulated plant. Checked with a counting global operator new.
 #include "core/error.hpp"
-#include "hardware/sim/sim_rig.hpp"
 #include "motion/planning/lift_planner.hpp"
 #include "session/lift/lift_loop.hpp"
 #include "support/counting_allocator.hpp"
+#include "support/loop_rig.hpp"
 
 #include <gtest/gtest.h>
 
@@ -26,50 +26,27 @@ com_prediction_t prediction(int cycle, double height_m) {
 }
 
 TEST(LoopAllocation, TheControlTickAllocatesNothingInAnyMode) {
-  PlantSetup setup;
-  setup.standing_pelvis_m = 0.935;
-  setup.initial_lift_m = 0.935 + setup.device.harness.rest_length_m + 0.01;
-  sim::SimRig rig(setup);
-  control::MessageRing ring(1 << 14, 4096, control::MessageRing::WhenFull::Drop);
-  LiftLoopConfig config;
-  config.device = setup.device;
-  LiftLoop loop(config, rig.lift(), rig.load_cell(), rig.treadmill(), ring);
-  rig.lift().configure();
-  rig.load_cell().configure();
-  rig.treadmill().configure();
-  rig.lift().activate();
-  rig.load_cell().activate();
-  rig.treadmill().activate();
-  loop.assume_imus_alive(true);
-  loop.assume_predictions_alive(true);
+  test::LoopRig r;
   LiftDemand d;
   d.support_ratio = 0.3;
-  loop.request(d);
-  loop.start(0);
+  r.start(d);
+  LiftLoop& loop = r.loop;
+  control::MessageRing& ring = r.ring;
 
   // Everything that may allocate happens before counting: the plan, the predictions.
-  planning::LiftPlanner planner(setup.device);
+  planning::LiftPlanner planner(r.setup.device);
   planning::MoveRequest req;
   req.kind = planning::MoveKind::ParkedToTracking;
-  req.start = {0.0, rig.lift().read().position_m, 0.0, 0.0};
+  req.start = {0.0, r.rig.lift().read().position_m, 0.0, 0.0};
   req.goal = {0.0, req.start.z_m + 0.02, 0.0, 0.0};
-  req.pelvis = planning::PelvisPath::constant(0.0, 6.0, setup.standing_pelvis_m);
+  req.pelvis = planning::PelvisPath::constant(0.0, 6.0, r.setup.standing_pelvis_m);
   loop.follow_plan(planner.plan(req, 7));
 
   const long before = test::g_allocations.load();
-  int64_t t = 0;
-  auto run = [&](int ticks) {
-    for (int i = 0; i < ticks; ++i) {
-      t += 1000;
-      loop.tick(t);
-      rig.advance(1e-3);
-      control::MessageRing::View v;
-      while (ring.peek(v)) ring.release();
-    }
-  };
+  auto run = [&](int ticks) { r.run(ticks); };
   run(3000);  // planned move, then constant BWS
   const long after_force = test::g_allocations.load();
-  loop.on_prediction(prediction(0, 1.70), 3.0, t);  // the trajectory is rebuilt in preallocated slots
+  loop.on_prediction(prediction(0, 1.70), 3.0, r.t_us);  // the trajectory is rebuilt in preallocated slots
   const long after_push = test::g_allocations.load();
   d.mode = motion::LiftMode::Vcha;
   loop.request(d);

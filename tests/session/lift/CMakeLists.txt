@@ -6,3 +6,5 @@ target_compile_definitions(test_lift_faults PRIVATE
 bws_add_test(test_lift_moves SOURCES test_lift_moves.cpp LIBS bws_simulation bws_sim)
 target_compile_definitions(test_lift_moves PRIVATE
   BWS_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/engine/estimation/models/default.bwsm")
+# The lift loop alone on the simulated plant (tests/support/loop_rig.hpp).
+bws_add_test(test_lift_loop SOURCES test_belt_demand.cpp LIBS bws_lift_loop bws_sim)
