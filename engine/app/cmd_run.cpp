@@ -174,8 +174,8 @@ std::vector<OptionSpec> common_options() {
       {"model", "PATH", "CoM-height LSTM for VCHA and the blend", BWS_DEFAULT_MODEL},
       {"gains", "GAINS.json", "controller gains from `bws identify`", ""},
       {"seed", "N", "seed of every random draw", "1"},
-      {"script-stall-limit", "S", "stop the protocol as failed when it has been inside one step or callback for this "
-                                  "long (wall time; only a library call can take that long)", "10"},
+      {"script-stall-limit", "S", "with --realtime: stop the protocol as failed when it has been inside one step or "
+                                  "callback for this long (wall time; only a library call can take that long)", "10"},
   };
 }
 

@@ -25,7 +25,7 @@ std::string protocol_after_walking(const std::string& body) {
 }
 
 // A library call the instruction budget cannot interrupt: a string pattern
-// that backtracks, O(n^4): about 0.7 s for n = 100 and 25 s for n = 200 here.
+// that backtracks, O(n^4): about 0.7 s for n = 100 here.
 std::string slow_library_call(int n) {
   return "string.find(string.rep('a', " + std::to_string(n) + "), string.rep('a-', 4) .. 'b')\n";
 }
@@ -248,16 +248,4 @@ TEST(RunCli, InABatchRunTheSessionWaitsForASlowScriptCall) {
   }
   ASSERT_GT(before_us, 0);
   EXPECT_EQ(after_us, before_us);
-}
-
-TEST(RunCli, AScriptInsideOneCallLongerThanItsStallLimitIsStoppedAsFailed) {
-  const fs::path dir = fresh_dir("run_stalled");
-  const fs::path p = write(dir / "stuck.lua", protocol_after_walking(slow_library_call(200)));
-  CliResult r = run("check " + p.string() + " --script-stall-limit 1");
-  EXPECT_EQ(r.code, 1);
-  EXPECT_THAT(r.err, HasSubstr(p.string() + ": the script has been inside one call for more than 1 s of wall time "
-                               "and was stopped"));
-  r = run("check " + p.string() + " --script-stall-limit 0");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_THAT(r.err, HasSubstr("--script-stall-limit"));
 }

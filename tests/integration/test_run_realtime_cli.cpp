@@ -19,21 +19,29 @@ namespace {
 
 fs::path source_dir() { return fs::path(std::getenv("BWS_SOURCE_DIR")); }
 
+// A library call the instruction budget cannot interrupt: a string pattern
+// that backtracks, O(n^4): about 0.7 s of wall time for n = 100 here, 25 s
+// for n = 200.
+std::string slow_library_call(int n) {
+  return "string.find(string.rep('a', " + std::to_string(n) + "), string.rep('a-', 4) .. 'b')\n";
+}
+
+std::string walk_then(const std::string& body) {
+  return "bws.protocol.phase('walk')\nbws.treadmill.set_speed(0.8, 0.2)\nbws.wait.seconds(2)\n" + body;
+}
+
+CliResult run_realtime(const fs::path& protocol, const fs::path& dir, const std::string& extra = "") {
+  return run("run " + protocol.string() + " --sim --realtime --subject " +
+             (source_dir() / "protocols/subjects/sim-hemi-01.json").string() + " --out " + dir.string() + extra);
+}
+
 }  // namespace
 
 TEST(RunRealtime, AScriptStuckInALibraryCallIsHeldByTheSupervisorWhileTheLoopTicks) {
   const fs::path dir = fresh_dir("run_realtime_stuck");
-  // The call backtracks O(n^4): about 0.7 s of wall time here.
-  const fs::path p = write(dir / "stuck.lua",
-                           "bws.protocol.phase('walk')\n"
-                           "bws.treadmill.set_speed(0.8, 0.2)\n"
-                           "bws.wait.seconds(2)\n"
-                           "bws.capture.mark('before')\n"
-                           "string.find(string.rep('a', 100), string.rep('a-', 4) .. 'b')\n"
-                           "bws.capture.mark('after')\n"
-                           "bws.wait.seconds(1)\n");
-  const CliResult r = run("run " + p.string() + " --sim --realtime --subject " +
-                          (source_dir() / "protocols/subjects/sim-hemi-01.json").string() + " --out " + dir.string());
+  const fs::path p = write(dir / "stuck.lua", walk_then("bws.capture.mark('before')\n" + slow_library_call(100) +
+                                                        "bws.capture.mark('after')\nbws.wait.seconds(1)\n"));
+  const CliResult r = run_realtime(p, dir);
   ASSERT_EQ(r.code, 0) << r.err;
   const fs::path session = last_line(r.out);
   const nlohmann::json m = nlohmann::json::parse(slurp(session / "manifest.json"));
@@ -66,4 +74,23 @@ TEST(RunRealtime, AScriptStuckInALibraryCallIsHeldByTheSupervisorWhileTheLoopTic
   EXPECT_GT(hold_us, before_us);
   EXPECT_LE(hold_us - before_us, 50000 + 2 * 1000) << "hold " << hold_us << " us, call from " << before_us << " us";
   EXPECT_LT(hold_us, after_us);
+}
+
+TEST(RunRealtime, AScriptInsideOneCallLongerThanItsStallLimitIsStoppedAsFailed) {
+  const fs::path dir = fresh_dir("run_realtime_stalled");
+  const fs::path p = write(dir / "stalled.lua", walk_then(slow_library_call(200)));
+  CliResult r = run_realtime(p, dir, " --script-stall-limit 1");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr(p.string() + ": the script has been inside one call for more than 1 s of wall time "
+                               "and was stopped"));
+  const fs::path session = last_line(r.out);
+  const nlohmann::json m = nlohmann::json::parse(slurp(session / "manifest.json"));
+  EXPECT_EQ(m["outcome"], "script_error");
+  EXPECT_EQ(m["lift"]["final_safety_state"], "hold");
+  // The call never returned within the session: the thread was left to it.
+  EXPECT_THAT(slurp(session / "csv/BWS_PROTOCOL.csv"),
+              HasSubstr("the protocol script was still inside a library call when the session ended"));
+  r = run_realtime(p, dir, " --script-stall-limit 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--script-stall-limit"));
 }

@@ -30,8 +30,14 @@ SessionGate::~SessionGate() { pthread_mutex_destroy(&mutex_); }
 
 // Only a programming error fails these (a double lock, an unlock by a
 // thread that does not hold it): always-on invariants, not exceptions.
-void SessionGate::lock() noexcept { BWS_DEMAND(pthread_mutex_lock(&mutex_) == 0); }
+void SessionGate::lock() noexcept {
+  BWS_DEMAND(pthread_mutex_lock(&mutex_) == 0);
+  owner_.store(std::this_thread::get_id(), std::memory_order_relaxed);
+}
 
-void SessionGate::unlock() noexcept { BWS_DEMAND(pthread_mutex_unlock(&mutex_) == 0); }
+void SessionGate::unlock() noexcept {
+  owner_.store(std::thread::id(), std::memory_order_relaxed);
+  BWS_DEMAND(pthread_mutex_unlock(&mutex_) == 0);
+}
 
 }  // namespace bws::control

@@ -16,6 +16,9 @@
 
 #include <pthread.h>
 
+#include <atomic>
+#include <thread>
+
 namespace bws::control {
 
 class SessionGate {
@@ -27,6 +30,9 @@ class SessionGate {
 
   void lock() noexcept;
   void unlock() noexcept;
+  // True on the thread that holds the gate. A batch run steps its script on
+  // the session thread itself, which needs no lock to reach its own state.
+  bool held_here() const noexcept { return owner_.load(std::memory_order_relaxed) == std::this_thread::get_id(); }
 
   // The session thread lets go of the gate for a scope (its wait for the
   // next tick, or its wait for a script job) and takes it back at the end.
@@ -43,6 +49,9 @@ class SessionGate {
 
  private:
   pthread_mutex_t mutex_;
+  // Only the holder writes its own id here, so a thread reads its own id
+  // back only while it holds the gate; relaxed order is enough.
+  std::atomic<std::thread::id> owner_{};
 };
 
 }  // namespace bws::control

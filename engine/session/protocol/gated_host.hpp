@@ -6,8 +6,10 @@
 // without touching the gate or the host: a script that returns from a long
 // library call after its session ended finds nothing left to reach.
 //
-// Threading: calls from the script thread; close() from the session thread
-// while it holds the gate.
+// Threading: calls from the script thread, or from the session thread
+// itself (a batch run steps its script there: it holds the gate already and
+// calls straight through); close() from the session thread while it holds
+// the gate.
 
 #include "core/error.hpp"
 #include "lua/script_host.hpp"
@@ -36,6 +38,10 @@ class GatedHost final : public lua::ScriptHost {
   template <class F>
   bool with_gate(F&& f) {
     if (closed_.load()) return false;
+    if (gate_.held_here()) {
+      f();
+      return true;
+    }
     std::lock_guard<control::SessionGate> hold(gate_);
     if (closed_.load()) return false;  // closed while this call waited for the gate
     f();
@@ -80,6 +86,7 @@ class GatedHost final : public lua::ScriptHost {
   template <class F>
   auto call(F&& f) const -> decltype(f()) {
     if (closed_.load()) refuse();
+    if (gate_.held_here()) return f();
     std::lock_guard<control::SessionGate> hold(gate_);
     if (closed_.load()) refuse();
     return f();

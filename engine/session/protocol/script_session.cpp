@@ -66,7 +66,12 @@ void ScriptSession::start(SessionControl& s) {
   core_ = std::make_shared<Core>(host_, s.gate(), options_.protocol_path, sb);
   GatedHost* gated = &core_->gated;
   core_->sandbox.print = [gated](const std::string& line) { gated->log(line); };
-  thread_ = std::make_unique<ScriptThread>([core = core_, this](const ScriptJob& job) { run_job(*core, job); });
+  // A batch run steps its script on the session thread, as the session
+  // would wait for every job anyway: a thread hand-off per step and per
+  // cycle showed in a replay's profile as futex wake-ups and context
+  // switches. A real-time run gives it its own.
+  if (options_.pacing == ScriptPacing::Free)
+    thread_ = std::make_unique<ScriptThread>([core = core_, this](const ScriptJob& job) { run_job(*core, job); });
   steps_every_ = std::max(1, static_cast<int>(std::lround(100.0 / kStepHz)));
   if (LiftSession* l = s.lift()) {
     l->watch_script();
@@ -78,12 +83,17 @@ void ScriptSession::start(SessionControl& s) {
   ScriptJob load;
   load.kind = ScriptJob::Kind::Load;
   load.posted_us = s.now_us();
-  thread_->post(load);
-  if (!thread_->wait_idle(s.gate(), options_.stall_limit_s)) stalled(options_.stall_limit_s);
+  if (!thread_) {
+    run_job(*core_, load);
+  } else {
+    thread_->post(load);
+    if (!thread_->wait_idle(s.gate(), options_.stall_limit_s)) stalled(options_.stall_limit_s);
+  }
 }
 
-// The script thread. Outside with_gate it touches only `core`: the session
-// (and `this`) may have ended while a job was stuck.
+// The script thread (or the session thread in a batch run). Outside
+// with_gate it touches only `core`: the session (and `this`) may have ended
+// while a job was stuck.
 void ScriptSession::run_job(Core& core, const ScriptJob& job) {
   std::string thrown;
   try {
@@ -118,6 +128,10 @@ bool ScriptSession::running() const { return core_ && core_->status == lua::Prot
 
 void ScriptSession::dispatch(const ScriptJob& job) {
   if (!running()) return;
+  if (!thread_) {
+    run_job(*core_, job);
+    return;
+  }
   if (!thread_->post(job) && !dropped_reported_) {
     // Only a script that has stopped answering lets its slots fill; the
     // supervisor holds the lift for that already. Said once.
@@ -125,8 +139,6 @@ void ScriptSession::dispatch(const ScriptJob& job) {
     session_->protocol_event(protocol_event_t::KIND_LOG, "",
                              "the protocol script is behind: its events are being dropped");
   }
-  if (options_.pacing == ScriptPacing::Lockstep && !thread_->wait_idle(session_->gate(), options_.stall_limit_s))
-    stalled(options_.stall_limit_s);
 }
 
 void ScriptSession::stalled(double for_s) {
@@ -173,12 +185,12 @@ void ScriptSession::on_sample(SessionControl& s) {
     dispatch(step);
   }
   ++samples_;
-  if (running() && thread_->running_for_s() > options_.stall_limit_s) stalled(options_.stall_limit_s);
+  if (thread_ && running() && thread_->running_for_s() > options_.stall_limit_s) stalled(options_.stall_limit_s);
   // The script's heartbeat (the supervisor's script watchdog), every sample:
   // now while the script thread keeps up, else when it last did (the
   // posting time of the oldest job it has not finished).
   if (LiftSession* l = s.lift()) {
-    const int64_t busy_since = thread_->busy_since_us();
+    const int64_t busy_since = thread_ ? thread_->busy_since_us() : -1;
     l->script_heartbeat(busy_since < 0 ? s.now_us() : busy_since,
                         core_->status != lua::ProtocolRunner::Status::Error);
   }
@@ -233,8 +245,8 @@ void ScriptSession::end(SessionControl& s, const std::string& outcome) {
   host_.close_phase();
   const lua::ProtocolRunner::Status status = core_ ? core_->status : lua::ProtocolRunner::Status::NotStarted;
   bool stopped = true;
-  if (core_) {
-    core_->gated.close("the session has ended");
+  if (core_) core_->gated.close("the session has ended");
+  if (thread_) {
     // A job in progress may be waiting for the gate: let go while it finishes.
     control::SessionGate::Released waiting(s.gate());
     stopped = thread_->stop(ScriptThread::kStopWaitS);

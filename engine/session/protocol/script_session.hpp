@@ -14,13 +14,14 @@
 // "file:line: message", the supervisor goes to hold (CAUSE_SCRIPT_ERROR), and
 // the session ends after its rest.
 //
-// The script runs on its own thread (script_thread.hpp), stepped at kStepHz
-// of session time, and reaches the session only between control ticks (the
-// session gate). A batch run waits for each step, so it is deterministic tick
-// for tick; a real-time run never waits, so a script stuck in a library call
-// that the instruction hook cannot interrupt stops answering, the
-// supervisor's script watchdog holds the lift (CAUSE_SCRIPT_ERROR, "protocol
-// host silent"), and after stall_limit_s the script is stopped as failed.
+// The script is stepped at kStepHz of session time and reaches the session
+// only between control ticks. A batch run steps it on the session thread, so
+// it is deterministic tick for tick. A real-time run gives it its own thread
+// (script_thread.hpp) and its calls take the session gate; the session never
+// waits for it, so a script stuck in a library call that the instruction hook
+// cannot interrupt stops answering, the supervisor's script watchdog holds the
+// lift (CAUSE_SCRIPT_ERROR, "protocol host silent"), and after stall_limit_s
+// the script is stopped as failed.
 
 #include "lua/protocol_runner.hpp"
 #include "session/protocol/script_thread.hpp"
@@ -35,9 +36,10 @@
 
 namespace bws::session {
 
-// How the session waits for its script: Lockstep, for every job before it
-// goes on (batch runs: the same inputs give the same log); Free, never
-// (real-time runs: the control loop keeps its ticks whatever the script does).
+// How the session runs its script: Lockstep, on the session thread between
+// ticks (batch runs: the same inputs give the same log); Free, on its own
+// thread, never waited for (real-time runs: the control loop keeps its ticks
+// whatever the script does).
 enum class ScriptPacing { Lockstep, Free };
 
 struct ScriptSessionOptions {
@@ -47,9 +49,9 @@ struct ScriptSessionOptions {
   double recalibration_s = 1800.0;  // prompt a recalibration this often (the paper: 30 min)
   lua::SandboxOptions sandbox;  // seed and print are set by the session
   ScriptPacing pacing = ScriptPacing::Lockstep;
-  // A script inside one step or callback for this long (wall time) is
-  // stopped as failed: a script error, the lift holds, the session rests
-  // and ends. Only a library call can take that long (the instruction
+  // Free pacing: a script inside one step or callback for this long (wall
+  // time) is stopped as failed: a script error, the lift holds, the session
+  // rests and ends. Only a library call can take that long (the instruction
   // budget bounds Lua code).
   double stall_limit_s = 10.0;
 };
@@ -95,7 +97,7 @@ class ScriptSession final : public SessionDriver {
   // What the script thread uses (its runner, its gated host, the status it
   // publishes), shared with that thread so that it outlives a stuck job.
   std::shared_ptr<Core> core_;
-  std::unique_ptr<ScriptThread> thread_;  // after core_ and host_: it ends first
+  std::unique_ptr<ScriptThread> thread_;  // Free pacing only; after core_ and host_: it ends first
   bool dropped_reported_ = false;
   bool error_reported_ = false;
   bool begun_ = false;

@@ -158,6 +158,38 @@ TEST(GatedHost, ACallWaitsWhileTheSessionHoldsTheGate) {
   EXPECT_EQ(seen, 12.5);
 }
 
+TEST(SessionGate, HeldHereIsTrueOnlyOnTheThreadHoldingIt) {
+  control::SessionGate gate;
+  EXPECT_FALSE(gate.held_here());
+  gate.lock();
+  EXPECT_TRUE(gate.held_here());
+  bool elsewhere = true;
+  std::thread other([&] { elsewhere = gate.held_here(); });
+  other.join();
+  EXPECT_FALSE(elsewhere);
+  {
+    control::SessionGate::Released waiting(gate);
+    EXPECT_FALSE(gate.held_here());
+  }
+  EXPECT_TRUE(gate.held_here());
+  gate.unlock();
+  EXPECT_FALSE(gate.held_here());
+}
+
+TEST(GatedHost, OnTheThreadHoldingTheGateACallGoesStraightThrough) {
+  // A batch run steps its script on the session thread, which holds the gate:
+  // taking it again would deadlock.
+  test::FakeHost inner;
+  control::SessionGate gate;
+  GatedHost host(inner, gate);
+  std::lock_guard<control::SessionGate> session(gate);
+  host.mark("between ticks");
+  bool ran = false;
+  EXPECT_TRUE(host.with_gate([&] { ran = true; }));
+  EXPECT_TRUE(ran);
+  EXPECT_THAT(inner.calls, ElementsAre("mark between ticks"));
+}
+
 TEST(GatedHost, AProtocolThroughTheGateMakesTheSameCallsAsWithout) {
   test::TempDir dir("bws-gated");
   const std::string path = test::write_file(
