@@ -45,6 +45,31 @@ TEST(LiftCli, AFaultHoldsTheLiftAndIsRecordedWithItsCause) {
   EXPECT_NE(safety.find("load cell stuck at"), std::string::npos);
 }
 
+TEST(LiftCli, AnImuDropoutSilencesTheSensorsForTheWholeSensingSide) {
+  // Not only the supervisor's view: BWS_IMU records every sample after the
+  // fault as dropped, so the log, its replay and the monitor show the dropout.
+  const fs::path out = fresh_dir("lift_cli_imu_dropout");
+  const CliResult r = run("simulate --lift constant --duration 8 --fault imu_dropout@5 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json m = manifest(r.out);
+  EXPECT_EQ(m["lift"]["final_safety_state"], "degrade");
+  // Columns: utime, ..., status (16th: 1 = STATUS_DROPPED).
+  int before_ok = 0, before_dropped = 0, after_ok = 0, after_dropped = 0;
+  for (const auto& row : rows(fs::path(last_line(r.out)) / "csv" / "BWS_IMU.csv")) {
+    ASSERT_EQ(row.size(), 16u);
+    const bool dropped = row[15] == "1";
+    // The fault is applied at the tick of 5 s: the sample at 5.000 s is still measured.
+    if (std::stoll(row[0]) <= 5000000) (dropped ? before_dropped : before_ok)++;
+    else (dropped ? after_dropped : after_ok)++;
+  }
+  EXPECT_EQ(before_dropped, 0);
+  EXPECT_EQ(before_ok, 5 * 501);  // five sensors, 0 .. 5.00 s at 100 Hz
+  EXPECT_EQ(after_ok, 0);
+  EXPECT_EQ(after_dropped, 5 * 299);
+  const std::string safety = slurp(fs::path(last_line(r.out)) / "csv" / "BWS_SAFETY.csv");
+  EXPECT_NE(safety.find("IMU pelvis stale for 51 ms"), std::string::npos);
+}
+
 TEST(LiftCli, IdentifiedGainsFeedASession) {
   const fs::path out = fresh_dir("lift_cli_identify");
   const std::string gains = (out / "gains.json").string();

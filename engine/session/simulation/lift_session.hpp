@@ -95,6 +95,9 @@ class LiftSession {
   void start(int64_t t_us);
   void on_walker_sample(double t_s, double com_height_m);
   void on_imu_samples(int64_t t_us, const std::array<bool, kNumSegments>& valid);
+  // The injected imu_dropout fault is active: the sensors are silent, for
+  // the session's whole sensing side (BWS_IMU, kinematics), not only here.
+  bool imus_dropped() const { return imus_dropped_; }
   void on_cycle_end(int64_t t_us);
   void on_prediction(const com_prediction_t& prediction, double cycle_start_s, int64_t t_us);
   // One control tick at t_us, then the world advances one period.

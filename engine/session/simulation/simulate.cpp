@@ -261,6 +261,17 @@ class SimulationRun final : public SessionControl {
     lateness.reset();
   }
 
+  // What the IMUs deliver: the source's samples, or none at all while an
+  // injected imu_dropout lasts (BWS_IMU shows them dropped, kinematics holds
+  // its last angles, the supervisor sees stale sensors). Copied into a member:
+  // no allocation.
+  const subject::ImuSimulator::Output& sensors_as_delivered(const subject::ImuSimulator::Output& measured) {
+    if (!lift_ || !lift_->imus_dropped()) return measured;
+    silent_ = measured;
+    silent_.frame.valid.fill(false);
+    return silent_;
+  }
+
   // One sample at t_s; false when the source has run out (end of a recording).
   bool step(double t_s, uint64_t overruns) {
     // The subject walks at the belt speed the session asks for (the walker's
@@ -269,7 +280,7 @@ class SimulationRun final : public SessionControl {
     SourceSample in;
     if (!source_->next(t_s, in)) return false;
     const subject::WalkerSample& s = *in.walker;
-    const subject::ImuSimulator::Output& m = *in.imu;
+    const subject::ImuSimulator::Output& m = sensors_as_delivered(*in.imu);
     has_truth_ = in.has_truth;
     const int64_t utime = to_us(s.t_s);
     update_imu_health(m, utime);
@@ -606,6 +617,7 @@ class SimulationRun final : public SessionControl {
   control::Publisher publisher_;
   std::unique_ptr<LiftSession> lift_;
   std::vector<ImuFrame> standing_;
+  subject::ImuSimulator::Output silent_;  // the sensors during an injected imu_dropout
   kinematics::ImuRecording recording_;
   std::unique_ptr<kinematics::JointAngleEstimator> angles_from_imu_;
   std::unique_ptr<ComEstimator> estimator_;
