@@ -5,6 +5,7 @@
 // every message or record to `on_view`.
 #include "hardware/sim/sim_rig.hpp"
 #include "session/lift/lift_loop.hpp"
+#include "support/plant_devices.hpp"
 
 #include <functional>
 
@@ -32,12 +33,7 @@ struct LoopRig {
   // Enables the drives and starts the loop with `first` as its request; the
   // IMU and prediction watchdogs are fed "alive" (no sensing side here).
   void start(const session::LiftDemand& first) {
-    rig.lift().configure();
-    rig.load_cell().configure();
-    rig.treadmill().configure();
-    rig.lift().activate();
-    rig.load_cell().activate();
-    rig.treadmill().activate();
+    start_devices(rig);
     loop.assume_imus_alive(true);
     loop.assume_predictions_alive(true);
     loop.request(first);

@@ -5,6 +5,7 @@
 #include "hardware/sim/sim_rig.hpp"
 #include "hardware/simcan/can_rig.hpp"
 #include "session_fixture.hpp"
+#include "support/plant_devices.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -25,15 +26,7 @@ session::PlantSetup reference_setup() {
   return s;
 }
 
-// Devices up as LiftSession::start brings them up.
-void start_devices(session::PlantLink& rig) {
-  rig.lift().configure();
-  rig.load_cell().configure();
-  rig.treadmill().configure();
-  rig.lift().activate();
-  rig.load_cell().activate();
-  rig.treadmill().activate();
-}
+using test::start_devices;
 
 TEST(CanRig, ConstantBwsSessionReachesWalkingWithForceNearSupportShareOfBodyWeight) {
   const auto run = testing::run_constant_bws(simcan::make_can_rig, 8.0);
