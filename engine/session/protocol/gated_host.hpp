@@ -26,8 +26,10 @@ class GatedHost final : public lua::ScriptHost {
  public:
   GatedHost(lua::ScriptHost& inner, control::SessionGate& gate) : inner_(inner), gate_(gate) {}
 
-  // Session thread, holding the gate: from now on nothing is forwarded.
+  // Session thread, holding the gate: from now on nothing is forwarded. The
+  // first reason stays (a script thread may be reading it once closed).
   void close(std::string why) {
+    if (closed_.load()) return;
     why_ = std::move(why);
     closed_.store(true);
   }

@@ -234,14 +234,15 @@ TEST(GatedHost, AfterCloseEveryCallIsAScriptErrorAndNothingReachesTheSession) {
   GatedHost host(inner, gate);
   {
     std::lock_guard<control::SessionGate> session(gate);
-    host.close("the session has ended");
+    host.close("stalled in a library call");
+    host.close("the session has ended");  // the first reason stays
   }
   EXPECT_TRUE(host.closed());
   try {
     host.mark("late");
     FAIL() << "a closed host forwarded a call";
   } catch (const Error& e) {
-    EXPECT_STREQ(e.what(), "the script was stopped: the session has ended");
+    EXPECT_STREQ(e.what(), "the script was stopped: stalled in a library call");
   }
   bool ran = false;
   EXPECT_FALSE(host.with_gate([&] { ran = true; }));
