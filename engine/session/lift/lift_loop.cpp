@@ -58,6 +58,9 @@ LiftLoop::LiftLoop(const LiftLoopConfig& config, devices::LiftDrive& lift, devic
   if (!(config.publish_rate_hz > 0.0 && config.publish_rate_hz <= config.device.control.rate_hz))
     throw Error("lift loop: publish rate " + std::to_string(config.publish_rate_hz) +
                 " Hz must be in (0, control rate " + std::to_string(config.device.control.rate_hz) + " Hz]");
+  if (!(config.belt_request_period_s >= period_s_ && std::isfinite(config.belt_request_period_s)))
+    throw Error("lift loop: belt request period " + std::to_string(config.belt_request_period_s) +
+                " s must be at least one control period (" + std::to_string(period_s_) + " s)");
 }
 
 void LiftLoop::start(int64_t t_us) {

@@ -7,6 +7,7 @@
 #include "support/loop_rig.hpp"
 
 #include "bws/channels.hpp"
+#include "core/error.hpp"
 
 #include <gtest/gtest.h>
 
@@ -94,6 +95,19 @@ TEST(BeltDemand, AHoldRampsTheBeltDownAtTheLimitAndAResumeRampsBackFromThere) {
   // From where the belt was, toward the unchanged request at the limit: no jump.
   EXPECT_NEAR(up.treadmill.front().commanded_speed_mps, at_resume, limit * 0.011);
   EXPECT_NEAR(up.treadmill[20].commanded_accel_mps2, limit, 1e-9);
+}
+
+TEST(BeltDemand, ARequestPeriodShorterThanAControlPeriodIsRefused) {
+  test::LoopRig r;
+  LiftLoopConfig c = test::LoopRig::config_for(r.setup);
+  c.belt_request_period_s = 0.0;
+  try {
+    LiftLoop bad(c, r.rig.lift(), r.rig.load_cell(), r.rig.treadmill(), r.ring);
+    FAIL() << "a zero belt request period was taken";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "lift loop: belt request period 0.000000 s must be at least one control period (0.001000 s)");
+  }
 }
 
 }  // namespace
