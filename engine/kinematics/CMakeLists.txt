@@ -7,6 +7,7 @@ add_library(bws_kinematics
   functional_calibration.cpp
   angles.cpp
   segmentation.cpp
+  marker_events.cpp
   kinematics_file.cpp
   mounting_file.cpp)
 target_include_directories(bws_kinematics PUBLIC ${PROJECT_SOURCE_DIR}/engine)

@@ -302,4 +302,39 @@ ImuRecording read_gaittoolbox_vicon(const std::string& dir) {
   return rec;
 }
 
+std::vector<MarkerFrame> read_gaittoolbox_markers(const std::string& dir) {
+  const std::string path = dir + "/vicon/S02-Trial-Walk-1.csv";
+  const Table t = read_table(path, ',', "//", "");
+  auto point_columns = [&](const char* name) {
+    std::array<int, 3> c{};
+    for (int k = 0; k < 3; ++k) c[k] = column(t, std::string(name) + "_" + std::to_string(k + 1));
+    return c;
+  };
+  const std::array<int, 3> pelv = point_columns("PELV"), heel[2] = {point_columns("RTIO"), point_columns("LTIO")},
+                           toe[2] = {point_columns("RTOE"), point_columns("LTOE")};
+  std::vector<MarkerFrame> out;
+  long i = 0;
+  for (const Row& r : t.rows) {
+    require_cells(t, r);
+    auto point = [&](const std::array<int, 3>& c) {
+      Eigen::Vector3d p;
+      for (int k = 0; k < 3; ++k) {
+        p[k] = number(r.cells[c[k]], path, r.line, t.header[c[k]].c_str());
+        if (!std::isfinite(p[k])) throw Error(where(path, r.line, "marker " + t.header[c[k]] + " is not finite"));
+      }
+      return p;
+    };
+    MarkerFrame f;
+    f.t_s = static_cast<double>(i++) / 100.0;
+    f.pelvis = point(pelv);
+    for (Side side : kSides) {
+      f.heel[index(side)] = point(heel[index(side)]);
+      f.toe[index(side)] = point(toe[index(side)]);
+    }
+    out.push_back(f);
+  }
+  if (out.empty()) throw Error(where(path, t.header_line, "no data rows"));
+  return out;
+}
+
 }  // namespace bws::kinematics

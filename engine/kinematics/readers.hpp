@@ -20,6 +20,7 @@
 // missing required column, a truncated row, a cell that is not a number, time
 // going backwards. NaN or non-unit quaternions flag that sensor's sample.
 
+#include "kinematics/marker_events.hpp"
 #include "kinematics/recording.hpp"
 
 #include <string>
@@ -53,5 +54,9 @@ ImuRecording read_gaittoolbox_clip(const std::string& dir,  // t = row / 100 Hz
 // hip-to-knee vector is +z in every thigh frame, the right-to-left hip vector
 // is +y in the pelvis frame), so q_bws = q_vicon * Rz(-90 deg).
 ImuRecording read_gaittoolbox_vicon(const std::string& dir);
+// Vicon marker positions of the same clip (t = row / 100 Hz, metres, z up):
+// PELV as the pelvis, the ankle joint centres RTIO/LTIO standing in for heel
+// markers (the file has none), RTOE/LTOE as the toes.
+std::vector<MarkerFrame> read_gaittoolbox_markers(const std::string& dir);
 
 }  // namespace bws::kinematics

@@ -162,7 +162,19 @@ void GaitSegmenter::on_smoothed(Side side, double t, double h, double w) {
         }
         if (bi >= 1 && best < 0) {
           const double l = st.rw[(bi - 1) % kRecentCap], r = st.rw[(bi + 1) % kRecentCap];
-          const double t_to = st.rt[bi % kRecentCap] + parabola_offset(l, best, r) * dt_;
+          const double t_min = st.rt[bi % kRecentCap] + parabola_offset(l, best, r) * dt_;
+          // The first upward zero crossing after the minimum; swing onset lies
+          // above zero, so it is in the buffer already.
+          double t_up = t_min;
+          for (long i = bi + 1; i < st.rn; ++i) {
+            const double w0 = st.rw[(i - 1) % kRecentCap], w1 = st.rw[i % kRecentCap];
+            if (w0 < 0 && w1 >= 0) {
+              const double t1 = st.rt[i % kRecentCap];
+              t_up = t1 - (t1 - st.rt[(i - 1) % kRecentCap]) * w1 / (w1 - w0);
+              break;
+            }
+          }
+          const double t_to = t_min + opt_.to_fraction * (t_up - t_min);
           st.to_t[st.n_to % 3] = t_to;
           ++st.n_to;
           emit_event(EventKind::ToeOff, side, t_to);

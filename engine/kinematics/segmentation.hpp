@@ -71,7 +71,11 @@ struct SegmenterOptions {
   // fraction. 0.4 is this project's fit to the virtual walker's contact
   // model, not a published value (docs/kinematics.md).
   double hs_fraction = 0.4;
-  double to_search_s = 0.35;                                  // TO = min within this before swing onset
+  double to_search_s = 0.35;  // the pre-swing minimum is sought within this before swing onset
+  // Toe-off between the pre-swing minimum of the shank rate (Aminian's and
+  // Salarian's toe-off) and the upward zero crossing after it (the shank
+  // starts to swing forward), at this fraction; 0 is the published rule.
+  double to_fraction = 0.4;
   double max_cycle_s = 5.0;                                   // longer cycles are not emitted
 };
 

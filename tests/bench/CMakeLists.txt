@@ -13,6 +13,7 @@ endfunction()
 bws_add_program(eval_angles_sim bws_kinematics bws_subject)
 bws_add_program(eval_segmentation bws_kinematics bws_subject)
 bws_add_program(eval_angles_real bws_kinematics)
+bws_add_program(eval_gait_events_real bws_kinematics)
 bws_add_program(bench_kinematics bws_kinematics benchmark::benchmark)
 
 # Walker: mean hip/knee curves against the real recordings.

@@ -109,6 +109,64 @@ TEST(Segmentation, HeelStrikeAndToeOffAlternate) {
   }
 }
 
+// Where the synthetic gait's right-shank sagittal rate (the rotation about the
+// shank's own x axis, from its true orientations sampled at 5 kHz) has its
+// pre-swing minimum and the upward zero crossing after it, as stride phases.
+struct PreSwing {
+  double min_phase, up_phase;
+};
+PreSwing right_pre_swing(const test::SyntheticGait& walk, double search_s) {
+  test::SyntheticGait g = walk;
+  g.rate_hz = 5000;
+  g.walk_s = g.stride_s * 7;
+  const auto s = g.generate();
+  const double t0 = g.stand_s + 5 * g.stride_s;  // stride 5: the blend-in is over
+  std::vector<double> t, w;
+  for (size_t i = 1; i < s.size(); ++i) {
+    if (s[i].t < t0 - search_s || s[i].t > t0 + g.stride_s) continue;
+    const int sh = index(Segment::ShankR);
+    Eigen::Quaterniond d = s[i - 1].q_wb[sh].conjugate() * s[i].q_wb[sh];
+    if (d.w() < 0) d.coeffs() = -d.coeffs();
+    t.push_back(0.5 * (s[i].t + s[i - 1].t));
+    w.push_back(2.0 * std::atan2(d.x(), d.w()) * g.rate_hz);
+  }
+  size_t peak = 0;
+  for (size_t i = 0; i < w.size(); ++i)
+    if (t[i] >= t0 && w[i] > w[peak]) peak = i;
+  size_t up = peak;
+  while (up > 0 && w[up - 1] >= 0) --up;  // back from mid-swing to the crossing
+  size_t lo = up;
+  for (size_t i = 0; i < up; ++i)
+    if (t[i] >= t[up] - search_s && w[i] < w[lo]) lo = i;
+  auto phase = [&](double x) { return std::fmod((x - g.stand_s) / g.stride_s, 1.0); };
+  return {phase(t[lo]), phase(t[up])};
+}
+
+TEST(Segmentation, ToeOffLiesAtItsFractionFromThePreSwingMinimumToTheZeroCrossing) {
+  test::SyntheticGait g;
+  g.walk_s = 20;
+  const auto samples = angles_of(g);
+  const PreSwing ps = right_pre_swing(g, SegmenterOptions{}.to_search_s);
+  ASSERT_LT(ps.min_phase, ps.up_phase);
+  for (double f : {0.0, 0.4, 1.0}) {
+    SegmenterOptions o;
+    o.to_fraction = f;
+    const SegmentationResult r = segment_offline(samples, 100.0, o);
+    const double phase = ps.min_phase + f * (ps.up_phase - ps.min_phase);
+    int n = 0;
+    for (const auto& e : r.events) {
+      if (e.side != Side::Right || e.kind != EventKind::ToeOff || e.t_s < g.stand_s + 2 * g.stride_s) continue;
+      const double k = std::round((e.t_s - g.stand_s) / g.stride_s - phase);
+      const double expected = g.stand_s + (k + phase) * g.stride_s;
+      // 5 ms (2.3 ms seen): the detector differentiates the 100 Hz sensor
+      // orientations through its smoothing filter.
+      EXPECT_NEAR(e.t_s, expected, 0.005) << "to_fraction " << f << " at " << e.t_s;
+      ++n;
+    }
+    EXPECT_GE(n, 15) << "to_fraction " << f;
+  }
+}
+
 bool same(const GaitCycle& a, const GaitCycle& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 TEST(Segmentation, OnlineEqualsOffline) {

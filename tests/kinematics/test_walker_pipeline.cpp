@@ -36,6 +36,15 @@ TEST(WalkerPipeline, SegmentsAcrossSpeedsAndProfiles) {
     ASSERT_FALSE(hs.empty());
     std::nth_element(hs.begin(), hs.begin() + hs.size() / 2, hs.end());
     EXPECT_LT(hs[hs.size() / 2], 0.035) << "median heel-strike error, speed " << c.speed;
+    // Toe-off, signed: the published pre-swing-minimum rule comes 75-145 ms
+    // early on these cases; the default fraction toward the zero crossing
+    // brings the median within 40 ms (eval_segmentation: all speeds).
+    auto to = sc.to_signed_s;
+    // Not every toe-off is found: the paretic side of Lovett III at 0.4 m/s
+    // misses about one in three (a known shortfall, docs/kinematics.md).
+    ASSERT_GE(static_cast<int>(to.size()), 20) << "toe-offs matched, speed " << c.speed;
+    std::nth_element(to.begin(), to.begin() + to.size() / 2, to.end());
+    EXPECT_NEAR(to[to.size() / 2], 0.0, 0.045) << "median toe-off error, speed " << c.speed;
     // Flexion accuracy after the walk starts.
     double se_h = 0, se_k = 0;
     int n = 0;

@@ -37,7 +37,7 @@ inline subject::ImuErrorModel measure_noise() {
 }
 
 inline WalkerRun run_walker(const subject::WalkerConfig& cfg, const subject::ImuErrorModel& err, uint64_t seed,
-                            double walk_s, bool functional = false) {
+                            double walk_s, bool functional = false, const SegmenterOptions& seg = {}) {
   WalkerRun r;
   subject::VirtualWalker w(cfg, seed);
   subject::ImuSimulator imu(MountingConfig::paper_default(), err, seed ^ 0x5a5a5a5aULL);
@@ -60,13 +60,16 @@ inline WalkerRun run_walker(const subject::WalkerConfig& cfg, const subject::Imu
   const JointAngleEstimator est(r.q_sb);
   r.angles.resize(r.frames.size());
   for (size_t i = 0; i < r.frames.size(); ++i) est.compute(r.frames[i], r.angles[i]);
-  r.seg = segment_offline(r.angles, cfg.rate_hz);
+  r.seg = segment_offline(r.angles, cfg.rate_hz, seg);
   return r;
 }
 
 struct SegScore {
   int true_cycles = 0, found = 0, detected = 0, false_boundaries = 0;
   std::vector<double> hs_err_s;  // |detected HS - nearest true HS|
+  // Signed detected - true, for each true event with a detected one of the
+  // same kind within 0.3 s.
+  std::vector<double> hs_signed_s, to_signed_s;
 };
 
 // A true hip peak counts as found when a detected one lies within +-tol_s; a
@@ -76,16 +79,18 @@ inline SegScore score(const WalkerRun& r, double t_from, double tol_s = 0.05) {
   SegScore sc;
   const double t_end = r.t.back() - 1.0;  // the last second may not be confirmed yet
   for (Side side : kSides) {
-    std::vector<double> tp, dp, th, dh;
+    std::vector<double> tp, dp, th, dh, tt, dt;
     for (const auto& e : r.events) {
       if (e.side != side || e.t_s < t_from || e.t_s > t_end) continue;
       if (e.kind == subject::GaitEvent::Kind::HipPeak) tp.push_back(e.t_s);
       if (e.kind == subject::GaitEvent::Kind::HeelStrike) th.push_back(e.t_s);
+      if (e.kind == subject::GaitEvent::Kind::ToeOff) tt.push_back(e.t_s);
     }
     for (const auto& e : r.seg.events) {
       if (e.side != side || e.t_s < t_from || e.t_s > t_end) continue;
       if (e.kind == EventKind::HipPeak) dp.push_back(e.t_s);
       if (e.kind == EventKind::HeelStrike) dh.push_back(e.t_s);
+      if (e.kind == EventKind::ToeOff) dt.push_back(e.t_s);
     }
     auto nearest = [](const std::vector<double>& v, double t) {
       double b = 1e9;
@@ -97,6 +102,16 @@ inline SegScore score(const WalkerRun& r, double t_from, double tol_s = 0.05) {
     for (double t : tp) sc.found += nearest(dp, t) <= tol_s;
     for (double t : dp) sc.false_boundaries += nearest(tp, t) > tol_s;
     for (double t : th) sc.hs_err_s.push_back(nearest(dh, t));
+    auto signed_errors = [](const std::vector<double>& truth, const std::vector<double>& det, std::vector<double>& out) {
+      for (double t : truth) {
+        double b = 0.3;
+        for (double x : det)
+          if (std::abs(x - t) < std::abs(b)) b = x - t;
+        if (std::abs(b) < 0.3) out.push_back(b);
+      }
+    };
+    signed_errors(th, dh, sc.hs_signed_s);
+    signed_errors(tt, dt, sc.to_signed_s);
   }
   return sc;
 }
