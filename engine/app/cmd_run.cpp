@@ -6,11 +6,14 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "app/console_option.hpp"
+#include "app/subject_walker.hpp"
 #include "approval/approval.hpp"
 #include "core/clock.hpp"
 #include "core/device_config.hpp"
 #include "core/error.hpp"
 #include "core/subject_file.hpp"
+#include "hardware/can/bus_spec.hpp"
+#include "hardware/live/live_rig.hpp"
 #include "hardware/sim/sim_rig.hpp"
 #include "session/console/composite_driver.hpp"
 #include "session/console/console_driver.hpp"
@@ -26,6 +29,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 
 namespace bws::app {
 namespace {
@@ -44,27 +48,6 @@ SubjectFile default_check_subject() {
   s.paretic_side = Side::Right;
   s.lovett = 3;
   return s;
-}
-
-subject::WalkerConfig walker_for(const SubjectFile& s) {
-  subject::WalkerConfig w;
-  w.body.height_m = s.height_m;
-  w.body.leg_ratio = s.leg_length_m / s.height_m;
-  w.body.mass_kg = s.mass_kg;
-  w.stand_s = 3.0;  // the paper's standing calibration
-  w.speed_mps = 0.8;  // the walker's first strides; the protocol sets the belt
-  if (!s.paretic_side) {
-    w.profile = subject::Profile::Healthy;
-    return w;
-  }
-  w.profile = subject::Profile::Hemiplegic;
-  w.paretic_side = *s.paretic_side;
-  if (s.lovett == 3) w.severity = subject::Lovett::III;
-  else if (s.lovett == 4) w.severity = subject::Lovett::IV;
-  else
-    throw Error(s.source + ": lovett " + lovett_roman(s.lovett) +
-                ": the virtual walker models Lovett III and IV paretic legs only");
-  return w;
 }
 
 lua::SubjectInfo script_subject(const SubjectFile& s) {
@@ -90,6 +73,8 @@ struct ProtocolRun {
   double stall_limit_s = 10.0;  // a script inside one call this long (wall) is stopped
   bool console = false;       // also drive the session from `bws console`
   std::string console_path;   // "" = SESSION_DIR/console.sock
+  // --hw: the live rig on this bus (device_path is then the --hw device config).
+  std::optional<can::BusSpec> hw_bus;
 };
 
 struct ProtocolResult {
@@ -101,8 +86,10 @@ struct ProtocolResult {
 
 ProtocolResult run_protocol(const ProtocolRun& p) {
   if (!std::ifstream(p.protocol)) throw Error(p.protocol + ": cannot read the protocol file");
+  SimClock sim_clock;
+  SteadyClock wall_clock;
   session::SimulateOptions o;
-  o.walker = walker_for(p.subject);
+  o.walker = walker_for(p.subject, p.hw_bus ? WalkerUse::SessionOnly : WalkerUse::Simulated);
   o.seed = p.seed;
   o.duration_s = p.max_duration_s;
   o.out_dir = p.out_dir;
@@ -115,6 +102,14 @@ ProtocolResult run_protocol(const ProtocolRun& p) {
   if (!p.device_path.empty()) lift.device = load_device_config(p.device_path);
   if (!p.gains_path.empty()) lift.gains = session::read_gains_file(p.gains_path);
   lift.make_plant = sim::make_sim_rig;
+  // On the real rig the samples come from the IMUs on the bus and the plant
+  // is the rig itself, on the wall clock.
+  std::unique_ptr<live::LiveImuSource> live_imus;
+  if (p.hw_bus) {
+    live_imus = std::make_unique<live::LiveImuSource>(o.walker.stand_s, p.subject.leg_length_m);
+    lift.make_plant = live::live_rig_factory(*p.hw_bus, wall_clock, *live_imus);
+    o.source = live_imus.get();
+  }
   o.lift = lift;
   o.manifest_extra = {
       {"protocol", {{"path", p.protocol}, {"sha256", file_sha256_hex(p.protocol)}, {"clinic", p.clinic}}},
@@ -124,6 +119,7 @@ ProtocolResult run_protocol(const ProtocolRun& p) {
         {"lovett", script_subject(p.subject).lovett}}}};
   if (!p.device_path.empty())
     o.manifest_extra["device_config_sha256"] = file_sha256_hex(p.device_path);
+  if (p.hw_bus) o.manifest_extra["hardware"] = {{"bus", can::to_string(*p.hw_bus)}};
 
   session::ScriptSessionOptions so;
   so.protocol_path = p.protocol;
@@ -157,8 +153,6 @@ ProtocolResult run_protocol(const ProtocolRun& p) {
     o.driver = both.get();
   }
 
-  SimClock sim_clock;
-  SteadyClock wall_clock;
   Clock& clock = p.realtime ? static_cast<Clock&>(wall_clock) : static_cast<Clock&>(sim_clock);
   ProtocolResult r;
   r.summary = session::run_simulation(o, clock, std::time(nullptr));
@@ -206,7 +200,10 @@ int cmd_run(const std::vector<std::string>& argv) {
   std::vector<OptionSpec> specs = {
       {"subject", "SUBJECT.json", "the subject file (pseudonym, height, leg length, mass, paretic side, Lovett level)", ""},
       {"sim", "", "run against the virtual walker and the simulated plant", ""},
-      {"hw", "DEVICE.json", "run on the real lift and treadmill with this device config", ""},
+      {"hw", "DEVICE.json", "run on the real rig with this device config: the lift, treadmill, load cell and IMUs "
+                            "on the CAN bus it names (implies --realtime; docs/hardware.md)", ""},
+      {"bus", "SPEC", "with --hw: the bus, socketcan:IFACE or udp:BASE[:SLOT] (`bws sim-rig`); default: "
+                      "socketcan:<can.interface of the device config>", ""},
       {"clinic", "", "clinic mode: refuse, before anything moves, a protocol that does not verify "
                      "(`bws protocol verify`) or a model / device config other than the pinned ones", ""},
       {"out", "DIR", "where the session folder goes", "./sessions"},
@@ -225,17 +222,30 @@ int cmd_run(const std::vector<std::string>& argv) {
   if (args.print_help_if_requested()) return 0;
   if (!args.has("subject")) throw UsageError("run: --subject SUBJECT.json is required");
   if (args.flag("sim") == args.has("hw")) throw UsageError("run: give exactly one of --sim and --hw DEVICE.json");
-  if (args.has("hw"))
-    throw Error("run: --hw: sessions on real hardware are not available yet (the CANopen drivers exist, the live "
-                "IMU and session path does not); use --sim");
+  if (args.has("bus") && !args.has("hw")) throw UsageError("run: --bus goes with --hw DEVICE.json");
   ProtocolRun p;
   fill_common(args, p);
+  if (args.has("hw")) {
+    if (args.has("device") && args.str("device") != args.str("hw"))
+      throw UsageError("run: --hw " + args.str("hw") + " names the device config; --device " + args.str("device") +
+                       " would be a second one");
+    p.device_path = args.str("hw");
+    const DeviceConfig device = load_device_config(p.device_path);
+    std::string bus = args.has("bus") ? args.str("bus") : device.can.interface;
+    if (bus.find(':') == std::string::npos) bus = "socketcan:" + bus;
+    try {
+      p.hw_bus = can::parse_bus_spec(bus);
+    } catch (const Error& e) {
+      throw UsageError(std::string("run: ") + (args.has("bus") ? "--bus: " : p.device_path + ": can.interface: ") +
+                       e.what());
+    }
+  }
   p.subject = load_subject_file(args.str("subject"));
   p.out_dir = args.str("out");
   p.max_duration_s = args.number_in("max-duration", 1.0, 7 * 24 * 3600.0);
   p.recalibration_s = 60.0 * args.number_in("recalibrate-every", 0.01, 24 * 60.0);
   p.clinic = args.flag("clinic");
-  p.realtime = args.flag("realtime");
+  p.realtime = args.flag("realtime") || p.hw_bus.has_value();  // the real rig runs on the wall clock
   p.console = args.has("console");
   p.console_path = args.str("console");
   if (p.console && !p.realtime)

@@ -17,6 +17,7 @@ int cmd_estimate(const std::vector<std::string>& args);
 int cmd_can(const std::vector<std::string>& args);
 int cmd_identify(const std::vector<std::string>& args);
 int cmd_sim_drive(const std::vector<std::string>& args);
+int cmd_sim_rig(const std::vector<std::string>& args);
 int cmd_protocol(const std::vector<std::string>& args);
 int cmd_run(const std::vector<std::string>& args);
 int cmd_check(const std::vector<std::string>& args);

@@ -23,7 +23,7 @@ void SteadyClock::sleep_until(int64_t t_ns) {
 }
 
 PeriodicSchedule::PeriodicSchedule(Clock& clock, int64_t period_ns)
-    : clock_(clock), period_ns_(period_ns), next_ns_(clock.now_ns()) {
+    : clock_(clock), period_ns_(period_ns), start_ns_(clock.now_ns()), next_ns_(start_ns_) {
   if (period_ns <= 0) throw Error("schedule period must be positive, got " + std::to_string(period_ns) + " ns");
 }
 

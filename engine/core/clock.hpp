@@ -49,10 +49,14 @@ class PeriodicSchedule {
   int64_t period_ns() const { return period_ns_; }
   uint64_t ticks() const { return ticks_; }
   uint64_t overruns() const { return overruns_; }
+  // Index of the deadline the last wait_next() waited for on the grid start +
+  // k * period (0 before the first): ticks() plus every deadline skipped.
+  int64_t deadline_index() const { return (next_ns_ - start_ns_) / period_ns_; }
 
  private:
   Clock& clock_;
   int64_t period_ns_;
+  int64_t start_ns_;
   int64_t next_ns_;
   uint64_t ticks_ = 0;
   uint64_t overruns_ = 0;

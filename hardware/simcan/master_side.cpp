@@ -23,7 +23,7 @@ cia402::DriveOptions options(const char* name, int node, Clock& clock, const Dev
 
 }  // namespace
 
-MasterSide::MasterSide(can::VirtualBus::Hub& hub, SimClock& clock, const DeviceConfig& device,
+MasterSide::MasterSide(can::VirtualBus::Hub& hub, Clock& clock, const DeviceConfig& device,
                        std::function<void()> service)
     : clock_(clock),
       service_(std::move(service)),
@@ -40,7 +40,7 @@ MasterSide::MasterSide(can::VirtualBus::Hub& hub, SimClock& clock, const DeviceC
 void MasterSide::first_feedback() {
   constexpr int64_t kMs = 1'000'000;
   for (int ms = 0; ms <= kHeartbeatTimeMs; ++ms) {
-    clock_.advance(kMs);
+    clock_.sleep_until(clock_.now_ns() + kMs);  // a SimClock jumps, the wall clock waits
     service_();
   }
   can::Frame sync;

@@ -56,8 +56,10 @@ class MasterSide {
   static constexpr uint16_t kHeartbeatTimeMs = 20;  // written to every drive's 0x1017
 
   // clock: the rig's bus clock (SDO waits, heartbeat timeouts, time stamps); must outlive this.
-  // service: lets the simulated nodes handle the bus at the clock's time.
-  MasterSide(can::VirtualBus::Hub& hub, SimClock& clock, const DeviceConfig& device, std::function<void()> service);
+  // A simulated rig's SimClock, or the wall clock of a live rig (hardware/live).
+  // service: lets the simulated nodes handle the bus at the clock's time, or
+  // moves a live rig's frames between its hub and the real bus.
+  MasterSide(can::VirtualBus::Hub& hub, Clock& clock, const DeviceConfig& device, std::function<void()> service);
 
   devices::LiftDrive& lift() { return lift_; }
   devices::LoadCell& load_cell() { return cell_; }
@@ -71,7 +73,7 @@ class MasterSide {
  private:
   void first_feedback();
 
-  SimClock& clock_;
+  Clock& clock_;
   std::function<void()> service_;
   std::unique_ptr<can::VirtualBus> rig_port_, lift_port_, belt_port_, cell_port_;
   cia402::CanLiftDrive lift_drive_;

@@ -8,6 +8,10 @@ endforeach()
 bws_add_test(test_run_realtime_cli SERIAL SOURCES test_run_realtime_cli.cpp LIBS bws_core)
 target_compile_definitions(test_run_realtime_cli PRIVATE BWS_BINARY="$<TARGET_FILE:bws>")
 add_dependencies(test_run_realtime_cli bws)
+# `bws run --hw` against `bws sim-rig`: two real-time processes on the UDP bridge, alone.
+bws_add_test(test_run_hw_cli SERIAL SOURCES test_run_hw_cli.cpp LIBS bws_core)
+target_compile_definitions(test_run_hw_cli PRIVATE BWS_BINARY="$<TARGET_FILE:bws>")
+add_dependencies(test_run_hw_cli bws)
 
 # Inbound LCM never commands the lift: the same seeded session is byte-identical
 # with and without a flood of every message type on its live udpm bus.

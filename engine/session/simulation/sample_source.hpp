@@ -44,7 +44,12 @@ class SampleSource {
   // The subject's standing pelvis (hip-joint-centre) height [m].
   virtual double standing_pelvis_m() const = 0;
   // The manifest's "parameters" entry for this source.
-  virtual std::string kind() const = 0;  // "walker", "log"
+  virtual std::string kind() const = 0;  // "walker", "log", "imu_bus"
+  // True for live sensors, which sample the world as it happens: the session
+  // clock must then stay on the wall clock, so a control tick the schedule
+  // skips (an overrun) is skipped in session time too, instead of making the
+  // session clock fall behind the world's.
+  virtual bool paced_by_world() const { return false; }
 };
 
 // The virtual walker and its five simulated IMUs, each seeded from the session seed.

@@ -658,9 +658,12 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
   const int per_sample = run.ticks_per_sample();
   const double control_hz = options.walker.rate_hz * per_sample;
   const int64_t period_ns = static_cast<int64_t>(std::llround(1e9 / control_hz));
-  PeriodicSchedule schedule(clock, period_ns);
   const int64_t n = static_cast<int64_t>(std::floor(options.duration_s * options.walker.rate_hz)) * per_sample;
   run.start_lift();
+  // The grid starts once the drives are up: their bring-up is not session time.
+  PeriodicSchedule schedule(clock, period_ns);
+  const bool world_paced = options.source && options.source->paced_by_world();
+  int64_t last_sample = -1;
   // An interrupt pauses (hold), lets the lift come to rest for kInterruptSettleS
   // of session time, and ends the session cleanly: never mid-motion.
   int64_t stop_at = n;
@@ -676,6 +679,7 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
     if (i > 0) {
       control::SessionGate::Released waiting(run.gate());
       lateness.add(schedule.wait_next());
+      if (world_paced) i = std::max(i, schedule.deadline_index());
     }
     const auto tick_start = options.realtime ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
     const bool capture_lost = run.capture_failed();
@@ -686,10 +690,13 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
       stop_at = std::min(n, i + static_cast<int64_t>(std::ceil(kInterruptSettleS * control_hz)));
     }
     const int64_t utime = static_cast<int64_t>(std::llround(static_cast<double>(i) * 1e6 / control_hz));
-    if (i % per_sample == 0) {
+    if (i / per_sample != last_sample) {
       // The sample clock is k * (1 / rate), the walker's own formula, so
-      // that a replayed recording sees bit-identical sample times.
-      if (!run.step(static_cast<double>(i / per_sample) * (1.0 / options.walker.rate_hz), schedule.overruns())) {
+      // that a replayed recording sees bit-identical sample times. (Ticks
+      // come one by one, so this is every per_sample-th tick, except in a
+      // world-paced session that skipped the sample's own tick.)
+      last_sample = i / per_sample;
+      if (!run.step(static_cast<double>(last_sample) * (1.0 / options.walker.rate_hz), schedule.overruns())) {
         source_ended = true;
         break;
       }

@@ -1,5 +1,6 @@
 #include "session/supervisor/safety_message.hpp"
 
+#include "bws/harness_force_t.hpp"
 #include "bws/lift_command_t.hpp"
 
 #include "core/error.hpp"
@@ -53,6 +54,30 @@ void fill_limits(bws::safety_state_t& m, const DeviceConfig& c) {
 
 }  // namespace
 
+// A reading outside the range names the range; one inside it that the sensor
+// itself flagged (over range, stale, ...) names the flags instead.
+std::string load_cell_text(const FaultDetail& d, const LoadCellConfig& lc) {
+  const auto code = static_cast<unsigned>(d.code);
+  if (code == 0 || !std::isfinite(d.reading) || d.reading < lc.range_min_n || d.reading > lc.range_max_n)
+    return printf_text("load cell reading %.1f N outside its range [%g, %g] N (status 0x%X)", d.reading,
+                       lc.range_min_n, lc.range_max_n, code);
+  using msg = bws::harness_force_t;
+  const std::pair<unsigned, const char*> names[] = {{msg::STATUS_OVER_RANGE, "over range"},
+                                                    {msg::STATUS_UNDER_RANGE, "under range"},
+                                                    {msg::STATUS_STALE, "stale"},
+                                                    {msg::STATUS_NAN, "not a number"}};
+  std::string flags;
+  unsigned rest = code;
+  for (const auto& [bit, name] : names) {
+    if (!(code & bit)) continue;
+    flags += (flags.empty() ? "" : ", ") + std::string(name);
+    rest &= ~bit;
+  }
+  if (rest) flags += (flags.empty() ? "" : ", ") + printf_text("unknown bits 0x%X", rest);
+  return printf_text("load cell reading %.1f N flagged by the sensor: %s (status 0x%X)", d.reading, flags.c_str(),
+                     code);
+}
+
 std::string fault_text(Fault fault, const FaultDetail& d, const DeviceConfig& config) {
   if (is_imu_fault(fault))
     return silent_text((std::string("IMU ") + segment_name(imu_segment(fault)) + " stale").c_str(), d);
@@ -66,9 +91,7 @@ std::string fault_text(Fault fault, const FaultDetail& d, const DeviceConfig& co
     case Fault::TreadmillDriveFault: return drive_text("treadmill", true, d);
     case Fault::LiftDriveError: return drive_text("lift", false, d);
     case Fault::TreadmillDriveError: return drive_text("treadmill", false, d);
-    case Fault::LoadCellRange:
-      return printf_text("load cell reading %.1f N outside its range [%g, %g] N (status 0x%X)", d.reading,
-                         config.load_cell.range_min_n, config.load_cell.range_max_n, static_cast<unsigned>(d.code));
+    case Fault::LoadCellRange: return load_cell_text(d, config.load_cell);
     case Fault::LoadCellStale: return silent_text("load cell sent no fresh reading", d);
     case Fault::LoadCellStuck:
       return printf_text("load cell stuck at %.1f N for %ld ms (window %ld ms)", d.reading, ms(d.age_s), ms(d.limit_s));

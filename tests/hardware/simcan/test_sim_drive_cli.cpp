@@ -4,72 +4,21 @@
 // datagrams, tests/hardware/can/test_udp_bus.cpp; DriveHost refuses bad
 // simulation frames, test_drive_host.cpp.)
 #include "integration/cli_runner.hpp"
+#include "support/bws_child.hpp"
 #include "udp_ports.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <chrono>
-#include <csignal>
-#include <fcntl.h>
-#include <spawn.h>
-#include <thread>
-
-extern char** environ;
-
 namespace {
 
 using ::testing::HasSubstr;
 
-// `bws sim-drive` as a child process; killed (SIGTERM, then SIGKILL) at the end.
-class SimDriveChild {
- public:
-  SimDriveChild(const std::string& bus, const std::string& log) {
-    std::vector<std::string> args = {BWS_BINARY, "sim-drive", "--bus", bus, "--sessions", "1"};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    if (posix_spawn(&pid_, BWS_BINARY, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~SimDriveChild() {
-    if (pid_ <= 0) return;
-    if (!exited_within(std::chrono::milliseconds(0))) {
-      ::kill(pid_, SIGTERM);
-      if (!exited_within(std::chrono::seconds(2))) {
-        ::kill(pid_, SIGKILL);
-        ::waitpid(pid_, nullptr, 0);
-      }
-    }
-  }
-  bool started() const { return pid_ > 0; }
-  // Waits (bounded) for the child to exit; true with its exit status in status().
-  bool exited_within(std::chrono::milliseconds limit) {
-    if (reaped_) return true;
-    const auto deadline = std::chrono::steady_clock::now() + limit;
-    do {
-      if (::waitpid(pid_, &status_, WNOHANG) == pid_) return reaped_ = true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    } while (std::chrono::steady_clock::now() < deadline);
-    return false;
-  }
-  int status() const { return status_; }
-
- private:
-  pid_t pid_ = -1;
-  int status_ = 0;
-  bool reaped_ = false;
-};
-
 TEST(SimDriveCli, EngineRunsAConstantBwsSessionAgainstTheDriveProcess) {
   const auto dir = bws_cli::fresh_dir("simcan_udp");
   const std::string base = std::to_string(bws::testing::udp_test_port(5));
-  SimDriveChild drive("udp:" + base, (dir / "sim-drive.log").string());
+  bws_test::BwsChild drive({"sim-drive", "--bus", "udp:" + base, "--sessions", "1"}, (dir / "sim-drive.log").string());
   ASSERT_TRUE(drive.started());
   const auto r = bws_cli::run("simulate --lift constant --drive udp:" + base +
                               " --duration 6 --no-estimation --seed 2 --out " + dir.string());

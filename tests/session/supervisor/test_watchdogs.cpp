@@ -177,7 +177,10 @@ TEST(Watchdog, LoadCellOutOfRangeHolds) {
     const Fired f = find_raised(r, Fault::LoadCellRange);
     ASSERT_TRUE(f.found);
     EXPECT_EQ(f.message.cause, msg::CAUSE_LOADCELL_RANGE);
-    EXPECT_THAT(f.message.text, HasSubstr("outside its range [-200, 1500] N"));
+    if (r.in.force.status != 0)  // in range, flagged by the sensor itself: the flag is named
+      EXPECT_THAT(f.message.text, HasSubstr("flagged by the sensor: over range (status 0x1)"));
+    else
+      EXPECT_THAT(f.message.text, HasSubstr("outside its range [-200, 1500] N"));
   }
   Rig r;
   r.force_frozen = true;
@@ -186,6 +189,14 @@ TEST(Watchdog, LoadCellOutOfRangeHolds) {
   const Fired f = find_raised(r, Fault::LoadCellRange);
   ASSERT_TRUE(f.found);
   EXPECT_EQ(f.message.text, "load cell reading 1600.0 N outside its range [-200, 1500] N (status 0x0)");
+  // A stale flag and a bit no sensor defines, on a reading inside the range.
+  Rig g;
+  g.force_frozen = true;
+  g.in.force.status = bws::harness_force_t::STATUS_STALE | 0x100;
+  g.step();
+  const Fired s = find_raised(g, Fault::LoadCellRange);
+  ASSERT_TRUE(s.found);
+  EXPECT_THAT(s.message.text, HasSubstr("N flagged by the sensor: stale, unknown bits 0x100 (status 0x104)"));
 }
 
 TEST(Watchdog, LoadCellStaleAtForceStaleTimeout) {

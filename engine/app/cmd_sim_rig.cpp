@@ -1,0 +1,92 @@
+// bws sim-rig: a whole simulated rig on a CAN bus, running on the wall clock
+// (docs/hardware.md): the lift, treadmill and load-cell nodes in front of the
+// simulated plant, and the virtual walker seen by five simulated IMU nodes.
+// A `bws run --hw` session on the same bus drives it exactly as it would
+// drive the real rig. Runs until SIGINT/SIGTERM or --duration.
+#include "app/cli.hpp"
+#include "app/commands.hpp"
+#include "app/subject_walker.hpp"
+#include "core/clock.hpp"
+#include "core/device_config.hpp"
+#include "core/error.hpp"
+#include "core/subject_file.hpp"
+#include "hardware/can/bus_spec.hpp"
+#include "hardware/simcan/free_rig.hpp"
+#include "session/supervisor/shutdown.hpp"
+
+#include <cstdio>
+
+namespace bws::app {
+
+int cmd_sim_rig(const std::vector<std::string>& argv) {
+  const Args args("sim-rig",
+                  "A whole simulated rig on a CAN bus, on the wall clock: the CiA 402 lift and treadmill\n"
+                  "drives and the load cell in front of the simulated plant, and the virtual walker seen by\n"
+                  "five IMU nodes. `bws run --hw DEVICE.json --bus SAME_BUS` drives it as the real rig. The\n"
+                  "walker stands until the belt moves, then walks at the belt's speed (docs/hardware.md).",
+                  {
+                      {"bus", "udp:BASE[:SLOT[:SLOTS]] | socketcan:IFACE",
+                       "the bus to serve; a UDP SLOT defaults to 1 here (the engine's default is 0)", ""},
+                      {"subject", "SUBJECT.json", "the person the walker stands in for (body, paretic side, Lovett level)", ""},
+                      {"device", "FILE.json", "device config; must be the one the engine uses (default: the reference lift)", ""},
+                      {"seed", "N", "walker, IMU and plant randomness", "1"},
+                      {"duration", "S", "stop after this many seconds (0 = run until SIGINT/SIGTERM)", "0"},
+                  },
+                  {}, argv);
+  if (args.print_help_if_requested()) return 0;
+  if (!args.has("bus")) throw UsageError("sim-rig: --bus udp:BASE[:SLOT] or socketcan:IFACE is required");
+  if (!args.has("subject")) throw UsageError("sim-rig: --subject SUBJECT.json is required");
+  const std::string text = args.str("bus");
+  can::BusSpec spec;
+  try {
+    spec = can::parse_bus_spec(text);
+  } catch (const Error& e) {
+    throw UsageError(std::string("sim-rig: --bus: ") + e.what());
+  }
+  if (spec.kind == can::BusSpec::Kind::Udp && text.find(':', 4) == std::string::npos) spec.slot = 1;
+  const double duration_s = args.number_in("duration", 0.0, 7 * 24 * 3600.0);
+  const long seed = args.integer("seed");
+  if (seed < 0) throw UsageError("sim-rig: --seed must be >= 0, got " + args.str("seed"));
+
+  simcan::FreeRigOptions o;
+  o.device = args.has("device") ? load_device_config(args.str("device")) : DeviceConfig{};
+  validate(o.device);
+  const SubjectFile subject = load_subject_file(args.str("subject"));
+  o.walker = walker_for(subject);
+  o.seed = static_cast<uint64_t>(seed);
+
+  supervisor::install_shutdown_handlers();
+  const auto bus = can::open_bus(spec);
+  simcan::FreeRig rig(*bus, o);
+  std::printf("sim-rig on %s: device %s, subject %s; the walker stands until the belt moves\n",
+              bus->name().c_str(), o.device.name.c_str(), subject.pseudonym.c_str());
+  std::fflush(stdout);
+
+  // Rig time follows the wall clock in 1 ms steps; after a late wake-up the
+  // steps run back to back until rig time has caught up.
+  SteadyClock clock;
+  const int64_t t0_ns = clock.now_ns();
+  const int64_t end_us = static_cast<int64_t>(duration_s * 1e6);
+  int64_t t_us = 0;
+  bool walking = false;
+  while (!supervisor::shutdown_requested() && (end_us == 0 || t_us < end_us)) {
+    t_us += simcan::FreeRig::kStepUs;
+    clock.sleep_until(t0_ns + t_us * 1000);
+    rig.step(t_us);
+    if (rig.walking() != walking) {
+      walking = rig.walking();
+      if (walking)
+        std::printf("%.2f s: the belt moves (%.2f m/s); the walker walks\n", static_cast<double>(t_us) * 1e-6,
+                    rig.belt_speed_mps());
+      else
+        std::printf("%.2f s: the belt has stopped; the walker stands\n", static_cast<double>(t_us) * 1e-6);
+      std::fflush(stdout);
+    }
+  }
+  std::printf("sim-rig: %.1f s, %llu IMU samples sent, %llu simulation-only frames ignored\n",
+              static_cast<double>(t_us) * 1e-6, static_cast<unsigned long long>(rig.imu_samples_sent()),
+              static_cast<unsigned long long>(rig.sim_frames_ignored()));
+  return 0;
+}
+
+}  // namespace bws::app

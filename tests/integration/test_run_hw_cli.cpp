@@ -1,0 +1,185 @@
+// `bws run --hw` against `bws sim-rig` in a child process: the live path of a
+// clinic session (docs/hardware.md) with the real programs on the real UDP
+// bridge on loopback. The lift, treadmill and load cell are driven through
+// their CANopen drivers, the five IMU streams come off the bus through the
+// receiver, the session runs on the wall clock. Two real-time processes:
+// this binary runs alone (SERIAL).
+#include "cli_runner.hpp"
+#include "hardware/simcan/udp_ports.hpp"
+#include "support/bws_child.hpp"
+
+#include <gmock/gmock.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdlib>
+
+using namespace bws_cli;
+using ::testing::HasSubstr;
+
+namespace {
+
+fs::path source_dir() { return fs::path(std::getenv("BWS_SOURCE_DIR")); }
+std::string subject() { return (source_dir() / "protocols/subjects/sim-hemi-01.json").string(); }
+std::string device() { return (source_dir() / "hardware/devices/reference_lift.json").string(); }
+
+// About 25 s: constant BWS, then VCHA, at 0.8 m/s.
+const char* kProtocol =
+    "local study = require 'study'\n"
+    "study.phase('walk', function()\n"
+    "  study.lift { mode = 'constant', ratio = 0.3 }\n"
+    "  study.speed(0.8, 0.2)\n"
+    "  study.wait_until { cycles = 3 }\n"
+    "  study.capture('constant-0.8', 4)\n"
+    "  study.lift { mode = 'vcha' }\n"
+    "  study.wait_until { cycles = 4 }\n"
+    "end)\n";
+
+CliResult run_hw(const fs::path& protocol, const std::string& bus, const fs::path& dir, const std::string& extra = "") {
+  return run("run " + protocol.string() + " --hw " + device() + " --bus " + bus + " --subject " + subject() +
+             " --out " + dir.string() + extra);
+}
+
+}  // namespace
+
+TEST(RunHw, AProtocolRunsOnTheRigOverTheBusWithItsImuStreams) {
+  const auto dir = fresh_dir("run_hw");
+  const std::string base = std::to_string(bws::testing::udp_test_port(0));
+  bws_test::BwsChild rig({"sim-rig", "--bus", "udp:" + base, "--subject", subject(), "--duration", "120"},
+                         (dir / "sim-rig.log").string());
+  ASSERT_TRUE(rig.started());
+  const auto r = run_hw(write(dir / "walk.lua", kProtocol), "udp:" + base, dir);
+  ASSERT_EQ(r.code, 0) << r.err << "\nsim-rig: " << slurp(dir / "sim-rig.log");
+  const fs::path session = last_line(r.out);
+  const auto manifest = nlohmann::json::parse(slurp(session / "manifest.json"));
+  EXPECT_EQ(manifest["outcome"], "completed");
+  EXPECT_EQ(manifest["hardware"]["bus"], "udp:" + base + ":0:4");
+  EXPECT_EQ(manifest["parameters"]["sample_source"], "imu_bus");
+  EXPECT_EQ(manifest["parameters"]["realtime"], true);
+  EXPECT_EQ(manifest["lift"]["final_safety_state"], "normal");
+  // The real rig has no truth and no insoles.
+  EXPECT_FALSE(fs::exists(session / "csv/BWS_TRUTH.csv"));
+  EXPECT_FALSE(fs::exists(session / "csv/BWS_FOOT.csv"));
+  // The IMU streams: after the receiver's first output delay, every sensor
+  // sample is there (a stale one is status != 0).
+  const auto imu = rows(session / "csv/BWS_IMU.csv");
+  ASSERT_GT(imu.size(), 5u * 100 * 20);
+  size_t after_start = 0, stale = 0;
+  for (size_t i = 1; i < imu.size(); ++i) {
+    if (std::stoll(imu[i][0]) < 100'000) continue;
+    ++after_start;
+    stale += imu[i].back() != "0";
+  }
+  EXPECT_LT(stale, after_start / 200) << stale << " of " << after_start << " sensor samples stale";
+  // Kinematics and cycles from them match the same protocol run on the same
+  // (seeded) walker and plant in simulation, where nothing crosses a bus:
+  // per leg the mean hip and knee ranges of motion within 3 degrees (1.6 seen:
+  // the live walker steps off when the belt moves, so its strides differ).
+  const auto sim = run("run " + (dir / "walk.lua").string() + " --sim --subject " + subject() + " --out " +
+                       (dir / "sim").string());
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  auto per_leg = [](const fs::path& csv) {
+    struct Leg { int n = 0; double hip = 0, knee = 0, speed = 0; };
+    std::array<Leg, 2> legs{};
+    const auto cycles = rows(csv);
+    for (size_t i = 1; i < cycles.size(); ++i) {
+      Leg& l = legs[static_cast<size_t>(std::stoi(cycles[i][1]))];
+      ++l.n;
+      l.hip += std::stod(cycles[i][7]);   // hip_rom_deg
+      l.knee += std::stod(cycles[i][8]);  // knee_rom_deg
+      l.speed += std::stod(cycles[i][9]);
+    }
+    for (Leg& l : legs) l.hip /= l.n, l.knee /= l.n, l.speed /= l.n;
+    return legs;
+  };
+  const auto live = per_leg(session / "csv/BWS_GAIT_CYCLE.csv");
+  const auto simulated = per_leg(fs::path(last_line(sim.out)) / "csv/BWS_GAIT_CYCLE.csv");
+  for (int side = 0; side < 2; ++side) {
+    EXPECT_GE(live[side].n, 8) << "side " << side;
+    EXPECT_NEAR(live[side].n, simulated[side].n, 4) << "side " << side;
+    EXPECT_NEAR(live[side].hip, simulated[side].hip, 3.0) << "hip ROM, side " << side;
+    EXPECT_NEAR(live[side].knee, simulated[side].knee, 3.0) << "knee ROM, side " << side;
+    EXPECT_NEAR(live[side].speed, 0.8, 0.1) << "side " << side;
+  }
+  // The lift moved under the session's control: constant BWS, then VCHA tracking.
+  EXPECT_TRUE(fs::exists(session / "csv/BWS_LIFT_STATE.csv"));
+  EXPECT_THAT(slurp(session / "csv/BWS_PROTOCOL.csv"), HasSubstr("constant-0.8"));
+  EXPECT_TRUE(rig.exited_within(std::chrono::milliseconds(0)) == false) << "sim-rig ended early";
+}
+
+TEST(RunHw, WhenTheRigFallsSilentMidSessionTheLiftHoldsAtOnceAndStaysHeld) {
+  const auto dir = fresh_dir("run_hw_silent");
+  const std::string base = std::to_string(bws::testing::udp_test_port(2));
+  // The rig (all its nodes at once) goes silent after 8 s of its own time;
+  // the protocol would walk for 200 cycles; the session ends at 14 s.
+  bws_test::BwsChild rig({"sim-rig", "--bus", "udp:" + base, "--subject", subject(), "--duration", "8"},
+                         (dir / "sim-rig.log").string());
+  ASSERT_TRUE(rig.started());
+  const fs::path protocol = write(dir / "long.lua",
+                                  "local study = require 'study'\n"
+                                  "study.phase('walk', function()\n"
+                                  "  study.lift { mode = 'constant', ratio = 0.3 }\n"
+                                  "  study.speed(0.8, 0.2)\n"
+                                  "  study.wait_until { cycles = 200 }\n"
+                                  "end)\n");
+  const auto r = run_hw(protocol, "udp:" + base, dir, " --max-duration 14");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path session = last_line(r.out);
+  const auto manifest = nlohmann::json::parse(slurp(session / "manifest.json"));
+  EXPECT_EQ(manifest["outcome"], "max_duration");
+  EXPECT_EQ(manifest["lift"]["final_safety_state"], "hold");
+  // The last fresh load-cell reading (status 0) marks the rig's end.
+  int64_t last_fresh_us = -1;
+  for (const auto& row : rows(session / "csv/BWS_FORCE.csv"))
+    if (row[0] != "utime" && row.back() == "0") last_fresh_us = std::stoll(row[0]);
+  ASSERT_GT(last_fresh_us, 3'000'000);
+  // The first departure from normal is a hold on the load cell, the fastest
+  // watchdog (20 ms; 10 ms after the last fresh reading seen here, a loaded
+  // machine can land it a few skipped ticks later: 60 ms allowed, still
+  // before the 50 ms IMU watchdog could have fired on the 30 ms-late IMU
+  // stream); it never goes back to normal; both drives' heartbeats are lost.
+  int64_t first_hold_us = -1;
+  bool normal_after = false, lift_hb = false, belt_hb = false;
+  for (const auto& row : rows(session / "csv/BWS_SAFETY.csv")) {
+    if (row[0] == "utime") continue;
+    const int state = std::stoi(row[1]);
+    if (first_hold_us < 0 && state != 0 && row[4].find("envelope") == std::string::npos) {
+      EXPECT_EQ(state, 2) << row[4];
+      EXPECT_EQ(row[3], "4") << "cause of the first hold: " << row[4];  // CAUSE_LOADCELL_RANGE
+      first_hold_us = std::stoll(row[0]);
+    }
+    if (first_hold_us >= 0 && state == 0) normal_after = true;
+    lift_hb = lift_hb || row[4] == "lift heartbeat lost (heartbeat consumer timeout)";
+    belt_hb = belt_hb || row[4] == "treadmill heartbeat lost (heartbeat consumer timeout)";
+  }
+  ASSERT_GT(first_hold_us, 0);
+  EXPECT_LE(first_hold_us - last_fresh_us, 60'000);
+  EXPECT_FALSE(normal_after);
+  EXPECT_TRUE(lift_hb);
+  EXPECT_TRUE(belt_hb);
+}
+
+TEST(RunHw, WithNoRigOnTheBusNothingMovesAndTheErrorNamesTheDrive) {
+  const auto dir = fresh_dir("run_hw_absent");
+  const std::string base = std::to_string(bws::testing::udp_test_port(1));
+  const auto r = run_hw(write(dir / "walk.lua", kProtocol), "udp:" + base, dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("lift (node 1): configure: SDO"));
+  EXPECT_THAT(r.err, HasSubstr("timed out"));
+}
+
+TEST(RunHw, BusOptionsAreCheckedBeforeAnySession) {
+  const auto dir = fresh_dir("run_hw_usage");
+  const fs::path proto = write(dir / "walk.lua", kProtocol);
+  auto r = run("run " + proto.string() + " --sim --bus udp:47000 --subject " + subject());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--bus goes with --hw"));
+  r = run_hw(proto, "udp:nope", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("udp:nope"));
+  r = run("run " + proto.string() + " --hw " + device() + " --device other.json --subject " + subject());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("would be a second one"));
+  EXPECT_TRUE(fs::is_empty(dir / "walk.lua") == false);
+  EXPECT_FALSE(fs::exists(dir / "sessions"));
+}
