@@ -14,6 +14,7 @@
 #include "hardware/simcan/free_rig.hpp"
 #include "session/supervisor/shutdown.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace bws::app {
@@ -69,10 +70,18 @@ int cmd_sim_rig(const std::vector<std::string>& argv) {
   const int64_t end_us = static_cast<int64_t>(duration_s * 1e6);
   int64_t t_us = 0;
   bool walking = false;
+  // How well the rig kept to the wall clock: a late or long step is a gap in
+  // what the devices send (the engine's 20 ms load-cell watchdog sees it).
+  int64_t max_late_us = 0, max_step_us = 0, steps_late_5ms = 0;
   while (!supervisor::shutdown_requested() && (end_us == 0 || t_us < end_us)) {
     t_us += simcan::FreeRig::kStepUs;
     clock.sleep_until(t0_ns + t_us * 1000);
+    const int64_t began_ns = clock.now_ns();
+    const int64_t late_us = (began_ns - t0_ns) / 1000 - t_us;
+    max_late_us = std::max(max_late_us, late_us);
+    steps_late_5ms += late_us > 5000;
     rig.step(t_us);
+    max_step_us = std::max(max_step_us, (clock.now_ns() - began_ns) / 1000);
     if (rig.walking() != walking) {
       walking = rig.walking();
       if (walking)
@@ -83,9 +92,12 @@ int cmd_sim_rig(const std::vector<std::string>& argv) {
       std::fflush(stdout);
     }
   }
-  std::printf("sim-rig: %.1f s, %llu IMU samples sent, %llu simulation-only frames ignored\n",
+  std::printf("sim-rig: %.1f s, %llu IMU samples sent, %llu simulation-only frames ignored; steps: longest %.1f ms, "
+              "latest start %.1f ms, %lld started more than 5 ms late; walker late %llu times\n",
               static_cast<double>(t_us) * 1e-6, static_cast<unsigned long long>(rig.imu_samples_sent()),
-              static_cast<unsigned long long>(rig.sim_frames_ignored()));
+              static_cast<unsigned long long>(rig.sim_frames_ignored()), static_cast<double>(max_step_us) * 1e-3,
+              static_cast<double>(max_late_us) * 1e-3, static_cast<long long>(steps_late_5ms),
+              static_cast<unsigned long long>(rig.walker_underruns()));
   return 0;
 }
 

@@ -10,6 +10,7 @@ add_library(bws_simcan
   bridge.cpp
   udp_rig.cpp
   drive_host.cpp
-  free_rig.cpp)
+  free_rig.cpp
+  walker_feed.cpp)
 target_include_directories(bws_simcan PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/engine)
-target_link_libraries(bws_simcan PUBLIC bws_sim bws_subject bws_cia402 bws_device_codecs bws_canopen bws_can bws_core bws_msgs)
+target_link_libraries(bws_simcan PUBLIC bws_sim bws_subject bws_cia402 bws_device_codecs bws_canopen bws_can bws_core bws_msgs Threads::Threads)

@@ -4,29 +4,22 @@
 #include "core/rng.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 namespace bws::simcan {
 namespace {
 
-constexpr double kMaxStandS = 600.0;  // the walker's longest standing window
 constexpr double kTautAboveMarginM = 0.001;
 constexpr double kStopS = 1.0;  // belt stopped this long: the walker stands again
 
-subject::WalkerConfig standing_config(subject::WalkerConfig w, double stand_s) {
-  w.stand_s = stand_s;
-  w.speed_mps = std::clamp(w.speed_mps, 0.4, 1.8);
-  return w;
-}
-
 }  // namespace
 
-session::PlantSetup free_rig_setup(const FreeRigOptions& o) {
-  const subject::VirtualWalker probe(standing_config(o.walker, 1.0), o.seed);
+session::PlantSetup free_rig_setup(const FreeRigOptions& o, const subject::BodyGeometry& body) {
   session::PlantSetup s;
   s.device = o.device;
   s.body_mass_kg = o.walker.body.mass_kg;
-  s.standing_pelvis_m = probe.body().leg_length_m;
+  s.standing_pelvis_m = body.leg_length_m;
   s.initial_lift_m =
       s.standing_pelvis_m + o.device.harness.rest_length_m + o.device.harness.slack_margin_m + kTautAboveMarginM;
   s.seed = o.seed;
@@ -36,9 +29,9 @@ session::PlantSetup free_rig_setup(const FreeRigOptions& o) {
 FreeRig::FreeRig(can::Bus& outside, const FreeRigOptions& options)
     : opt_(options),
       port_(hub_.connect("bus_bridge")),
-      side_(hub_, free_rig_setup(options)),
-      bridge_(outside, *port_),
-      imu_(options.mounting, options.imu, options.seed ^ 0x5a5a5a5aULL) {
+      feed_(options.walker, options.mounting, options.imu, options.seed),
+      side_(hub_, free_rig_setup(options, feed_.body())),
+      bridge_(outside, *port_) {
   Rng rng(opt_.seed ^ 0x1d1d1d1dULL);
   for (int k = 0; k < kNumSegments; ++k) {
     imu_ports_[k] = hub_.connect(std::string("imu_") + segment_name(static_cast<Segment>(k)));
@@ -49,16 +42,9 @@ FreeRig::FreeRig(can::Bus& outside, const FreeRigOptions& options)
         *imu_ports_[k], static_cast<uint8_t>(opt_.device.can.imu_first_node + k), clock, opt_.imu_latency,
         Rng(opt_.seed * 31 + static_cast<uint64_t>(k)));
   }
-  walker_ = new_walker(kMaxStandS);
 }
 
 FreeRig::~FreeRig() = default;
-
-std::unique_ptr<subject::VirtualWalker> FreeRig::new_walker(double stand_s) {
-  auto w = std::make_unique<subject::VirtualWalker>(standing_config(opt_.walker, stand_s), opt_.seed);
-  walker_speed_ = w->config().speed_mps;
-  return w;
-}
 
 double FreeRig::belt_speed_mps() { return side_.plant().belt().velocity_mps(); }
 
@@ -72,38 +58,20 @@ void FreeRig::sample(int64_t t_us) {
   const double t_s = static_cast<double>(t_us) * 1e-6;
   const double belt = belt_speed_mps();
   if (!walking_ && belt > opt_.start_walking_mps) {
-    // The belt moves: a fresh walker (same body and seed) steps off from standing.
-    walker_ = new_walker(0.0);
-    walker_t0_s_ = t_s;
-    walking_ = true;
-  } else if (!walking_ && t_s - walker_t0_s_ > kMaxStandS - 1.0) {
-    walker_ = new_walker(kMaxStandS);  // still standing: the same standing pose, on a new window
-    walker_t0_s_ = t_s;
-  }
-  if (walking_ && belt <= opt_.start_walking_mps) {
+    walking_ = true;  // the belt moves: the subject steps off
+  } else if (walking_ && belt <= opt_.start_walking_mps) {
     // The belt has stopped: after kStopS the subject stands again, so the
     // next session's standing calibration sees a standing subject.
     if (belt_stopped_s_ < 0) belt_stopped_s_ = t_s;
-    if (t_s - belt_stopped_s_ >= kStopS) {
-      walker_ = new_walker(kMaxStandS);
-      walker_t0_s_ = t_s;
-      walking_ = false;
-    }
-  } else {
-    belt_stopped_s_ = -1;
+    if (t_s - belt_stopped_s_ >= kStopS) walking_ = false;
   }
-  if (walking_) {
-    const double v = std::clamp(belt, 0.4, 1.8);
-    if (std::abs(v - walker_speed_) > 0.01) {
-      walker_->set_speed(v);
-      walker_speed_ = v;
-    }
-  }
-  const subject::WalkerSample& s = walker_->step();
-  side_.push_walker_sample(t_s, s.com_height_m);
-  const subject::ImuSimulator::Output& m = imu_.measure(s);
+  if (belt > opt_.start_walking_mps) belt_stopped_s_ = -1;
+  feed_.set_walking(walking_);
+  feed_.set_speed(belt);
+  feed_.pop(last_);  // late (it never is by much): the last sample again
+  side_.push_walker_sample(t_s, last_.com_height_m);
   for (int k = 0; k < kNumSegments; ++k)
-    if (m.frame.valid[k]) imu_nodes_[k]->sample(t_us, m.frame.q_ws[k]);
+    if (last_.frame.valid[k]) imu_nodes_[k]->sample(t_us, last_.frame.q_ws[k]);
 }
 
 void FreeRig::step(int64_t t_us) {

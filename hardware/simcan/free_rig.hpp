@@ -12,7 +12,8 @@
 // the belt has stopped (so one sim-rig serves session after session); its
 // pelvis path moves the harness as in every simulated rig. Each IMU node has its own device clock
 // (seeded offset and drift) and transport jitter, so the engine's receiver
-// aligns real-looking streams.
+// aligns real-looking streams. The walker itself runs ahead on its own thread
+// (walker_feed.hpp), so that its slow steps never pause the devices.
 //
 // Simulation-side code: it allocates; the caller paces step() on the wall clock.
 
@@ -22,8 +23,7 @@
 #include "hardware/devices/sim_imu_node.hpp"
 #include "hardware/simcan/bridge.hpp"
 #include "hardware/simcan/drive_side.hpp"
-#include "subject/imu_sim.hpp"
-#include "subject/walker.hpp"
+#include "hardware/simcan/walker_feed.hpp"
 
 #include <array>
 #include <cstdint>
@@ -58,23 +58,20 @@ class FreeRig {
   double harness_force_n() const { return side_.true_harness_force_n(); }
   uint64_t imu_samples_sent() const;
   uint64_t sim_frames_ignored() const { return sim_frames_ignored_; }
+  uint64_t walker_underruns() const { return feed_.underruns(); }  // samples the walker was late with
 
  private:
   void sample(int64_t t_us);  // 100 Hz: walker, pelvis path, IMU samples
-  std::unique_ptr<subject::VirtualWalker> new_walker(double stand_s);
-
   FreeRigOptions opt_;
   can::VirtualBus::Hub hub_;
   std::unique_ptr<can::VirtualBus> port_;
+  WalkerFeed feed_;  // before side_: the plant starts from the walker's body
   DriveSide side_;
   Bridge bridge_;
   std::array<std::unique_ptr<can::VirtualBus>, kNumSegments> imu_ports_;
   std::array<std::unique_ptr<devices::SimImuNode>, kNumSegments> imu_nodes_;
-  subject::ImuSimulator imu_;
-  std::unique_ptr<subject::VirtualWalker> walker_;
-  bool walking_ = false;
-  double walker_t0_s_ = 0.0;    // rig time of the current walker's t = 0
-  double walker_speed_ = 0.0;   // the speed last given to the walker
+  FedSample last_{};            // the walker's latest sample (repeated if the feed is late)
+  bool walking_ = false;        // what the rig has told the walker
   double belt_stopped_s_ = -1;  // rig time the belt stopped while walking (-1: it moves)
   int64_t last_sample_us_ = -1;
   uint64_t sim_frames_ignored_ = 0;
@@ -82,6 +79,6 @@ class FreeRig {
 
 // The setup a FreeRig's plant starts from: the walker's body, the lift parked
 // with the harness just taut (as a simulated session's plant starts).
-session::PlantSetup free_rig_setup(const FreeRigOptions& options);
+session::PlantSetup free_rig_setup(const FreeRigOptions& options, const subject::BodyGeometry& body);
 
 }  // namespace bws::simcan

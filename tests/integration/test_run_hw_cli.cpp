@@ -48,7 +48,8 @@ TEST(RunHw, AProtocolRunsOnTheRigOverTheBusWithItsImuStreams) {
   bws_test::BwsChild rig({"sim-rig", "--bus", "udp:" + base, "--subject", subject(), "--duration", "120"},
                          (dir / "sim-rig.log").string());
   ASSERT_TRUE(rig.started());
-  const auto r = run_hw(write(dir / "walk.lua", kProtocol), "udp:" + base, dir);
+  // --max-duration: a session that never finishes its protocol fails here, not at the ctest timeout.
+  const auto r = run_hw(write(dir / "walk.lua", kProtocol), "udp:" + base, dir, " --max-duration 90");
   ASSERT_EQ(r.code, 0) << r.err << "\nsim-rig: " << slurp(dir / "sim-rig.log");
   const fs::path session = last_line(r.out);
   const auto manifest = nlohmann::json::parse(slurp(session / "manifest.json"));
