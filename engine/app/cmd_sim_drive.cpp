@@ -36,14 +36,12 @@ int cmd_sim_drive(const std::vector<std::string>& argv) {
   const std::string text = args.str("bus");
   can::BusSpec spec;
   try {
-    spec = can::parse_bus_spec(text);
+    spec = can::parse_served_bus_spec(text);
   } catch (const Error& e) {
     throw UsageError(std::string("sim-drive: --bus: ") + e.what());
   }
   if (spec.kind != can::BusSpec::Kind::Udp)
     throw UsageError("sim-drive: --bus must be udp:BASE[:SLOT[:SLOTS]], got '" + text + "'");
-  // "udp:BASE" names no slot: take 1, so the engine's default slot 0 is free.
-  if (text.find(':', 4) == std::string::npos) spec.slot = 1;
   const long sessions = args.integer("sessions");
   if (sessions < 0) throw UsageError("sim-drive: --sessions must be >= 0, got " + args.str("sessions"));
   const DeviceConfig device = args.has("device") ? load_device_config(args.str("device")) : DeviceConfig{};

@@ -40,11 +40,10 @@ int cmd_sim_rig(const std::vector<std::string>& argv) {
   const std::string text = args.str("bus");
   can::BusSpec spec;
   try {
-    spec = can::parse_bus_spec(text);
+    spec = can::parse_served_bus_spec(text);
   } catch (const Error& e) {
     throw UsageError(std::string("sim-rig: --bus: ") + e.what());
   }
-  if (spec.kind == can::BusSpec::Kind::Udp && text.find(':', 4) == std::string::npos) spec.slot = 1;
   const double duration_s = args.number_in("duration", 0.0, 7 * 24 * 3600.0);
   const long seed = args.integer("seed");
   if (seed < 0) throw UsageError("sim-rig: --seed must be >= 0, got " + args.str("seed"));

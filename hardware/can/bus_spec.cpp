@@ -61,6 +61,12 @@ BusSpec parse_bus_spec(const std::string& text) {
   bad(text, "unknown bus kind");
 }
 
+BusSpec parse_served_bus_spec(const std::string& text, int served_slot) {
+  BusSpec spec = parse_bus_spec(text);
+  if (spec.kind == BusSpec::Kind::Udp && text.find(':', 4) == std::string::npos) spec.slot = served_slot;
+  return spec;
+}
+
 std::string to_string(const BusSpec& spec) {
   if (spec.kind == BusSpec::Kind::SocketCan) return "socketcan:" + spec.interface;
   return "udp:" + std::to_string(spec.base_port) + ":" + std::to_string(spec.slot) + ":" + std::to_string(spec.slots);

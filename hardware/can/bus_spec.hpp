@@ -24,6 +24,10 @@ struct BusSpec {
 
 // Throws bws::Error quoting the spec and saying what is wrong.
 BusSpec parse_bus_spec(const std::string& text);
+// The same, for a program that serves the bus to an engine (`bws sim-drive`,
+// `bws sim-rig`): "udp:BASE" naming no slot takes served_slot, so that the
+// engine's default slot 0 stays free.
+BusSpec parse_served_bus_spec(const std::string& text, int served_slot = 1);
 std::string to_string(const BusSpec& spec);
 std::unique_ptr<Bus> open_bus(const BusSpec& spec, const Clock* clock = nullptr);
 

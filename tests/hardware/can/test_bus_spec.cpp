@@ -29,6 +29,14 @@ TEST(BusSpec, ParsesUdpWithDefaultsAndSocketCan) {
   EXPECT_EQ(to_string(s), "socketcan:can0");
 }
 
+TEST(BusSpec, AServedUdpBusNamingNoSlotTakesTheServedSlot) {
+  EXPECT_EQ(parse_served_bus_spec("udp:47100").slot, 1);
+  EXPECT_EQ(parse_served_bus_spec("udp:47100", 3).slot, 3);
+  EXPECT_EQ(parse_served_bus_spec("udp:47100:0").slot, 0);  // named: kept
+  EXPECT_EQ(parse_served_bus_spec("udp:47100:2:8").slot, 2);
+  EXPECT_EQ(parse_served_bus_spec("socketcan:can0").interface, "can0");
+}
+
 TEST(BusSpec, BadSpecsAreRefusedWithTheReason) {
   const auto msg = [](const std::string& text) {
     try {
