@@ -80,6 +80,34 @@ TEST(RunCli, AClippedRequestInASessionIsOnBwsSafety) {
   EXPECT_THAT(safety, HasSubstr("protocol request clipped: bws.treadmill.set_speed 5 -> 2 (treadmill speed_max_mps 2 m/s)"));
 }
 
+TEST(RunCli, TheBeltStartsFromRestOnTheProtocolsRamp) {
+  // The protocol ramps to 0.8 m/s at 0.2 m/s^2 once walking starts (3 s). The
+  // belt's demand follows that ramp from zero: before, the session asked for
+  // the walker's own first speed for one sample at gait onset, and the belt
+  // started towards it before the ramp took over.
+  const fs::path dir = fresh_dir("run_belt_start");
+  const fs::path p = write(dir / "walk.lua", "bws.treadmill.set_speed(0.8, 0.2)\nbws.wait.seconds(5)\n");
+  const CliResult r = run("run " + p.string() + " --sim --subject " +
+                          (source_dir() / "protocols/subjects/sim-hemi-01.json").string() + " --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  double start_s = -1, last = 0;
+  int ramp_rows = 0;
+  for (const auto& row : rows(fs::path(last_line(r.out)) / "csv/BWS_TREADMILL.csv")) {
+    if (row[0] == "utime") continue;
+    const double t = std::stod(row[0]) * 1e-6, commanded = std::stod(row[1]);
+    if (start_s < 0 && commanded > 0) start_s = t;
+    if (start_s < 0 || t > start_s + 4.0) continue;
+    // On the ramp (10 ms rows): never above 0.2 m/s^2 from where it started, never falling.
+    EXPECT_LE(commanded, 0.2 * (t - start_s) + 0.002 + 1e-9) << "at " << t << " s";
+    EXPECT_GE(commanded, last - 1e-12) << "at " << t << " s";
+    last = commanded;
+    ++ramp_rows;
+  }
+  EXPECT_NEAR(start_s, 3.0, 0.05);
+  EXPECT_GT(ramp_rows, 300);
+  EXPECT_NEAR(last, 0.8, 1e-9);
+}
+
 TEST(RunCli, ARecalibrationIsPromptedOnSchedule) {
   const fs::path dir = fresh_dir("run_recalibration");
   // 0.05 min = 3 s: prompts at 3 s and 6 s of walking; the protocol (5 s) and
