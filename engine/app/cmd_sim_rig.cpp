@@ -16,8 +16,26 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
+#include <pthread.h>
+#include <sched.h>
+#include <string>
 
 namespace bws::app {
+namespace {
+
+constexpr int kDeviceLoopPriority = 60;  // below a real-time engine's control thread (docs/faults.md: 80)
+
+// Moves this thread to SCHED_FIFO; says what it got.
+std::string real_time_or_why(int priority) {
+  sched_param p{};
+  p.sched_priority = priority;
+  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+  if (rc == 0) return "SCHED_FIFO " + std::to_string(priority);
+  return std::string("SCHED_OTHER (SCHED_FIFO refused: ") + std::strerror(rc) + ")";
+}
+
+}  // namespace
 
 int cmd_sim_rig(const std::vector<std::string>& argv) {
   const Args args("sim-rig",
@@ -57,9 +75,13 @@ int cmd_sim_rig(const std::vector<std::string>& argv) {
 
   supervisor::install_shutdown_handlers();
   const auto bus = can::open_bus(spec);
-  simcan::FreeRig rig(*bus, o);
-  std::printf("sim-rig on %s: device %s, subject %s; the walker stands until the belt moves\n",
-              bus->name().c_str(), o.device.name.c_str(), subject.pseudonym.c_str());
+  simcan::FreeRig rig(*bus, o);  // its walker thread starts here, before the loop turns real-time
+  // The devices of a real rig never pause; this loop should not either: a
+  // late step is a gap in the load cell's readings, which the engine's 20 ms
+  // watchdog takes for a fault. Real-time scheduling where the machine allows it.
+  const std::string scheduling = real_time_or_why(kDeviceLoopPriority);
+  std::printf("sim-rig on %s: device %s, subject %s; device loop %s; the walker stands until the belt moves\n",
+              bus->name().c_str(), o.device.name.c_str(), subject.pseudonym.c_str(), scheduling.c_str());
   std::fflush(stdout);
 
   // Rig time follows the wall clock in 1 ms steps; after a late wake-up the

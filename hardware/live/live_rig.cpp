@@ -29,7 +29,7 @@ LiveRig::LiveRig(const DeviceConfig& device, const can::BusSpec& bus, Clock& clo
 LiveRig::~LiveRig() = default;
 
 void LiveRig::pump() {
-  bridge_.from_outside([this](const can::Frame&) { ++foreign_sim_frames_; });
+  receive();
   bridge_.to_outside();
 }
 
@@ -45,6 +45,8 @@ void LiveRig::poll_imus() {
   devices::ImuTick t;
   while (imu_.poll(session_us(), t)) ticks_[static_cast<size_t>(n_ticks_++ % kTicksHeld)] = t;
 }
+
+void LiveRig::receive() { bridge_.from_outside([this](const can::Frame&) { ++foreign_sim_frames_; }); }
 
 void LiveRig::advance(double) {
   pump();

@@ -50,6 +50,7 @@ class LiveRig final : public session::PlantLink {
   // PlantLink: the real world needs no feeding, advancing or truth.
   void on_walker_sample(double, double) override {}
   void advance(double dt_s) override;
+  void receive() override;  // the frames that came since the last tick, onto the hub
   double true_harness_force_n() const override;
   double true_pelvis_height_m() const override;
   double true_lift_position_m() const override;

@@ -489,6 +489,7 @@ void LiftSession::tick(int64_t t_us) {
   const double t_s = static_cast<double>(t_us) * 1e-6;
   apply_due_faults(t_s);
   loop_->set_bus_off(plant_->bus_off());
+  plant_->receive();
   loop_->tick(t_us);
   plant_->advance(period_s_);
   // Leaving hold for normal: the recovery move is planned at the next

@@ -24,6 +24,11 @@ class PlantLink {
   virtual void on_walker_sample(double t_s, double com_height_m) = 0;
   // Advances the simulated world by dt_s (the control period).
   virtual void advance(double dt_s) = 0;
+  // Called just before each control tick reads the devices: a world on a real
+  // bus brings in what arrived since the last tick, so that a tick that runs
+  // late still sees the newest readings (and does not take a late tick for
+  // silent devices). A simulated world has delivered everything in advance().
+  virtual void receive() {}
   // Truth, for scoring only (never fed back into control).
   virtual double true_harness_force_n() const = 0;
   virtual double true_pelvis_height_m() const = 0;
