@@ -39,6 +39,7 @@ class CompositeDriver final : public session::SessionDriver {
   std::string failure() const override { return primary_.failure(); }
   bool ends_with_source() const override { return primary_.ends_with_source(); }
   bool open_ended() const override { return primary_.open_ended(); }
+  bool sets_the_belt() const override { return primary_.sets_the_belt(); }
 
  private:
   session::SessionDriver& primary_;

@@ -69,6 +69,7 @@ class ScriptSession final : public SessionDriver {
   void on_cycle(SessionControl& session, const kinematics::GaitCycle& cycle, bool paretic) override;
   void on_safety(SessionControl& session, const safety_state_t& transition) override;
   bool finished() const override;
+  bool sets_the_belt() const override { return true; }  // a protocol's speed schedule is the belt's
   void end(SessionControl& session, const std::string& outcome) override;
   std::string failure() const override;
 

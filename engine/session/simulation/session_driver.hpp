@@ -87,6 +87,10 @@ class SessionDriver {
   // steered by its recording: the recorded end); -1 otherwise. The session
   // ends after that tick, so a replayed rest is as long as the recorded one.
   virtual int64_t last_tick_us() const { return -1; }
+  // True: the driver owns the belt (a protocol sets every speed): the belt
+  // stays at rest until the driver sets it. False: when walking starts the
+  // belt runs at the walker's own speed, as in a session without a driver.
+  virtual bool sets_the_belt() const { return false; }
 };
 
 }  // namespace bws::session

@@ -148,10 +148,9 @@ class SimulationRun final : public SessionControl {
       subject.height_m = o.walker.body.height_m;
       subject.standing_pelvis_m = source_->standing_pelvis_m();
       subject.stand_s = o.walker.stand_s;
-      // A driver (protocol, console, recording) sets the belt: it stands until
-      // the driver asks, instead of taking the walker's first speed for a
-      // sample at gait onset. Without one, the belt runs at the walker's speed.
-      subject.speed_mps = o.driver ? 0.0 : o.walker.speed_mps;
+      // A protocol sets the belt: it stands until the protocol asks, instead
+      // of taking the walker's first speed for a sample at gait onset.
+      subject.speed_mps = o.driver && o.driver->sets_the_belt() ? 0.0 : o.walker.speed_mps;
       lift_ = std::make_unique<LiftSession>(*o.lift, subject, Rng(o.seed).fork(3).next_u64(), ring_);
       install_safety_formatters(publisher_, o.lift->device);
       writer_.set_manifest("device_config", {{"name", o.lift->device.name}, {"source", o.lift->device.source}});
