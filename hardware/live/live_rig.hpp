@@ -66,9 +66,6 @@ class LiveRig final : public session::PlantLink {
   // The first call starts the session clock (the wall clock at t_s).
   const devices::ImuTick* imu_tick_for(double t_s);
   int64_t imu_output_delay_us() const { return imu_cfg_.output_delay_us; }
-  const devices::ImuCanReceiver& imu_receiver() const { return imu_; }
-  std::string bus_name() const { return outside_->name(); }
-  const simcan::BridgeCounters& bridge_counters() const { return bridge_.counters(); }
 
  private:
   void pump();       // frames both ways between the hub and the bus

@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "session/simulation/parked_lift.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -10,7 +11,6 @@
 namespace bws::simcan {
 namespace {
 
-constexpr double kTautAboveMarginM = 0.001;
 constexpr double kStopS = 1.0;  // belt stopped this long: the walker stands again
 
 }  // namespace
@@ -20,8 +20,7 @@ session::PlantSetup free_rig_setup(const FreeRigOptions& o, const subject::BodyG
   s.device = o.device;
   s.body_mass_kg = o.walker.body.mass_kg;
   s.standing_pelvis_m = body.leg_length_m;
-  s.initial_lift_m =
-      s.standing_pelvis_m + o.device.harness.rest_length_m + o.device.harness.slack_margin_m + kTautAboveMarginM;
+  s.initial_lift_m = session::parked_lift_m(o.device.harness, s.standing_pelvis_m);
   s.seed = o.seed;
   return s;
 }

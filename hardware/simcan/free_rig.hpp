@@ -54,8 +54,6 @@ class FreeRig {
 
   bool walking() const { return walking_; }
   double belt_speed_mps();
-  double lift_position_m() const { return side_.true_lift_position_m(); }
-  double harness_force_n() const { return side_.true_harness_force_n(); }
   uint64_t imu_samples_sent() const;
   uint64_t sim_frames_ignored() const { return sim_frames_ignored_; }
   uint64_t walker_underruns() const { return feed_.underruns(); }  // samples the walker was late with

@@ -1,5 +1,7 @@
 #include "session/simulation/lift_session.hpp"
 
+#include "session/simulation/parked_lift.hpp"
+
 #include "core/error.hpp"
 #include "motion/planning/escape_path.hpp"
 #include "motion/planning/plan_message.hpp"
@@ -13,7 +15,6 @@ namespace bws::session {
 namespace {
 
 constexpr double kGravity = 9.81;
-constexpr double kTautAboveMarginM = 0.001;  // parked: harness just taut, 1 mm above the slack zone
 // Planned moves in the session (docs/planning.md, "Planned moves in the session").
 constexpr double kMoveHorizonS = 4.0;      // a phase change or recovery must arrive within this
 constexpr double kRestMoveHorizonS = 1.0;  // the rest move: short, so the session ends within its rest time
@@ -110,8 +111,7 @@ LiftSession::LiftSession(const LiftSessionOptions& options, const LiftSubject& s
   setup.device = options_.device;
   setup.body_mass_kg = subject.mass_kg;
   setup.standing_pelvis_m = subject.standing_pelvis_m;
-  setup.initial_lift_m = subject.standing_pelvis_m + options_.device.harness.rest_length_m +
-                         options_.device.harness.slack_margin_m + kTautAboveMarginM;
+  setup.initial_lift_m = parked_lift_m(options_.device.harness, subject.standing_pelvis_m);
   setup.seed = seed;
   plant_ = options_.make_plant(setup);
   const std::vector<std::string> names = plant_->fault_names();
@@ -572,7 +572,7 @@ void LiftSession::service_moves() {
   MoveSpec move;
   move.request.kind = planning::MoveKind::ToRest;
   move.request.start = {now_s(), cmd.z, cmd.v, cmd.a};
-  move.request.goal = {0.0, subject_.standing_pelvis_m + h.rest_length_m + h.slack_margin_m + kTautAboveMarginM, 0.0, 0.0};
+  move.request.goal = {0.0, parked_lift_m(h, subject_.standing_pelvis_m), 0.0, 0.0};
   move.request.pelvis = planning::PelvisPath::constant(now_s(), now_s() + kRestMoveHorizonS + 1.0, pelvis_m);
   move.request.max_stretch_m = h.force_max_n / options_.gains.harness_stiffness_npm;
   move.request.max_duration_s = kRestMoveHorizonS;
