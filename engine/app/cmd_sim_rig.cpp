@@ -15,11 +15,14 @@
 #include "session/supervisor/shutdown.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <pthread.h>
 #include <sched.h>
 #include <string>
+#include <thread>
 
 namespace bws::app {
 namespace {
@@ -94,6 +97,34 @@ int cmd_sim_rig(const std::vector<std::string>& argv) {
   // How well the rig kept to the wall clock: a late or long step is a gap in
   // what the devices send (the engine's 20 ms load-cell watchdog sees it).
   int64_t max_late_us = 0, max_step_us = 0, steps_late_5ms = 0;
+  // The walker's changes are printed by another thread: a write to the log
+  // can block behind the engine's fsync on the same disk, and inside this
+  // loop it did: the "walker stands" line once silenced every node for 20 ms
+  // (a load-cell hold of the session on the other end).
+  std::atomic<int64_t> change_us{-1};
+  std::atomic<bool> change_walking{false};
+  std::atomic<double> change_belt_mps{0.0};
+  std::atomic<bool> loop_done{false};
+  std::thread reporter([&] {
+    sched_param normal{};
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);  // not the device loop's real-time class
+    int64_t printed_us = -1;
+    for (;;) {
+      const bool done = loop_done.load();
+      const int64_t at = change_us.load();
+      if (at != printed_us) {
+        printed_us = at;
+        if (change_walking.load())
+          std::printf("%.2f s: the belt moves (%.2f m/s); the walker walks\n", static_cast<double>(at) * 1e-6,
+                      change_belt_mps.load());
+        else
+          std::printf("%.2f s: the belt has stopped; the walker stands\n", static_cast<double>(at) * 1e-6);
+        std::fflush(stdout);
+      }
+      if (done) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
   while (!supervisor::shutdown_requested() && (end_us == 0 || t_us < end_us)) {
     t_us += simcan::FreeRig::kStepUs;
     clock.sleep_until(t0_ns + t_us * 1000);
@@ -105,14 +136,13 @@ int cmd_sim_rig(const std::vector<std::string>& argv) {
     max_step_us = std::max(max_step_us, (clock.now_ns() - began_ns) / 1000);
     if (rig.walking() != walking) {
       walking = rig.walking();
-      if (walking)
-        std::printf("%.2f s: the belt moves (%.2f m/s); the walker walks\n", static_cast<double>(t_us) * 1e-6,
-                    rig.belt_speed_mps());
-      else
-        std::printf("%.2f s: the belt has stopped; the walker stands\n", static_cast<double>(t_us) * 1e-6);
-      std::fflush(stdout);
+      change_walking.store(walking);
+      change_belt_mps.store(rig.belt_speed_mps());
+      change_us.store(t_us);  // last: the reporter prints when it changes
     }
   }
+  loop_done.store(true);
+  reporter.join();
   std::printf("sim-rig: %.1f s, %llu IMU samples sent, %llu simulation-only frames ignored; steps: longest %.1f ms, "
               "latest start %.1f ms, %lld started more than 5 ms late; walker late %llu times\n",
               static_cast<double>(t_us) * 1e-6, static_cast<unsigned long long>(rig.imu_samples_sent()),
