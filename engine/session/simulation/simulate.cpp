@@ -61,7 +61,7 @@ json options_json(const SimulateOptions& o) {
   json mounting = json::object();
   for (int k = 0; k < kNumSegments; ++k)
     mounting[segment_name(static_cast<Segment>(k))] = format_mounting(o.mounting.sensor[k]);
-  return {
+  json j = {
       {"sample_source", o.source ? o.source->kind() : std::string("walker")},
       {"speed_mps", w.speed_mps},
       {"profile", profile_name(w.profile)},
@@ -75,9 +75,16 @@ json options_json(const SimulateOptions& o) {
       {"rate_hz", w.rate_hz},
       {"duration_s", o.duration_s},
       {"realtime", o.realtime},
-      {"imu_errors", o.imu.to_json()},
       {"nominal_mounting", mounting},
   };
+  // The IMU error model and the gait variability make the virtual walker's
+  // samples; recorded or live samples were not made with them.
+  if (!o.source) {
+    j["imu_errors"] = o.imu.to_json();
+  } else {
+    j.erase("variability");
+  }
+  return j;
 }
 
 void fill_angles(const LegAngles& a, double (&hip)[2][3], double (&knee)[2][3]) {
