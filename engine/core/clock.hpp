@@ -14,6 +14,9 @@ class Clock {
   virtual int64_t now_ns() const = 0;
   // Blocks until the clock reaches t_ns (absolute). A simulated clock jumps.
   virtual void sleep_until(int64_t t_ns) = 0;
+  // True if the clock runs with the machine's time, so that a duration the
+  // kernel measured (a socket frame's age) may be taken off it.
+  virtual bool real_time() const { return false; }
 };
 
 // CLOCK_MONOTONIC with absolute-deadline sleeps (clock_nanosleep TIMER_ABSTIME),
@@ -22,6 +25,7 @@ class SteadyClock final : public Clock {
  public:
   int64_t now_ns() const override;
   void sleep_until(int64_t t_ns) override;
+  bool real_time() const override { return true; }
 };
 
 class SimClock final : public Clock {

@@ -1,6 +1,7 @@
 #include "hardware/can/socketcan_bus.hpp"
 
 #include "core/error.hpp"
+#include "hardware/can/rx_timestamp.hpp"
 #include "hardware/can/socketcan_frame.hpp"
 
 #include <libsocketcan.h>
@@ -72,6 +73,7 @@ SocketCanBus::SocketCanBus(const std::string& interface, const Clock* clock)
     ::close(fd_);
     throw Error("socketcan: cannot bind to '" + interface + "' (not a CAN interface?): " + errno_text(e));
   }
+  enable_rx_timestamps(fd_);  // refused: stamped on read
   refresh_state();
 }
 
@@ -101,7 +103,8 @@ bool SocketCanBus::receive(Frame& frame) {
   uint8_t buf[kSocketCanFrameSize];
   // Bounded like the UDP bridge: malformed frames cannot keep one call busy.
   for (int i = 0; i < 64; ++i) {
-    const ssize_t n = ::recv(fd_, buf, sizeof buf, MSG_DONTWAIT);
+    int64_t age_ns = 0;
+    const ssize_t n = receive_stamped(fd_, buf, sizeof buf, MSG_DONTWAIT, age_ns);
     if (n < 0) return false;
     if (n != static_cast<ssize_t>(kSocketCanFrameSize)) {
       rejects_.count(FrameFault::WrongDatagramSize, static_cast<uint64_t>(n));
@@ -112,7 +115,9 @@ bool SocketCanBus::receive(Frame& frame) {
       rejects_.count(fault, frame.id);
       continue;
     }
-    frame.t_us = clock_ ? clock_->now_ns() / 1000 : 0;
+    // The kernel's arrival time on a real-time clock (rx_timestamp.hpp); a
+    // simulated clock's time is the time of reading.
+    frame.t_us = clock_ ? (clock_->now_ns() - (clock_->real_time() ? age_ns : 0)) / 1000 : 0;
     if (frame.flags & Frame::kError) {
       ++counters_.error_frames;
       if (frame.id & CAN_ERR_BUSOFF) {

@@ -1,6 +1,7 @@
 #include "hardware/can/udp_bus.hpp"
 
 #include "core/error.hpp"
+#include "hardware/can/rx_timestamp.hpp"
 #include "hardware/can/socketcan_frame.hpp"
 
 #include <arpa/inet.h>
@@ -47,6 +48,7 @@ UdpBus::UdpBus(uint16_t base_port, int slot, int slots, const Clock* clock)
     throw Error("udp bus: cannot bind 127.0.0.1:" + std::to_string(port()) + " (slot " + std::to_string(slot) +
                 "): " + std::strerror(e));
   }
+  enable_rx_timestamps(fd_);  // refused: stamped on read
 }
 
 UdpBus::~UdpBus() {
@@ -91,7 +93,8 @@ bool UdpBus::receive(Frame& frame) {
   // oversized datagram is recognised rather than silently cut to 16 bytes.
   uint8_t buf[kSocketCanFrameSize + 1];
   for (int i = 0; i < kMaxDatagramsPerReceive; ++i) {
-    const ssize_t n = ::recv(fd_, buf, sizeof buf, MSG_DONTWAIT | MSG_TRUNC);
+    int64_t age_ns = 0;
+    const ssize_t n = receive_stamped(fd_, buf, sizeof buf, MSG_DONTWAIT | MSG_TRUNC, age_ns);
     if (n < 0) {
       if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) last_errno_ = errno;
       return false;
@@ -105,7 +108,9 @@ bool UdpBus::receive(Frame& frame) {
       rejects_.count(fault, fault == FrameFault::LengthOver8 ? buf[4] : frame.id);
       continue;
     }
-    frame.t_us = clock_ ? clock_->now_ns() / 1000 : 0;
+    // The kernel's arrival time on a real-time clock (rx_timestamp.hpp); a
+    // simulated clock's time is the time of reading.
+    frame.t_us = clock_ ? (clock_->now_ns() - (clock_->real_time() ? age_ns : 0)) / 1000 : 0;
     ++counters_.received;
     return true;
   }

@@ -42,6 +42,7 @@ struct HubCore {
   const Clock* clock = nullptr;
   size_t capacity = 0;
   bool bus_off = false;
+  bool keep_sender_stamps = false;
   std::vector<std::shared_ptr<EndpointCore>> endpoints;
   double drop_p = 0.0, corrupt_p = 0.0;
   std::optional<Rng> rng;
@@ -84,6 +85,11 @@ void VirtualBus::Hub::set_bus_off(bool off) {
   core_->bus_off = off;
 }
 
+void VirtualBus::Hub::keep_sender_stamps(bool keep) {
+  std::lock_guard<std::mutex> lock(core_->mutex);
+  core_->keep_sender_stamps = keep;
+}
+
 void VirtualBus::Hub::set_random_faults(double drop_probability, double corrupt_probability, uint64_t seed) {
   if (!(drop_probability >= 0.0 && drop_probability <= 1.0))
     throw Error("VirtualBus::Hub: drop probability must be in [0, 1], got " + std::to_string(drop_probability));
@@ -120,7 +126,7 @@ bool VirtualBus::send(const Frame& frame) {
     return false;
   }
   Frame delivered = frame;
-  delivered.t_us = hub_->clock ? hub_->clock->now_ns() / 1000 : 0;
+  if (!(hub_->keep_sender_stamps && frame.t_us != 0)) delivered.t_us = hub_->clock ? hub_->clock->now_ns() / 1000 : 0;
   for (auto& ep : hub_->endpoints) {
     if (ep == self_ || ep->bus_off) continue;
     Frame copy = delivered;

@@ -54,6 +54,11 @@ class VirtualBus final : public Bus {
     std::unique_ptr<VirtualBus> connect(const std::string& name);
     size_t endpoints() const;
 
+    // A gateway's hub: a frame sent with a receive stamp (bridged in from a
+    // socket back-end, t_us != 0) is delivered with that stamp, the time it
+    // reached the machine, not the time it was forwarded. Frames sent with
+    // t_us == 0 are stamped as above. Off by default.
+    void keep_sender_stamps(bool keep);
     // Whole-wire bus-off: every send fails, nothing is delivered.
     void set_bus_off(bool off);
     // Per-delivery random faults, drawn from Rng(seed). Probabilities in [0,1].

@@ -43,7 +43,7 @@ void ImuCanReceiver::on_frame(const can::Frame& f, int64_t now_us) {
   Sensor& s = sensors_[i];
   ImuWireSample w;
   switch (s.decoder.on_frame(f, w)) {
-    case ImuDecode::Sample: on_sample(s, i, w, f.t_us != 0 ? f.t_us : now_us); break;
+    case ImuDecode::Sample: on_sample(s, i, w, f.t_us != 0 ? f.t_us - stamp_origin_us_ : now_us); break;
     case ImuDecode::WrongLength: ++s.stats.wrong_length; break;
     case ImuDecode::Unpaired: ++s.stats.unpaired; break;
     case ImuDecode::Pending: break;

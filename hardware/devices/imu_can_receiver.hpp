@@ -72,6 +72,11 @@ class ImuCanReceiver {
   // Drains the bus, then emits the next due tick, if any: call until false.
   bool poll(int64_t now_us, ImuTick& out);
 
+  // A frame's receive stamp (Frame::t_us, when not 0) is on its bus's clock;
+  // the receiver's time (poll's now_us) is that clock minus this origin.
+  // A live rig sets it to the session's start on the wall clock. Default 0.
+  void set_stamp_origin_us(int64_t origin_us) { stamp_origin_us_ = origin_us; }
+
   const ImuSensorStats& stats(Segment s) const { return sensors_[index(s)].stats; }
   const ImuClockSync& clock_sync(Segment s) const { return sensors_[index(s)].sync; }
   // Clock-jump warnings, oldest first (a ring of 16; older ones are overwritten).
@@ -105,6 +110,7 @@ class ImuCanReceiver {
   std::array<ImuClockWarning, 16> warnings_{};
   int warn_head_ = 0, warn_n_ = 0;
   uint64_t foreign_ = 0;
+  int64_t stamp_origin_us_ = 0;
 };
 
 }  // namespace bws::devices

@@ -24,7 +24,12 @@ LiveRig::LiveRig(const DeviceConfig& device, const can::BusSpec& bus, Clock& clo
       imu_port_(hub_.connect("imu_receiver")),
       bridge_(*outside_, *bridge_port_),
       imu_(*imu_port_, imu_cfg_),
-      master_(hub_, clock, device_, [this] { pump(); }) {}
+      master_(hub_, clock, device_, [this] { pump(); }) {
+  // Frames bridged in keep the kernel's arrival time (can/rx_timestamp.hpp):
+  // the receiver's clock alignment and the load cell's freshness see when a
+  // frame reached the machine, not how late the engine got round to it.
+  hub_.keep_sender_stamps(true);
+}
 
 LiveRig::~LiveRig() = default;
 
@@ -59,6 +64,7 @@ const devices::ImuTick* LiveRig::imu_tick_for(double session_t_s) {
     poll_imus();  // drops what came before
     session_started_ = true;
     session_start_ns_ = clock_.now_ns() - static_cast<int64_t>(std::llround(session_t_s * 1e9));
+    imu_.set_stamp_origin_us(session_start_ns_ / 1000);
   }
   pump();
   poll_imus();

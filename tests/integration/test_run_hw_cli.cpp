@@ -12,7 +12,10 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
+#include <thread>
 
 using namespace bws_cli;
 using ::testing::HasSubstr;
@@ -40,6 +43,15 @@ CliResult run_hw(const fs::path& protocol, const std::string& bus, const fs::pat
              " --out " + dir.string() + extra);
 }
 
+// Every BWS_SAFETY transition away from normal, for failure messages: which
+// watchdog fired, and when.
+std::string departures(const fs::path& session) {
+  std::string out;
+  for (const auto& row : rows(session / "csv/BWS_SAFETY.csv"))
+    if (row[0] != "utime" && row[1] != "0") out += "\n  " + row[0] + " us: " + row[4];
+  return out.empty() ? " none" : out;
+}
+
 }  // namespace
 
 TEST(RunHw, AProtocolRunsOnTheRigOverTheBusWithItsImuStreams) {
@@ -57,7 +69,12 @@ TEST(RunHw, AProtocolRunsOnTheRigOverTheBusWithItsImuStreams) {
   EXPECT_EQ(manifest["hardware"]["bus"], "udp:" + base + ":0:4");
   EXPECT_EQ(manifest["parameters"]["sample_source"], "imu_bus");
   EXPECT_EQ(manifest["parameters"]["realtime"], true);
-  EXPECT_EQ(manifest["lift"]["final_safety_state"], "normal");
+  // The walker's IMU error model and variability made none of these samples.
+  EXPECT_FALSE(manifest["parameters"].contains("imu_errors"));
+  EXPECT_FALSE(manifest["parameters"].contains("variability"));
+  EXPECT_EQ(manifest["lift"]["final_safety_state"], "normal")
+      << "departures:" << departures(session) << "\nloop stalls " << manifest["lift"]["loop_stalls"]
+      << ", longest tick gap " << manifest["lift"]["longest_tick_gap_ms"] << " ms\nsim-rig: " << slurp(dir / "sim-rig.log");
   // The real rig has no truth and no insoles.
   EXPECT_FALSE(fs::exists(session / "csv/BWS_TRUTH.csv"));
   EXPECT_FALSE(fs::exists(session / "csv/BWS_FOOT.csv"));
@@ -119,6 +136,51 @@ TEST(RunHw, AProtocolRunsOnTheRigOverTheBusWithItsImuStreams) {
   EXPECT_TRUE(fs::exists(session / "csv/BWS_LIFT_STATE.csv"));
   EXPECT_THAT(slurp(session / "csv/BWS_PROTOCOL.csv"), HasSubstr("constant-0.8"));
   EXPECT_TRUE(rig.exited_within(std::chrono::milliseconds(0)) == false) << "sim-rig ended early";
+}
+
+// The engine descheduled mid-session, as a loaded machine or a VM's host
+// does: the whole `bws run` process stopped for 40 ms, six times, while the
+// rig ran on. Frames waited in the socket with their arrival stamps, the load
+// cell had no SYNC to answer: no sensor was silent, and the session stays
+// normal (docs/safety.md, engine stalls). Before, one such stall took the
+// load cell for stale (hold) or the buffered IMU frames for a clock jump.
+TEST(RunHw, TheEngineDescheduledMidSessionIsNotASensorFault) {
+  const auto dir = fresh_dir("run_hw_stalled");
+  const std::string base = std::to_string(bws::testing::udp_test_port(3));
+  bws_test::BwsChild rig({"sim-rig", "--bus", "udp:" + base, "--subject", subject(), "--duration", "120"},
+                         (dir / "sim-rig.log").string());
+  ASSERT_TRUE(rig.started());
+  const fs::path protocol = write(dir / "walk.lua", kProtocol);
+  bws_test::BwsChild session_run({"run", protocol.string(), "--hw", device(), "--bus", "udp:" + base, "--subject",
+                                  subject(), "--out", dir.string(), "--max-duration", "90"},
+                                 (dir / "run.log").string());
+  ASSERT_TRUE(session_run.started());
+  std::this_thread::sleep_for(std::chrono::seconds(9));  // bring-up, calibration, walking under constant BWS
+  for (int k = 0; k < 6; ++k) {
+    ASSERT_EQ(::kill(session_run.pid(), SIGSTOP), 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    ASSERT_EQ(::kill(session_run.pid(), SIGCONT), 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  }
+  ASSERT_TRUE(session_run.exited_within(std::chrono::seconds(90))) << slurp(dir / "run.log");
+  ASSERT_TRUE(WIFEXITED(session_run.status()) && WEXITSTATUS(session_run.status()) == 0) << slurp(dir / "run.log");
+  const fs::path session = last_line(slurp(dir / "run.log"));
+  const auto manifest = nlohmann::json::parse(slurp(session / "manifest.json"));
+  EXPECT_EQ(manifest["outcome"], "completed");
+  EXPECT_EQ(manifest["lift"]["final_safety_state"], "normal") << "departures:" << departures(session);
+  // Each stop was seen as a stall of the loop (a gap of nearly the 40 ms: a
+  // stop that lands mid-period loses up to a period of it; 38 ms seen).
+  EXPECT_GE(manifest["lift"]["loop_stalls"].get<int>(), 6);
+  EXPECT_GE(manifest["lift"]["longest_tick_gap_ms"].get<double>(), 30.0);
+  // And the IMU streams came through nearly whole: fewer than 1 sensor sample
+  // in 500 stale after the start (0 to 10 of 13 500 seen, around the stops).
+  size_t after_start = 0, stale = 0;
+  for (const auto& row : rows(session / "csv/BWS_IMU.csv")) {
+    if (row[0] == "utime" || std::stoll(row[0]) < 100'000) continue;
+    ++after_start;
+    stale += row.back() != "0";
+  }
+  EXPECT_LT(stale, after_start / 500) << stale << " of " << after_start << " sensor samples stale";
 }
 
 TEST(RunHw, WhenTheRigFallsSilentMidSessionTheLiftHoldsAtOnceAndStaysHeld) {

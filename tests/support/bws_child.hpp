@@ -41,6 +41,7 @@ class BwsChild {
     }
   }
   bool started() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
   // Waits (bounded) for the child to exit; true with its exit status in status().
   bool exited_within(std::chrono::milliseconds limit) {
     if (reaped_) return true;

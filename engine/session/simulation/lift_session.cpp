@@ -629,6 +629,10 @@ nlohmann::json LiftSession::summary() const {
       {"envelope_clipped_ticks", s.clipped_ticks},
       {"refused_predictions", loop_->refused_predictions()},
       {"final_safety_state", supervisor::safe_state_name(loop_->safety_state())},
+      // The loop's own stalls, which the watchdogs leave out of sensor ages
+      // (session/supervisor/watched_time.hpp): zero in a simulated session.
+      {"loop_stalls", loop_->supervisor().loop_stalls()},
+      {"longest_tick_gap_ms", static_cast<double>(loop_->supervisor().longest_tick_gap_us()) * 1e-3},
       {"faults", applied_faults_},
   };
   if (faulted_) {

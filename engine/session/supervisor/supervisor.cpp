@@ -1,5 +1,7 @@
 #include "session/supervisor/supervisor.hpp"
 
+#include "bws/harness_force_t.hpp"
+
 #include <cmath>
 #include <cstdlib>
 
@@ -7,6 +9,12 @@ namespace bws::supervisor {
 namespace {
 
 int64_t to_us(double s) { return std::llround(s * 1e6); }
+
+// Validated before any member is derived from it (throws bws::Error).
+const DeviceConfig& validated(const DeviceConfig& c) {
+  validate(c);
+  return c;
+}
 
 bool in_fault(devices::DriveState s) {
   return s == devices::DriveState::Fault || s == devices::DriveState::FaultReactionActive;
@@ -16,17 +24,19 @@ SafeState higher(SafeState a, SafeState b) { return static_cast<int8_t>(a) >= st
 
 }  // namespace
 
-Supervisor::Supervisor(const DeviceConfig& config) : config_(config) {
-  validate(config_);
+Supervisor::Supervisor(const DeviceConfig& config)
+    : config_(config), watched_(static_cast<int64_t>(std::llround(1e6 / validated(config_).control.rate_hz))) {
   const WatchdogConfig& w = config_.watchdogs;
   limits_ = Limits{to_us(w.imu_stale_s),     to_us(w.heartbeat_timeout_s), to_us(w.prediction_timeout_s),
                    to_us(w.script_timeout_s), to_us(w.console_timeout_s),   to_us(w.force_stale_s),
                    to_us(config_.load_cell.stuck_window_s)};
 }
 
-// Age of a time stamp; kNever (or anything before the first tick) counts from the first tick.
+// Age of a time stamp in watched time (watched_time.hpp: the loop's own
+// stalls are not the sensor's silence); kNever (or anything before the first
+// tick) counts from the first tick.
 int64_t Supervisor::age_us(int64_t t_us, int64_t last_us) const {
-  return t_us - (last_us > start_us_ ? last_us : start_us_);
+  return watched_.age_us(t_us, last_us > start_us_ ? last_us : start_us_);
 }
 
 void Supervisor::track_load_cell(const SupervisorInputs& in) {
@@ -61,7 +71,7 @@ void Supervisor::evaluate(const SupervisorInputs& in, FaultSet& now, std::array<
   const int64_t latest_prediction =
       in.last_prediction_us > in.last_refused_prediction_us ? in.last_prediction_us : in.last_refused_prediction_us;
   if (in.last_cycle_end_us != kNever && latest_prediction < in.last_cycle_end_us)
-    stale(Fault::PredictionMissing, t - in.last_cycle_end_us, limits_.prediction);
+    stale(Fault::PredictionMissing, age_us(t, in.last_cycle_end_us), limits_.prediction);
   if (in.last_refused_prediction_us != kNever && in.last_refused_prediction_us > in.last_prediction_us)
     now.set(Fault::PredictionImplausible, true);
 
@@ -90,7 +100,11 @@ void Supervisor::evaluate(const SupervisorInputs& in, FaultSet& now, std::array<
 
   const LoadCellConfig& lc = config_.load_cell;
   const double f = in.force.force_n;
-  if (in.force.status != 0 || !std::isfinite(f) || f < lc.range_min_n || f > lc.range_max_n) {
+  // The stale bit is the driver's own "no fresh reading lately", on its clock;
+  // silence is the stale watchdog's (below, in watched time), so a loop stall
+  // that delayed the reading is not taken for a bad sensor.
+  const int32_t flags = in.force.status & ~bws::harness_force_t::STATUS_STALE;
+  if (flags != 0 || !std::isfinite(f) || f < lc.range_min_n || f > lc.range_max_n) {
     now.set(Fault::LoadCellRange, true);
     FaultDetail& d = detail[static_cast<int>(Fault::LoadCellRange)];
     d.reading = f;
@@ -178,6 +192,7 @@ void Supervisor::tick(const SupervisorInputs& in) {
     start_us_ = in.t_us;
   }
   last_t_us_ = in.t_us;
+  watched_.tick(in.t_us);
   if (in.lift.fresh) lift_fresh_us_ = in.t_us;
   if (in.treadmill.fresh) treadmill_fresh_us_ = in.t_us;
   track_load_cell(in);

@@ -22,6 +22,7 @@
 #include "core/types.hpp"
 #include "session/supervisor/faults.hpp"
 #include "session/supervisor/transition_queue.hpp"
+#include "session/supervisor/watched_time.hpp"
 
 #include <array>
 #include <atomic>
@@ -112,6 +113,10 @@ class Supervisor {
   const FaultSet& active() const { return active_; }
   StateSnapshot snapshot() const;
   const DeviceConfig& config() const { return config_; }
+  // The control loop's own stalls (watched_time.hpp): ticks more than two
+  // periods apart, their count, and the longest gap between ticks [us].
+  long loop_stalls() const { return watched_.stalls(); }
+  int64_t longest_tick_gap_us() const { return watched_.longest_gap_us(); }
 
   // Publisher thread (single consumer): the next transition, oldest first.
   bool pop_transition(Transition& out) { return queue_.pop(out); }
@@ -132,6 +137,7 @@ class Supervisor {
 
   DeviceConfig config_;
   Limits limits_;
+  WatchedTime watched_;
   SafeState state_ = SafeState::Normal;
   Fault state_reason_ = Fault::OperatorPause;
   bool started_ = false;

@@ -98,6 +98,40 @@ TEST(UdpBus, RoundTripsEveryFrameKind) {
   EXPECT_EQ(p[1]->rejects().total(), 0u);
 }
 
+// On the wall clock a frame is stamped when it reached the machine (the
+// kernel's SO_TIMESTAMPNS), not when the engine got round to reading it: a
+// frame read 30 ms after it arrived says so. (On a simulated clock, above,
+// the stamp is the clock's time of reading.)
+TEST(UdpBus, OnTheWallClockAFrameKeepsTheTimeItArrivedNotTheTimeItWasRead) {
+  SteadyClock clock;
+  auto p = open_parties(2, &clock);
+  ASSERT_EQ(p.size(), 2u);
+  Frame f;
+  f.id = 0x181;
+  f.len = 1;
+  // The kernel turns receive stamping on for the whole machine from a work
+  // queue, a moment after the first socket asks (net_enable_timestamp): until
+  // then a packet is stamped when it is read. Probe until stamps are on.
+  bool stamping = false;
+  for (int i = 0; i < 200 && !stamping; ++i) {
+    ASSERT_TRUE(p[0]->send(f));
+    clock.sleep_until(clock.now_ns() + 5'000'000);
+    const int64_t read_us = clock.now_ns() / 1000;
+    Frame probe;
+    ASSERT_TRUE(receive_soon(*p[1], probe));
+    stamping = probe.t_us <= read_us - 4'000;
+  }
+  ASSERT_TRUE(stamping) << "no kernel receive stamps within 1 s";
+  const int64_t before_send_us = clock.now_ns() / 1000;
+  ASSERT_TRUE(p[0]->send(f));
+  clock.sleep_until(clock.now_ns() + 30'000'000);
+  const int64_t before_read_us = clock.now_ns() / 1000;
+  Frame got;
+  ASSERT_TRUE(receive_soon(*p[1], got));
+  EXPECT_GE(got.t_us, before_send_us);
+  EXPECT_LE(got.t_us, before_read_us - 29'000) << "stamped on read, not on arrival";
+}
+
 TEST(UdpBus, ThreePartiesAllHearEachOther) {
   auto p = open_parties(3);
   ASSERT_EQ(p.size(), 3u);

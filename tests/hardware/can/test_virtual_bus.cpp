@@ -46,6 +46,27 @@ TEST(VirtualBus, EveryOtherEndpointReceivesInFifoOrderButNotTheSender) {
   EXPECT_EQ(a->name(), "virtual:a");
 }
 
+// A gateway's hub (a live rig bridging a socket bus in): frames forwarded
+// with their arrival stamp keep it; frames without one get the hub's clock.
+TEST(VirtualBus, AGatewayHubKeepsTheStampsOfBridgedFrames) {
+  SimClock clock(5'000'000);
+  VirtualBus::Hub hub(&clock);
+  auto gateway = hub.connect("gateway"), node = hub.connect("node");
+  Frame bridged = frame(0x181);
+  bridged.t_us = 1234;
+  Frame got;
+  ASSERT_TRUE(gateway->send(bridged));
+  ASSERT_TRUE(node->receive(got));
+  EXPECT_EQ(got.t_us, 5000) << "an ordinary hub stamps every delivery";
+  hub.keep_sender_stamps(true);
+  ASSERT_TRUE(gateway->send(bridged));
+  ASSERT_TRUE(node->receive(got));
+  EXPECT_EQ(got.t_us, 1234);
+  ASSERT_TRUE(gateway->send(frame(0x182)));
+  ASSERT_TRUE(node->receive(got));
+  EXPECT_EQ(got.t_us, 5000);
+}
+
 TEST(VirtualBus, FullQueueDropsNewFramesAndCountsOverflow) {
   VirtualBus::Hub hub(nullptr, 4);
   auto tx = hub.connect("tx"), rx = hub.connect("rx");

@@ -37,6 +37,9 @@ class Rig {
     in.t_us += period_us;
     feed();
   }
+  // The control loop itself stalls: no tick for `us`, then the next tick
+  // (one period later) sees whatever the feeds deliver by then.
+  void stall(int64_t us) { in.t_us += us; }
   // Steps until t_us reaches `t_end_us`, recording the first tick at which the state left `from`.
   int64_t run_until(int64_t t_end_us) {
     int64_t changed = -1;

@@ -197,6 +197,14 @@ TEST(Watchdog, LoadCellOutOfRangeHolds) {
   const Fired s = find_raised(g, Fault::LoadCellRange);
   ASSERT_TRUE(s.found);
   EXPECT_THAT(s.message.text, HasSubstr("N flagged by the sensor: stale, unknown bits 0x100 (status 0x104)"));
+  // The stale flag alone is the driver's "no fresh reading lately": that is
+  // the stale watchdog's to judge (in watched time), not a range fault.
+  Rig stale_only;
+  stale_only.force_frozen = false;
+  stale_only.in.force.status = bws::harness_force_t::STATUS_STALE;
+  stale_only.run_until(stale_only.in.t_us + 10'000);
+  EXPECT_EQ(stale_only.sup.state(), SafeState::Normal);
+  EXPECT_FALSE(find_raised(stale_only, Fault::LoadCellRange).found);
 }
 
 TEST(Watchdog, LoadCellStaleAtForceStaleTimeout) {
@@ -368,6 +376,71 @@ TEST(Watchdog, TimingHoldsAtTheSlowestAndFastestControlRates) {
     const Fired f = expect_fires_at_timeout(r, last, c.watchdogs.imu_stale_s, SafeState::Degrade, Fault::ImuStaleShankR);
     EXPECT_TRUE(f.found) << rate;
   }
+}
+
+// The engine descheduled for 80 ms (docs/safety.md, engine stalls): the
+// frames of every sensor waited in the socket, and the load cell, which
+// answers the master's SYNC, answers one tick after the loop is back. None of
+// them was silent: the state stays normal, and the stall is counted.
+TEST(Watchdog, TheLoopsOwnStallIsNotTheSensorsSilence) {
+  Rig r;
+  r.run_until(r.in.t_us + 30'000);
+  r.stall(80'000);  // past the IMU (50 ms), script (50 ms) and load-cell (20 ms) limits, short of the drives' 100 ms
+  r.force_alive = false;  // no SYNC was sent during the stall: no reading at the first tick back
+  r.step();
+  r.force_alive = true;
+  r.run_until(r.in.t_us + 200'000);
+  EXPECT_EQ(r.sup.state(), SafeState::Normal);
+  EXPECT_TRUE(r.drain().empty());
+  EXPECT_EQ(r.sup.loop_stalls(), 1);
+  EXPECT_EQ(r.sup.longest_tick_gap_us(), 81'000);
+}
+
+// A sensor that fell silent before a stall and stays silent after it is
+// still caught: its age counts the time the loop was watching, 30 ms before
+// the stall and one period of it, so it fires 20 ms after the stall, not never.
+TEST(Watchdog, ASensorSilentAcrossALoopStallIsStillCaught) {
+  Rig r;
+  r.run_until(r.in.t_us + 30'000);
+  const int64_t last = r.in.t_us;
+  r.imu_alive[index(Segment::ThighL)] = false;
+  r.run_until(last + 30'000);
+  r.stall(40'000);
+  r.step();
+  EXPECT_EQ(r.sup.state(), SafeState::Normal) << "watched age 31 ms at the first tick back";
+  // Watched since `last`: 30 ms + 1 period (the resumed tick) + the ticks after.
+  const int64_t expiry = r.in.t_us + (50'000 - 31'000);
+  while (r.in.t_us + r.period_us <= expiry) {
+    r.step();
+    ASSERT_EQ(r.sup.state(), SafeState::Normal) << "fired early at t - expiry = " << r.in.t_us - expiry << " us";
+  }
+  while (r.in.t_us < expiry + 2 * r.period_us && r.sup.state() == SafeState::Normal) r.step();
+  EXPECT_EQ(r.sup.state(), SafeState::Degrade);
+  const Fired f = find_raised(r, Fault::ImuStaleThighL);
+  ASSERT_TRUE(f.found);
+  EXPECT_NEAR(f.transition.detail.age_s, 0.051, 0.0015);
+}
+
+// Late ticks of a loaded machine (one or two periods) are not stalls: a
+// sensor's age is plain session time then.
+TEST(Watchdog, ATickOnePeriodLateIsNotAStall) {
+  Rig r;
+  r.run_until(r.in.t_us + 30'000);
+  for (int i = 0; i < 20; ++i) {
+    r.stall(r.period_us);
+    r.step();
+  }
+  EXPECT_EQ(r.sup.loop_stalls(), 0);
+  const int64_t last = r.in.t_us;
+  r.script_alive = false;
+  for (int i = 0; i < 40; ++i) {  // 2 ms per tick: 80 ms of session time
+    r.stall(r.period_us);
+    r.step();
+  }
+  EXPECT_EQ(r.sup.state(), SafeState::Hold);
+  const Fired f = find_raised(r, Fault::ScriptSilent);
+  ASSERT_TRUE(f.found);
+  EXPECT_LE(f.transition.t_us - last, 50'000 + 2 * 2 * r.period_us);
 }
 
 }  // namespace
