@@ -105,6 +105,10 @@ class LiveImuSource final : public session::SampleSource {
   double standing_pelvis_m() const override { return standing_pelvis_m_; }
   std::string kind() const override { return "imu_bus"; }
   bool paced_by_world() const override { return true; }
+  // The receiver's output delay (ImuReceiverConfig, the one LiveRig uses).
+  double sensing_latency_s() const override {
+    return static_cast<double>(devices::ImuReceiverConfig{}.output_delay_us) * 1e-6;
+  }
 
  private:
   LiveRig* rig_ = nullptr;

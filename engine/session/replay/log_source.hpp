@@ -45,6 +45,10 @@ class LogSampleSource final : public session::SampleSource {
   double speed_mps() const override;
   double standing_pelvis_m() const override { return standing_pelvis_m_; }
   std::string kind() const override { return "log"; }
+  // The recorded session's sensing latency (its manifest's
+  // parameters.sensing_latency_s): the recorded stream is as late as it was live.
+  void set_sensing_latency_s(double latency_s) { sensing_latency_s_ = latency_s; }
+  double sensing_latency_s() const override { return sensing_latency_s_; }
   const LogSourceStats& stats() const { return stats_; }
 
  private:
@@ -54,6 +58,7 @@ class LogSampleSource final : public session::SampleSource {
   RecordedLog& log_;
   double stand_s_, standing_pelvis_m_, speed_mps_;
   double truth_speed_mps_ = -1.0, requested_mps_ = -1.0;
+  double sensing_latency_s_ = 0.0;
   int64_t half_period_us_;
   subject::WalkerSample sample_{};
   subject::ImuSimulator::Output imu_{};

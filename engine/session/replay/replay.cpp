@@ -32,6 +32,7 @@ struct Recorded {
   double support_ratio = 0.2, beta = 0.5;
   std::string device_source;   // device config file the recording used ("" = the reference)
   json segments = nullptr;
+  double sensing_latency_s = 0.0;  // how late the recorded IMU stream was (a live rig's: 0.03)
 };
 
 std::string where(const ReplayRequest& r) { return r.manifest_path.empty() ? r.log_path : r.manifest_path; }
@@ -97,6 +98,12 @@ void body_from_manifest(const json& m, const std::string& file, Recorded& rec) {
     if (p.contains("stand_s") && p["stand_s"].is_number()) rec.walker.stand_s = p["stand_s"].get<double>();
     if (p.contains("rate_hz") && p["rate_hz"].is_number()) rec.walker.rate_hz = p["rate_hz"].get<double>();
     if (p.contains("speed_mps") && p["speed_mps"].is_number()) rec.walker.speed_mps = p["speed_mps"].get<double>();
+    if (p.contains("sensing_latency_s")) {
+      const double latency = number_at(p, "sensing_latency_s", file, "parameters");
+      if (!(latency >= 0.0 && latency <= 1.0))
+        throw Error(file + ": parameters.sensing_latency_s must be within [0, 1] s, got " + p["sensing_latency_s"].dump());
+      rec.sensing_latency_s = latency;
+    }
   }
 }
 
@@ -186,6 +193,7 @@ ReplayResult run_replay(const ReplayRequest& r) {
 
   LogSampleSource source(log, rec.walker.rate_hz, rec.walker.stand_s,
                          rec.walker.body.leg_ratio * rec.walker.body.height_m, rec.walker.speed_mps);
+  source.set_sensing_latency_s(rec.sensing_latency_s);
   RecordedRequests recorded(log, rec.segments);
 
   session::SimulateOptions o;

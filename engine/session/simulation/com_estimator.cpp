@@ -48,7 +48,7 @@ void ComEstimator::on_cycle(const kinematics::GaitCycle& c, double speed_mps, in
   if (seq == 0) return;  // the worker was copying the previous one; the next cycle will be submitted
   pending_seq_ = seq;
   pending_cycle_ = c.index + 1;
-  pending_start_s_ = c.t_end_s;
+  pending_start_s_ = c.t_end_s - sensing_latency_s_;
   pending_duration_s_ = c.duration_s;
   msg_.side = static_cast<int8_t>(index(c.side));
   if (deterministic_) {

@@ -34,6 +34,11 @@ class ComEstimator {
   void swap_model(const std::string& model_path);
   int swaps() const { return swaps_; }
 
+  // The source's sensing latency [s] (SampleSource::sensing_latency_s): a
+  // cycle that the samples show ending at t ended at t - latency, and its
+  // prediction starts there.
+  void set_sensing_latency_s(double latency_s) { sensing_latency_s_ = latency_s; }
+
   // A cycle of the non-paretic side ended at session time utime.
   void on_cycle(const kinematics::GaitCycle& c, double speed_mps, int64_t utime);
   // Once per tick: a prediction ready to publish, or nullptr.
@@ -49,7 +54,8 @@ class ComEstimator {
   double max_latency_ms() const { return max_latency_s_ * 1e3; }
   double median_latency_ms() const;
   int speed_clamped() const { return speed_clamped_; }
-  // Where the cycle of the latest prediction starts (the end of the cycle it came from) [s].
+  // Where the cycle of the latest prediction starts (the end of the cycle it
+  // came from, less the sensing latency) [s].
   double active_start_s() const { return active_start_s_; }
 
  private:
@@ -66,6 +72,7 @@ class ComEstimator {
   int64_t pending_cycle_ = -1;
   int swaps_ = 0;
   double pending_start_s_ = 0, pending_duration_s_ = 0;
+  double sensing_latency_s_ = 0;
   std::chrono::steady_clock::time_point submitted_at_;
   com_prediction_t msg_{};
   bool have_active_ = false;

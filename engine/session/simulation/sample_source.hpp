@@ -50,6 +50,12 @@ class SampleSource {
   // skips (an overrun) is skipped in session time too, instead of making the
   // session clock fall behind the world's.
   virtual bool paced_by_world() const { return false; }
+  // How old the orientations of a sample are [s]: the sample at t holds what
+  // the sensors measured at t - latency (a live rig's receiver waits 30 ms
+  // for every sensor's frame). The estimator places the predicted cycle, and
+  // so the VCHA trajectory, that much earlier: where the gait cycle really
+  // ended, not where the delayed stream showed it.
+  virtual double sensing_latency_s() const { return 0.0; }
 };
 
 // The virtual walker and its five simulated IMUs, each seeded from the session seed.

@@ -75,6 +75,7 @@ json options_json(const SimulateOptions& o) {
       {"rate_hz", w.rate_hz},
       {"duration_s", o.duration_s},
       {"realtime", o.realtime},
+      {"sensing_latency_s", o.source ? o.source->sensing_latency_s() : 0.0},
       {"nominal_mounting", mounting},
   };
   // The IMU error model and the gait variability make the virtual walker's
@@ -147,6 +148,7 @@ class SimulationRun final : public SessionControl {
     if (!o.model_path.empty()) {
       estimator_ = std::make_unique<ComEstimator>(o.model_path, o.walker.body.height_m, o.walker.body.leg_ratio,
                                                   !o.realtime);
+      estimator_->set_sensing_latency_s(source_->sensing_latency_s());
       writer_.set_manifest("model", {{"path", o.model_path}, {"id", estimator_->model_id()}});
     }
     if (o.lift) {

@@ -329,6 +329,36 @@ TEST(Replay, RefusesWhatItCannotReplayFaithfully) {
   }
 }
 
+// A live session's stream was 30 ms late (parameters.sensing_latency_s): its
+// replay places the predicted cycles as the live session did, and says so in
+// its own manifest; a latency that is no time span is refused, named.
+TEST(Replay, TheRecordedSensingLatencyIsReplayedAndABadOneNamed) {
+  TempDir tmp("bws-replay");
+  const std::string recorded = record(tmp.path() / "rec", session::Strategy::Vcha, 8.0);
+  replay::ReplayRequest plain = request_for(recorded, tmp.path() / "plain");
+  const replay::ReplayResult on_time = replay::run_replay(plain);
+  replay::ReplayRequest late = request_for(recorded, tmp.path() / "late");
+  late.manifest["parameters"]["sensing_latency_s"] = 0.03;
+  const replay::ReplayResult res = replay::run_replay(late);
+  const auto m = nlohmann::json::parse(slurp(fs::path(res.summary.session_dir) / "manifest.json"));
+  EXPECT_DOUBLE_EQ(m["parameters"]["sensing_latency_s"].get<double>(), 0.03);
+  // Same cycles, same predicted heights; only where the lift places them moved.
+  EXPECT_TRUE(same_csv(on_time.summary.session_dir, res.summary.session_dir, "BWS_GAIT_CYCLE"));
+  EXPECT_TRUE(same_csv(on_time.summary.session_dir, res.summary.session_dir, "BWS_COM_PREDICTION"));
+  EXPECT_FALSE(same_csv(on_time.summary.session_dir, res.summary.session_dir, "BWS_LIFT_CMD"));
+  for (const nlohmann::json& bad : {nlohmann::json(-0.01), nlohmann::json(2.0), nlohmann::json("30 ms")}) {
+    replay::ReplayRequest r = request_for(recorded, tmp.path() / "bad");
+    r.manifest["parameters"]["sensing_latency_s"] = bad;
+    try {
+      replay::run_replay(r);
+      FAIL() << "expected an error for " << bad.dump();
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("manifest.json: parameters.sensing_latency_s must be"));
+      EXPECT_THAT(e.what(), HasSubstr(bad.dump()));
+    }
+  }
+}
+
 TEST(Replay, ResimulatingNeedsThePelvisPath) {
   TempDir tmp("bws-replay");
   const std::string recorded = record(tmp.path() / "rec", session::Strategy::ConstantBws);
