@@ -52,13 +52,18 @@ std::string departures(const fs::path& session) {
   return out.empty() ? " none" : out;
 }
 
+// `bws sim-rig` on udp:BASE for `duration` seconds, its output in dir/sim-rig.log.
+bws_test::BwsChild start_rig(const fs::path& dir, const std::string& base, const std::string& duration) {
+  return bws_test::BwsChild({"sim-rig", "--bus", "udp:" + base, "--subject", subject(), "--duration", duration},
+                            (dir / "sim-rig.log").string());
+}
+
 }  // namespace
 
 TEST(RunHw, AProtocolRunsOnTheRigOverTheBusWithItsImuStreams) {
   const auto dir = fresh_dir("run_hw");
   const std::string base = std::to_string(bws::testing::udp_test_port(0));
-  bws_test::BwsChild rig({"sim-rig", "--bus", "udp:" + base, "--subject", subject(), "--duration", "120"},
-                         (dir / "sim-rig.log").string());
+  bws_test::BwsChild rig = start_rig(dir, base, "120");
   ASSERT_TRUE(rig.started());
   // --max-duration: a session that never finishes its protocol fails here, not at the ctest timeout.
   const auto r = run_hw(write(dir / "walk.lua", kProtocol), "udp:" + base, dir, " --max-duration 90");
@@ -142,13 +147,12 @@ TEST(RunHw, AProtocolRunsOnTheRigOverTheBusWithItsImuStreams) {
 // does: the whole `bws run` process stopped for 40 ms, six times, while the
 // rig ran on. Frames waited in the socket with their arrival stamps, the load
 // cell had no SYNC to answer: no sensor was silent, and the session stays
-// normal (docs/safety.md, engine stalls). Before, one such stall took the
+// normal (docs/safety.md, watched time). Before, one such stall took the
 // load cell for stale (hold) or the buffered IMU frames for a clock jump.
 TEST(RunHw, TheEngineDescheduledMidSessionIsNotASensorFault) {
   const auto dir = fresh_dir("run_hw_stalled");
   const std::string base = std::to_string(bws::testing::udp_test_port(3));
-  bws_test::BwsChild rig({"sim-rig", "--bus", "udp:" + base, "--subject", subject(), "--duration", "120"},
-                         (dir / "sim-rig.log").string());
+  bws_test::BwsChild rig = start_rig(dir, base, "120");
   ASSERT_TRUE(rig.started());
   const fs::path protocol = write(dir / "walk.lua", kProtocol);
   bws_test::BwsChild session_run({"run", protocol.string(), "--hw", device(), "--bus", "udp:" + base, "--subject",
@@ -188,8 +192,7 @@ TEST(RunHw, WhenTheRigFallsSilentMidSessionTheLiftHoldsAtOnceAndStaysHeld) {
   const std::string base = std::to_string(bws::testing::udp_test_port(2));
   // The rig (all its nodes at once) goes silent after 8 s of its own time;
   // the protocol would walk for 200 cycles; the session ends at 14 s.
-  bws_test::BwsChild rig({"sim-rig", "--bus", "udp:" + base, "--subject", subject(), "--duration", "8"},
-                         (dir / "sim-rig.log").string());
+  bws_test::BwsChild rig = start_rig(dir, base, "8");
   ASSERT_TRUE(rig.started());
   const fs::path protocol = write(dir / "long.lua",
                                   "local study = require 'study'\n"

@@ -1,6 +1,6 @@
 #pragma once
 // How long the supervisor was watching: session time minus the time its own
-// loop was not running (engine_stalls in docs/safety.md).
+// loop was not running (docs/safety.md, "Ages are counted in watched time").
 //
 // Why: a watchdog asks "has this sensor been silent for longer than its
 // limit?". When the control loop itself is late -- the engine descheduled
@@ -12,8 +12,8 @@
 // longer than two periods adds (gap - one period) of unwatched time, and an
 // age is the session-time age less the unwatched time since the stamp.
 // A sensor that was silent before a stall and stays silent after it is still
-// caught, one stall later at most. The drives' own heartbeat consumers catch
-// a master that stops altogether.
+// caught, once it has been silent for its timeout of watched time. The
+// drives' own heartbeat consumers catch a master that stops altogether.
 //
 // Fixed size, no allocation: control thread.
 

@@ -93,7 +93,7 @@ TEST(SensingLatency, APredictionPlacedAtTheRealCycleEndScoresAsWithoutTheDelay) 
   EXPECT_DOUBLE_EQ(unstated.manifest_latency_s, 0.0);
   std::printf("prediction RMSE vs truth: on time %.3f mm, 30 ms late and stated %.3f mm, unstated %.3f mm (%d predictions)\n",
               on_time.rmse_mm, stated.rmse_mm, unstated.rmse_mm, on_time.predictions);
-  // Measured (seeded, release build): on time 4.741 mm, 30 ms late
+  // Measured (seeded; release and ASan alike): on time 4.741 mm, 30 ms late
   // and stated 4.805 mm, unstated 5.199 mm RMS; the unstated error grows with
   // the delay (6.358 mm at 60 ms), the stated one hardly (4.872 mm).
   EXPECT_LT(stated.rmse_mm, 1.03 * on_time.rmse_mm);

@@ -378,7 +378,7 @@ TEST(Watchdog, TimingHoldsAtTheSlowestAndFastestControlRates) {
   }
 }
 
-// The engine descheduled for 80 ms (docs/safety.md, engine stalls): the
+// The engine descheduled for 80 ms (docs/safety.md, watched time): the
 // frames of every sensor waited in the socket, and the load cell, which
 // answers the master's SYNC, answers one tick after the loop is back. None of
 // them was silent: the state stays normal, and the stall is counted.
