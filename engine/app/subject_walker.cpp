@@ -9,6 +9,14 @@ subject::WalkerConfig walker_for(const SubjectFile& s, WalkerUse use) {
   w.body.height_m = s.height_m;
   w.body.leg_ratio = s.leg_length_m / s.height_m;
   w.body.mass_kg = s.mass_kg;
+  if (use == WalkerUse::Simulated) {
+    try {
+      (void)subject::BodyGeometry::from(w.body);
+    } catch (const Error& e) {
+      throw Error(s.source + ": the virtual walker cannot stand in for this body: " + e.what() +
+                  " (a live session, --hw, takes it)");
+    }
+  }
   w.stand_s = 3.0;  // the paper's standing calibration
   w.speed_mps = 0.8;  // the walker's first strides; the protocol sets the belt
   if (!s.paretic_side) {

@@ -13,7 +13,9 @@ enum class WalkerUse {
   Simulated,    // the walker walks for the subject: Lovett III or IV only (what it models)
   SessionOnly,  // a live session: only the body, stand_s, rate and paretic side are used; any Lovett level
 };
-// Throws bws::Error naming the file, for Simulated, when the Lovett level is not III or IV.
+// Throws bws::Error naming the file, for Simulated, when the Lovett level is
+// not III or IV or the body is outside the walker's body model (leg length /
+// height 0.44..0.60; the subject file itself allows more).
 subject::WalkerConfig walker_for(const SubjectFile& s, WalkerUse use = WalkerUse::Simulated);
 
 }  // namespace bws::app

@@ -12,7 +12,7 @@ namespace {
 void check_range(const char* field, double v, double lo, double hi, const char* unit) {
   if (!(v >= lo && v <= hi)) {
     std::ostringstream os;
-    os << field << " = " << v << " is outside " << lo << " .. " << hi << " " << unit;
+    os << field << " = " << v << " is outside " << lo << " .. " << hi << (*unit ? " " : "") << unit;
     throw Error(os.str());
   }
 }

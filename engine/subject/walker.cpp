@@ -58,6 +58,11 @@ const char* event_kind_name(GaitEvent::Kind k) {
 }
 
 void WalkerConfig::validate() const {
+  validate_without_body();
+  (void)BodyGeometry::from(body);  // names the bad body field
+}
+
+void WalkerConfig::validate_without_body() const {
   check("speed_mps", speed_mps, 0.4, 1.8, "m/s");
   check("variability", variability, 0.0, 3.0, "");
   check("stand_s", stand_s, 0.0, 600.0, "s");
@@ -69,7 +74,6 @@ void WalkerConfig::validate() const {
       }
     }
   }
-  (void)BodyGeometry::from(body);  // names the bad body field
 }
 
 VirtualWalker::VirtualWalker(const WalkerConfig& cfg, uint64_t seed)

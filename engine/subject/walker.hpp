@@ -45,6 +45,10 @@ struct WalkerConfig {
   double rate_hz = 100.0;    // 20 .. 1000 Hz
   StandingPose standing;     // default: neutral
   void validate() const;     // throws bws::Error naming the bad field and value
+  // All but the body: what a session needs of the walker's settings when the
+  // samples come from elsewhere (a live rig, a recording), where the body is
+  // the subject's and need not fit the walker's body model.
+  void validate_without_body() const;
 };
 
 struct GaitEvent {

@@ -216,6 +216,21 @@ TEST(RunCli, BadSubjectFilesAndOptionsAreRefusedWithTheirReason) {
   r = run("run " + p.string() + " --sim");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("--subject SUBJECT.json is required"));
+  // A valid subject file the virtual walker cannot stand in for: refused for
+  // --sim, naming the file and the limit (a live session takes it: RunHw).
+  const fs::path short_legs = write(dir / "short.json",
+                                    "{\"format\": \"bws-subject-1\", \"pseudonym\": \"S-07\", \"height_m\": 1.7, "
+                                    "\"leg_length_m\": 0.7, \"mass_kg\": 70, \"paretic_side\": \"right\", \"lovett\": \"III\"}");
+  r = run("run " + p.string() + " --sim --subject " + short_legs.string() + " --out " + dir.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr(short_legs.string() + ": the virtual walker cannot stand in for this body: "
+                               "Anthropometrics.leg_ratio = 0.411765 is outside 0.44 .. 0.6 (a live session, --hw, takes it)"));
+  const fs::path grade_two = write(dir / "grade2.json",
+                                   "{\"format\": \"bws-subject-1\", \"pseudonym\": \"S-08\", \"height_m\": 1.7, "
+                                   "\"leg_length_m\": 0.9, \"mass_kg\": 70, \"paretic_side\": \"right\", \"lovett\": \"II\"}");
+  r = run("run " + p.string() + " --sim --subject " + grade_two.string() + " --out " + dir.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr(grade_two.string() + ": lovett II: the virtual walker models Lovett III and IV"));
 }
 
 TEST(RunCli, TheShippedProtocolsVerify) {

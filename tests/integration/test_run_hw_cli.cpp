@@ -245,6 +245,15 @@ TEST(RunHw, WithNoRigOnTheBusNothingMovesAndTheErrorNamesTheDrive) {
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("lift (node 1): configure: SDO"));
   EXPECT_THAT(r.err, HasSubstr("timed out"));
+  // A subject the virtual walker could not stand in for (leg length / height
+  // 0.41, Lovett II) gets as far on a live rig: to the drives.
+  const fs::path real_body = write(dir / "s-09.json",
+                                   "{\"format\": \"bws-subject-1\", \"pseudonym\": \"S-09\", \"height_m\": 1.7, "
+                                   "\"leg_length_m\": 0.7, \"mass_kg\": 70, \"paretic_side\": \"left\", \"lovett\": \"II\"}");
+  const auto other = run("run " + (dir / "walk.lua").string() + " --hw " + device() + " --bus udp:" + base +
+                         " --subject " + real_body.string() + " --out " + dir.string());
+  EXPECT_EQ(other.code, 1);
+  EXPECT_THAT(other.err, HasSubstr("lift (node 1): configure: SDO")) << other.err;
 }
 
 TEST(RunHw, BusOptionsAreCheckedBeforeAnySession) {

@@ -657,7 +657,9 @@ class SimulationRun final : public SessionControl {
 }  // namespace
 
 SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std::time_t start_utc) {
-  options.walker.validate();
+  // The walker's body model binds only when the walker makes the samples.
+  if (options.source) options.walker.validate_without_body();
+  else options.walker.validate();
   options.imu.validate();
   if (!(options.duration_s > options.walker.stand_s))
     throw Error("--duration (" + fmt_seconds(options.duration_s) + ") must be longer than the standing window (" +
