@@ -11,9 +11,11 @@
 #include <gmock/gmock.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <thread>
 
@@ -45,11 +47,25 @@ CliResult run_hw(const fs::path& protocol, const std::string& bus, const fs::pat
 
 // Every BWS_SAFETY transition away from normal, for failure messages: which
 // watchdog fired, and when.
+// The first dozen (a hold repeats its state every 100 ms).
 std::string departures(const fs::path& session) {
   std::string out;
+  int n = 0;
   for (const auto& row : rows(session / "csv/BWS_SAFETY.csv"))
-    if (row[0] != "utime" && row[1] != "0") out += "\n  " + row[0] + " us: " + row[4];
+    if (row[0] != "utime" && row[1] != "0" && ++n <= 12) out += "\n  " + row[0] + " us: " + row[4];
+  if (n > 12) out += "\n  ... and " + std::to_string(n - 12) + " more";
   return out.empty() ? " none" : out;
+}
+
+// The longer of sim-rig's longest step and latest start [ms], from the
+// summary it prints when it ends (-1 if there is none).
+double rig_stall_ms(const std::string& log) {
+  double longest = -1, latest = -1;
+  const auto at = log.find("steps: longest ");
+  if (at == std::string::npos ||
+      std::sscanf(log.c_str() + at, "steps: longest %lf ms, latest start %lf ms", &longest, &latest) != 2)
+    return -1;
+  return std::max(longest, latest);
 }
 
 // `bws sim-rig` on udp:BASE for `duration` seconds, its output in dir/sim-rig.log.
@@ -63,13 +79,51 @@ bws_test::BwsChild start_rig(const fs::path& dir, const std::string& base, const
 TEST(RunHw, AProtocolRunsOnTheRigOverTheBusWithItsImuStreams) {
   const auto dir = fresh_dir("run_hw");
   const std::string base = std::to_string(bws::testing::udp_test_port(0));
-  bws_test::BwsChild rig = start_rig(dir, base, "120");
-  ASSERT_TRUE(rig.started());
-  // --max-duration: a session that never finishes its protocol fails here, not at the ctest timeout.
-  const auto r = run_hw(write(dir / "walk.lua", kProtocol), "udp:" + base, dir, " --max-duration 90");
-  ASSERT_EQ(r.code, 0) << r.err << "\nsim-rig: " << slurp(dir / "sim-rig.log");
-  const fs::path session = last_line(r.out);
-  const auto manifest = nlohmann::json::parse(slurp(session / "manifest.json"));
+  const fs::path protocol = write(dir / "walk.lua", kProtocol);
+  // One session against a fresh sim-rig; the rig is stopped after it and
+  // prints its own step timing.
+  struct Attempt {
+    CliResult r;
+    fs::path session;
+    nlohmann::json manifest;
+    std::string rig_log;
+    double rig_stall_ms = 0;
+    bool rig_ran_through = false;
+  };
+  auto attempt = [&](int k) {
+    Attempt a;
+    const fs::path d = dir / ("attempt-" + std::to_string(k));
+    fs::create_directories(d);
+    bws_test::BwsChild rig = start_rig(d, base, "120");
+    if (!rig.started()) return a;
+    // --max-duration: a session that never finishes its protocol fails here, not at the ctest timeout.
+    a.r = run_hw(protocol, "udp:" + base, d, " --max-duration 90");
+    a.rig_ran_through = !rig.exited_within(std::chrono::milliseconds(0));
+    rig.stop();
+    a.rig_log = slurp(d / "sim-rig.log");
+    a.rig_stall_ms = rig_stall_ms(a.rig_log);
+    if (a.r.code == 0) {
+      a.session = last_line(a.r.out);
+      a.manifest = nlohmann::json::parse(slurp(a.session / "manifest.json"));
+    }
+    return a;
+  };
+  Attempt a = attempt(0);
+  // The fixture's own failure is not the engine's: when the simulated rig
+  // itself stalled past the load cell's 20 ms (its step timing says so; seen
+  // once under ASan, a 26.9 ms step), the session holding on the silent rig
+  // is right, and the run is repeated once. A stall of the engine is no
+  // excuse (watched time), and neither is a departure with a punctual rig.
+  if (a.r.code == 0 && a.manifest["lift"]["final_safety_state"] != "normal" && a.rig_stall_ms > 15.0) {
+    std::printf("sim-rig stalled for %.1f ms by its own timing; the session held on the silent rig:%s\n"
+                "running again once\n",
+                a.rig_stall_ms, departures(a.session).c_str());
+    a = attempt(1);
+  }
+  ASSERT_EQ(a.r.code, 0) << a.r.err << "\nsim-rig: " << a.rig_log;
+  EXPECT_TRUE(a.rig_ran_through) << "sim-rig ended early";
+  const fs::path& session = a.session;
+  const nlohmann::json& manifest = a.manifest;
   EXPECT_EQ(manifest["outcome"], "completed");
   EXPECT_EQ(manifest["hardware"]["bus"], "udp:" + base + ":0:4");
   EXPECT_EQ(manifest["parameters"]["sample_source"], "imu_bus");
@@ -79,7 +133,7 @@ TEST(RunHw, AProtocolRunsOnTheRigOverTheBusWithItsImuStreams) {
   EXPECT_FALSE(manifest["parameters"].contains("variability"));
   EXPECT_EQ(manifest["lift"]["final_safety_state"], "normal")
       << "departures:" << departures(session) << "\nloop stalls " << manifest["lift"]["loop_stalls"]
-      << ", longest tick gap " << manifest["lift"]["longest_tick_gap_ms"] << " ms\nsim-rig: " << slurp(dir / "sim-rig.log");
+      << ", longest tick gap " << manifest["lift"]["longest_tick_gap_ms"] << " ms\nsim-rig: " << a.rig_log;
   // The real rig has no truth and no insoles.
   EXPECT_FALSE(fs::exists(session / "csv/BWS_TRUTH.csv"));
   EXPECT_FALSE(fs::exists(session / "csv/BWS_FOOT.csv"));
@@ -98,7 +152,7 @@ TEST(RunHw, AProtocolRunsOnTheRigOverTheBusWithItsImuStreams) {
   // (seeded) walker and plant in simulation, where nothing crosses a bus:
   // per leg the mean hip and knee ranges of motion within 3 degrees (1.6 seen:
   // the live walker steps off when the belt moves, so its strides differ).
-  const auto sim = run("run " + (dir / "walk.lua").string() + " --sim --subject " + subject() + " --out " +
+  const auto sim = run("run " + protocol.string() + " --sim --subject " + subject() + " --out " +
                        (dir / "sim").string());
   ASSERT_EQ(sim.code, 0) << sim.err;
   auto per_leg = [](const fs::path& csv) {
@@ -140,7 +194,6 @@ TEST(RunHw, AProtocolRunsOnTheRigOverTheBusWithItsImuStreams) {
   // The lift moved under the session's control: constant BWS, then VCHA tracking.
   EXPECT_TRUE(fs::exists(session / "csv/BWS_LIFT_STATE.csv"));
   EXPECT_THAT(slurp(session / "csv/BWS_PROTOCOL.csv"), HasSubstr("constant-0.8"));
-  EXPECT_TRUE(rig.exited_within(std::chrono::milliseconds(0)) == false) << "sim-rig ended early";
 }
 
 // The engine descheduled mid-session, as a loaded machine or a VM's host

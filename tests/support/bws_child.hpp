@@ -53,6 +53,16 @@ class BwsChild {
     return false;
   }
   int status() const { return status_; }
+  // SIGTERM and wait (SIGKILL after 5 s): the child ends as an operator ends it.
+  void stop() {
+    if (pid_ <= 0 || exited_within(std::chrono::milliseconds(0))) return;
+    ::kill(pid_, SIGTERM);
+    if (!exited_within(std::chrono::seconds(5))) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, &status_, 0);
+      reaped_ = true;
+    }
+  }
 
  private:
   pid_t pid_ = -1;
