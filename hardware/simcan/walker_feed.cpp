@@ -8,6 +8,10 @@ namespace bws::simcan {
 namespace {
 
 constexpr double kMaxStandS = 600.0;  // the walker's longest standing window
+// The rig takes a sample every 10 ms: an empty ring is looked at again well
+// within that; a full one holds 320 ms, so its producer can nap.
+constexpr auto kEmptyPoll = std::chrono::microseconds(200);
+constexpr auto kFullPoll = std::chrono::milliseconds(2);
 
 }  // namespace
 
@@ -20,11 +24,7 @@ WalkerFeed::WalkerFeed(const subject::WalkerConfig& walker, const MountingConfig
       thread_([this] { run(); }) {}
 
 WalkerFeed::~WalkerFeed() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stop_ = true;
-  }
-  room_.notify_all();
+  stop_ = true;
   thread_.join();
 }
 
@@ -36,16 +36,15 @@ std::unique_ptr<subject::VirtualWalker> WalkerFeed::make_walker(bool walking) co
 }
 
 bool WalkerFeed::pop(FedSample& out, int max_wait_ms) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  if (!filled_.wait_for(lock, std::chrono::milliseconds(max_wait_ms), [this] { return count_ > 0; })) {
-    ++underruns_;
-    return false;
+  // Polled, not waited on a condition variable: see the header.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(max_wait_ms);
+  while (!ring_.pop(out)) {
+    if (std::chrono::steady_clock::now() >= deadline) {
+      underruns_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    std::this_thread::sleep_for(kEmptyPoll);
   }
-  out = ring_[static_cast<size_t>(head_)];
-  head_ = (head_ + 1) % kAhead;
-  --count_;
-  lock.unlock();
-  room_.notify_one();
   return true;
 }
 
@@ -55,11 +54,11 @@ void WalkerFeed::run() {
   double speed = walker->config().speed_mps;
   double standing_t_s = 0.0;  // how long the current standing walker has stood
   for (;;) {
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      room_.wait(lock, [this] { return stop_ || count_ < kAhead; });
+    while (ring_.size() == ring_.capacity()) {
       if (stop_) return;
+      std::this_thread::sleep_for(kFullPoll);
     }
+    if (stop_) return;
     const bool want_walking = walking_request_;
     if (want_walking != walking) {
       // A fresh walker (same body and seed): it steps off from standing, or stands.
@@ -83,12 +82,7 @@ void WalkerFeed::run() {
     FedSample f;
     f.com_height_m = s.com_height_m;
     f.frame = imu_.measure(s).frame;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      ring_[static_cast<size_t>((head_ + count_) % kAhead)] = f;
-      ++count_;
-    }
-    filled_.notify_one();
+    ring_.push(f);  // room was checked above, and only this thread fills it
   }
 }
 

@@ -5,8 +5,12 @@
 // (docs/walker.md): about 5 ms once a stride in a release build, 20 ms under
 // ASan. Inside the rig's 1 ms device step that would be a pause in what the
 // devices send, which the engine's 20 ms load-cell watchdog rightly takes as
-// a fault. So the walker runs up to kAhead samples (200 ms) ahead here, and
-// the rig takes one sample per 10 ms.
+// a fault. So the walker runs up to kAhead samples (320 ms) ahead here, and
+// the rig takes one sample per 10 ms. The hand-over is a lock-free ring
+// (core/spsc_ring.hpp): the rig's device loop runs SCHED_FIFO and must never
+// wait on a lock the SCHED_OTHER walker thread holds (a priority inversion;
+// a suspect for a 27 ms rig step once seen under ASan). An empty ring is
+// polled for up to max_wait_ms; a full one makes the walker thread sleep.
 //
 // The rig steers it: set_walking() (the belt moves or has stopped: a fresh
 // walker steps off from standing, or stands again) and set_speed() (the belt
@@ -17,16 +21,14 @@
 // Simulation-side code: it allocates, and its thread is its own.
 
 #include "core/mounting.hpp"
+#include "core/spsc_ring.hpp"
 #include "core/types.hpp"
 #include "subject/imu_sim.hpp"
 #include "subject/walker.hpp"
 
-#include <array>
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <thread>
 
 namespace bws::simcan {
@@ -38,7 +40,7 @@ struct FedSample {
 
 class WalkerFeed {
  public:
-  static constexpr int kAhead = 20;
+  static constexpr int kAhead = 32;  // a power of two, for the ring
   // Throws bws::Error for an invalid walker config.
   WalkerFeed(const subject::WalkerConfig& walker, const MountingConfig& mounting, const subject::ImuErrorModel& imu,
              uint64_t seed);
@@ -52,7 +54,7 @@ class WalkerFeed {
   void set_walking(bool walking) { walking_request_ = walking; }
   void set_speed(double speed_mps) { speed_request_ = speed_mps; }
   const subject::BodyGeometry& body() const { return body_; }
-  uint64_t underruns() const { return underruns_; }
+  uint64_t underruns() const { return underruns_.load(std::memory_order_relaxed); }
 
  private:
   void run();
@@ -64,13 +66,10 @@ class WalkerFeed {
   subject::ImuSimulator imu_;
   std::atomic<bool> walking_request_{false};
   std::atomic<double> speed_request_{0.0};
-  uint64_t underruns_ = 0;
+  std::atomic<uint64_t> underruns_{0};
 
-  std::mutex mutex_;
-  std::condition_variable room_, filled_;
-  std::array<FedSample, kAhead> ring_{};
-  long head_ = 0, count_ = 0;
-  bool stop_ = false;
+  SpscRing<FedSample, kAhead> ring_;
+  std::atomic<bool> stop_{false};
   std::thread thread_;  // last: started once everything above exists
 };
 

@@ -21,7 +21,7 @@
 #include "core/devices.hpp"
 #include "core/types.hpp"
 #include "session/supervisor/faults.hpp"
-#include "session/supervisor/transition_queue.hpp"
+#include "core/spsc_ring.hpp"
 #include "session/supervisor/watched_time.hpp"
 
 #include <array>

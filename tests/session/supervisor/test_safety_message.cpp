@@ -3,7 +3,7 @@
 #include "rig.hpp"
 #include "session/supervisor/faults.hpp"
 #include "session/supervisor/safety_message.hpp"
-#include "session/supervisor/transition_queue.hpp"
+#include "core/spsc_ring.hpp"
 
 #include "core/error.hpp"
 

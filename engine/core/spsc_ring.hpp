@@ -1,14 +1,15 @@
 #pragma once
-// Fixed-capacity single-producer / single-consumer ring. The control thread
-// pushes (never allocates, never blocks); the publisher thread pops and does
-// the formatting. When full, push() refuses and the caller counts the loss:
-// the state itself is never lost, because it is also published periodically.
+// Fixed-capacity single-producer / single-consumer ring, lock-free: neither
+// side ever blocks or allocates, so a real-time thread can be either end
+// (the supervisor's transitions to the publisher; the simulated rig's walker
+// samples, hardware/simcan/walker_feed.hpp). When full, push() refuses and
+// the caller decides (count the loss, or wait).
 
 #include <array>
 #include <atomic>
 #include <cstddef>
 
-namespace bws::supervisor {
+namespace bws {
 
 template <class T, std::size_t Capacity>
 class SpscRing {
@@ -40,4 +41,4 @@ class SpscRing {
   std::atomic<std::size_t> tail_{0};  // next slot to read (consumer)
 };
 
-}  // namespace bws::supervisor
+}  // namespace bws
