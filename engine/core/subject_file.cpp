@@ -11,6 +11,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 namespace bws {
 namespace {
@@ -57,9 +58,23 @@ class Reader {
   std::string file_;
 };
 
+// The body's three numbers, each named when it is out of range.
+std::tuple<double, double, double> read_body(const Reader& read) {
+  const double height_m = read.number_within("height_m", 1.2, 2.2);
+  const double leg_length_m = read.number_within("leg_length_m", 0.4, 1.3);
+  if (!(leg_length_m < height_m))
+    read.fail("leg_length_m (" + number_text(leg_length_m) + ") must be below height_m (" + number_text(height_m) + ")");
+  return {height_m, leg_length_m, read.number_within("mass_kg", 30, 200)};
+}
+
 }  // namespace
 
 const char* lovett_roman(int grade) { return grade >= 1 && grade <= 5 ? kRoman[grade - 1] : "?"; }
+
+void check_body(double height_m, double leg_length_m, double mass_kg, const std::string& where) {
+  const json body = {{"height_m", height_m}, {"leg_length_m", leg_length_m}, {"mass_kg", mass_kg}};
+  read_body(Reader(body, where));
+}
 
 SubjectFile parse_subject_file(const std::string& text, const std::string& file) {
   // Duplicate keys are refused: nlohmann would keep the second of two heights.
@@ -83,11 +98,7 @@ SubjectFile parse_subject_file(const std::string& text, const std::string& file)
   s.pseudonym = read.str("pseudonym");
   if (!valid_pseudonym(s.pseudonym))
     read.fail("pseudonym must match ^[A-Za-z0-9_-]{1,32}$ (no names of people), got \"" + s.pseudonym + "\"");
-  s.height_m = read.number_within("height_m", 1.2, 2.2);
-  s.leg_length_m = read.number_within("leg_length_m", 0.4, 1.3);
-  if (!(s.leg_length_m < s.height_m))
-    read.fail("leg_length_m (" + number_text(s.leg_length_m) + ") must be below height_m (" + number_text(s.height_m) + ")");
-  s.mass_kg = read.number_within("mass_kg", 30, 200);
+  std::tie(s.height_m, s.leg_length_m, s.mass_kg) = read_body(read);
 
   const std::string side = read.str("paretic_side");
   if (side == "right") s.paretic_side = Side::Right;

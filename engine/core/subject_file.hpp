@@ -35,6 +35,12 @@ struct SubjectFile {
 SubjectFile parse_subject_file(const std::string& text, const std::string& file);
 SubjectFile load_subject_file(const std::string& path);
 
+// The body ranges a subject file allows (height 1.2 .. 2.2 m, leg length
+// 0.4 .. 1.3 m and below the height, mass 30 .. 200 kg), for a body that comes
+// from elsewhere (a session manifest). Throws bws::Error "<where>: height_m
+// (2.5) must lie within [1.2, 2.2]", as the subject file's own check does.
+void check_body(double height_m, double leg_length_m, double mass_kg, const std::string& where);
+
 // "I".."V" for 1..5.
 const char* lovett_roman(int grade);
 

@@ -5,10 +5,11 @@ add_library(bws_motion
   safety_envelope.cpp
   prediction_check.cpp
   periodic_spline.cpp
+  harmonic_smoothing.cpp
   lift_trajectory.cpp
   bws_controller.cpp)
 target_include_directories(bws_motion PUBLIC ${PROJECT_SOURCE_DIR}/engine)
-target_link_libraries(bws_motion PUBLIC bws_core bws_msgs)
+target_link_libraries(bws_motion PUBLIC bws_core bws_msgs Eigen3::Eigen)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/planning/CMakeLists.txt)
   add_subdirectory(planning)

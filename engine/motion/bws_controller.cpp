@@ -57,6 +57,9 @@ void validate(const ControllerGains& g) {
     throw Error("controller gains: slack_guard_n must be >= 0, got " + std::to_string(g.slack_guard_n));
   require_positive(g.body_mass_kg, "body_mass_kg");
   require_positive(g.gravity_mps2, "gravity_mps2");
+  if (!(std::isfinite(g.prediction_feedforward) && g.prediction_feedforward >= 0.0 && g.prediction_feedforward <= 1.0))
+    throw Error("controller gains: prediction_feedforward (" + std::to_string(g.prediction_feedforward) +
+                ") must be in [0, 1]");
   if (!(g.tracking_blend_start >= 0.0 && g.tracking_blend_start < 1.0))
     throw Error("controller gains: tracking_blend_start (" + std::to_string(g.tracking_blend_start) +
                 ") must be in [0, 1)");
@@ -131,6 +134,17 @@ double BwsController::beta_target() const {
   }
 }
 
+double BwsController::prediction_feedforward(const TrajectorySample& vcha) const {
+  if (!vcha.valid || gains_.prediction_feedforward <= 0.0) return 0.0;
+  // Full weight while the trajectory is inside its predicted cycle or only
+  // just past it (the next prediction is due: a cycle that runs a little
+  // longer than predicted); faded out, C2, once nothing new comes (the subject
+  // stopped, or the estimator did), so a repeated last cycle never rocks the
+  // lift under a standing subject.
+  const double fade = smooth01((vcha.extrapolated_s - kFeedforwardFullPast_s) / kFeedforwardFade_s);
+  return (1.0 - fade) * gains_.prediction_feedforward * vcha.v;
+}
+
 LiftRequest BwsController::run_law(const ControllerInput& in, double beta_rate, double force_error,
                                    ControllerOutput& out) {
   const ControllerGains& g = gains_;
@@ -140,8 +154,8 @@ LiftRequest BwsController::run_law(const ControllerInput& in, double beta_rate, 
   // Admittance part (explicit Euler at the control rate).
   const double dv_a = ((1.0 - w) * force_error - g.admittance_damping_nspm * v_a_) / g.admittance_mass_kg;
   v_a_ += dv_a * dt_;
-  const double dz_a = (1.0 - w) * v_a_ + w * (cmd_.v + g.tracking_gain * (cmd_.z - z_a_)) +
-                      g.back_calculation_gain * (cmd_.z - z_ref_);
+  const double dz_a = (1.0 - w) * (v_a_ + prediction_feedforward(in.vcha)) +
+                      w * (cmd_.v + g.tracking_gain * (cmd_.z - z_a_)) + g.back_calculation_gain * (cmd_.z - z_ref_);
   z_a_ += dz_a * dt_;
 
   // VCHA part: the trajectory; without one it holds where the lift is.

@@ -11,13 +11,18 @@
 // The law (both parts run all the time):
 //   z_ref = β·z_V + (1-β)·z_a
 //   M·v̇_a + D·v_a = (1-w(β))·(r·m·g - F_f)              admittance, force error
-//   ż_a   = (1-w(β))·v_a + w(β)·(ż_cmd + K_t·(z_cmd - z_a)) + K_bc·(z_cmd - z_ref)
+//   ż_a   = (1-w(β))·(v_a + γ·f·ż_V) + w(β)·(ż_cmd + K_t·(z_cmd - z_a)) + K_bc·(z_cmd - z_ref)
 // z_V: trajectory sample; F_f: load cell through a critically damped second-
 // order low-pass (two poles at force_filter_hz); z_cmd: what the
 // envelope commanded; w(β): quintic smoothstep from 0 at β ≤ β_track to 1 at
 // β = 1, so at β = 1 the force error is not integrated and z_a follows the lift
 // (anti-windup); K_bc: back-calculation of envelope clipping. β and r move
 // toward their targets at bounded rates, so every change is bumpless.
+// γ·f·ż_V: the prediction feed-forward. The admittance alone lets the force
+// err by about D·ż_pelvis (it moves only once the force is off); moving z_a
+// with the predicted CoM velocity leaves it only the prediction's error to
+// correct. γ = prediction_feedforward; f fades it out once the trajectory is
+// past its newest predicted cycle (docs/motion.md, "Prediction feed-forward").
 //
 // Control thread: update()/commit()/fill() do not allocate or throw.
 
@@ -71,6 +76,13 @@ struct ControllerGains {
   // hemiplegic, 20 s; docs/motion.md), i.e. the harness stays at about its
   // pretension.
   double slack_guard_n = 100.0;
+  // γ: how much of the predicted CoM velocity the admittance part moves with
+  // (0 = the classic constant BWS, force feedback alone; 1 = all). On the
+  // reference plant γ = 1 halves the constant-BWS force error (2.2-3.0 % ->
+  // 1.1-1.5 % of body weight, docs/lift-session.md); lead or an acceleration
+  // feed-forward made it worse (the spline of 100 predicted points is not
+  // smooth enough in acceleration: the jerk limit clips it).
+  double prediction_feedforward = 1.0;
   double hold_accel_mps2 = 2.0;
   double hold_jerk_mps3 = 100.0;
   double body_mass_kg = 75.0;              // m of the subject [kg]
@@ -78,6 +90,11 @@ struct ControllerGains {
 };
 // Throws bws::Error naming the field.
 void validate(const ControllerGains& gains);
+
+// The prediction feed-forward's fade: full until the trajectory is this far
+// past its newest predicted cycle, zero after another kFeedforwardFade_s.
+inline constexpr double kFeedforwardFullPast_s = 0.25;
+inline constexpr double kFeedforwardFade_s = 0.5;
 
 inline constexpr double kDefaultAdmittanceBandwidth = 55.0;  // w_n [rad/s]
 inline constexpr double kDefaultAdmittanceDamping = 0.8;     // zeta [1]
@@ -138,6 +155,7 @@ class BwsController {
     return m == LiftMode::ConstantForce || m == LiftMode::Vcha || m == LiftMode::Blend;
   }
   double beta_target() const;
+  double prediction_feedforward(const TrajectorySample& vcha) const;
   LiftRequest run_law(const ControllerInput& in, double beta_rate, double force_error, ControllerOutput& out);
 
   ControllerGains gains_;

@@ -1,9 +1,11 @@
 #include "motion/lift_trajectory.hpp"
 
 #include "core/error.hpp"
+#include "motion/harmonic_smoothing.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace bws::motion {
@@ -11,7 +13,11 @@ namespace bws::motion {
 namespace {
 
 void require(bool ok, const char* field, double value, const char* rule) {
-  if (!ok) throw Error(std::string("trajectory config: ") + field + " (" + std::to_string(value) + ") " + rule);
+  if (!ok) {
+    char shown[32];
+    std::snprintf(shown, sizeof shown, "%g", value);
+    throw Error(std::string("trajectory config: ") + field + " (" + shown + ") " + rule);
+  }
 }
 
 // Quintic smoothstep: s(0)=0, s(1)=1, first and second derivative zero at both
@@ -44,6 +50,9 @@ void validate(const TrajectoryConfig& c) {
           c.harness_stiffness_npm, "must be positive");
   require(std::isfinite(c.height_offset_m), "height_offset_m", c.height_offset_m, "must be finite");
   require(c.blend_fraction > 0.0 && c.blend_fraction <= 1.0, "blend_fraction", c.blend_fraction, "must be in (0, 1]");
+  require(c.smoothing_harmonics >= 0 && c.smoothing_harmonics <= kMaxSmoothingHarmonics, "smoothing_harmonics",
+          c.smoothing_harmonics, "must be in [0, 24]");
+  static_assert(kMaxSmoothingHarmonics == 24, "the message above names the limit");
   require(std::isfinite(c.offset_blend_s) && c.offset_blend_s > 0.0, "offset_blend_s", c.offset_blend_s,
           "must be positive");
 }
@@ -96,6 +105,8 @@ void LiftTrajectory::push(const com_prediction_t& p, double start_s) {
   // (positive: check_prediction bounds sum(dt_s) against 0.99 duration_s).
   knots[kPredictionPoints] = start_s + p.duration_s;
   for (std::size_t i = 0; i < kPredictionPoints; ++i) z[i] = p.height_norm[i] * p.body_height_m + base;
+  if (config_.smoothing_harmonics > 0)
+    smooth_periodic(knots.data(), z.data(), kPredictionPoints, p.duration_s, config_.smoothing_harmonics);
   slots_[slot].spline.fit(knots.data(), z.data());
   slots_[slot].end_s = knots[kPredictionPoints];
   slots_[slot].cycle_index = p.cycle_index;
@@ -163,6 +174,7 @@ TrajectorySample LiftTrajectory::sample(double t_s) {
   out.valid = true;
   out.cycle_index = newest.cycle_index;
   out.extrapolating = t_s > newest.end_s;
+  out.extrapolated_s = out.extrapolating ? t_s - newest.end_s : 0.0;
   return out;
 }
 

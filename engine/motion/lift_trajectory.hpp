@@ -7,7 +7,8 @@
 // Output: (z, ż, z̈) at any time, at the control rate, without allocation.
 //
 // Positions: z_i = height_norm[i] * body height + harness rest length
-//            + pretension / k_harness + height offset,
+//            + pretension / k_harness + height offset, smoothed to a few
+//            harmonics of the cycle (smoothing_harmonics),
 // at times start + sum(dt_s[0..i-1]); the cycle closes one step after point 99
 // (at start + duration_s) and repeats, as a periodic C2 cubic spline.
 // A new cycle is blended in from the previous trajectory's (periodic)
@@ -34,6 +35,9 @@ struct TrajectoryConfig {
   double height_offset_m = 0.0;            // script / console offset [m]
   double blend_fraction = 0.3;             // blend window / new cycle duration [1], in (0, 1]
   double offset_blend_s = 1.0;             // blend window of an offset change [s]
+  // Each predicted cycle is smoothed to this many harmonics before the spline
+  // (motion/harmonic_smoothing.hpp); 0 keeps the predicted points as they are.
+  int smoothing_harmonics = 8;
   PredictionBand band;
 };
 
@@ -49,6 +53,7 @@ struct TrajectorySample {
   bool valid = false;           // false until the first prediction
   bool blending = false;        // inside a blend window
   bool extrapolating = false;   // past the end of the newest predicted cycle
+  double extrapolated_s = 0.0;  // how far past it [s]; 0 while inside
   int32_t cycle_index = -1;     // newest cycle the sample is based on
 };
 

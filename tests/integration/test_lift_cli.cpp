@@ -82,8 +82,19 @@ TEST(LiftCli, IdentifiedGainsFeedASession) {
   EXPECT_NEAR(g["identified"]["delay_s"].get<double>(), 0.004, 0.0002);
   EXPECT_DOUBLE_EQ(g["controller"]["harness_stiffness_npm"].get<double>(),
                    g["identified"]["harness_stiffness_npm"].get<double>());
+  EXPECT_DOUBLE_EQ(g["controller"]["prediction_feedforward"].get<double>(), 1.0);
   r = run("simulate --lift constant --duration 6 --gains " + gains + " --out " + out.string());
   EXPECT_EQ(r.code, 0) << r.err;
+  // The classic constant BWS (no prediction feed-forward), chosen in the file
+  // and recorded in the manifest.
+  nlohmann::json classic = g;
+  classic["controller"]["prediction_feedforward"] = 0.0;
+  const std::string classic_file = (out / "classic.json").string();
+  std::ofstream(classic_file) << classic.dump();
+  r = run("simulate --lift constant --duration 6 --gains " + classic_file + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json m = nlohmann::json::parse(slurp(fs::path(last_line(r.out)) / "manifest.json"));
+  EXPECT_DOUBLE_EQ(m["lift"]["prediction_feedforward"].get<double>(), 0.0);
 }
 
 TEST(LiftCli, BadInputGetsOneLineThatNamesIt) {
@@ -106,6 +117,11 @@ TEST(LiftCli, BadInputGetsOneLineThatNamesIt) {
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(r.err, "bws simulate: " + bad_gains +
                        ": controller.harness_stiffness_npm must be a positive number, got -3\n");
+  std::ofstream(bad_gains) << R"({"format": "bws-gains-1", "controller": {"harness_stiffness_npm": 8000,
+      "admittance_mass_kg": 2.6, "admittance_damping_nspm": 232, "force_filter_hz": 25, "prediction_feedforward": 1.5}})";
+  r = run("simulate --lift constant --gains " + bad_gains + " --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "bws simulate: " + bad_gains + ": controller.prediction_feedforward must be a number in [0, 1], got 1.5\n");
   const std::string bad_device = (out / "device.json").string();
   std::ofstream(bad_device) << R"({"name": "x"})";
   r = run("simulate --lift constant --device " + bad_device + " --out " + out.string());

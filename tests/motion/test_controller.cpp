@@ -176,6 +176,99 @@ TEST(Controller, ConstantBwsRegulatesTheSupportForce) {
   }
 }
 
+// Constant BWS at r = 0.4 with predictions pushed ahead of the plant: the
+// pelvis as predicted times amp_scale, late by lag_s. Returns the RMS of the
+// true force error over the last 10 s of 20 and its mean.
+ForceFigures constant_bws_with_predictions(double feedforward, double amp_scale, double lag_s) {
+  test::PlantParams pp;
+  ControllerGains g = Loop::gains_for(pp);
+  g.prediction_feedforward = feedforward;
+  Loop loop(pp);
+  loop.ctl.set_gains(g);
+  loop.ctl.set_support_ratio(0.4);
+  loop.ctl.set_mode(LiftMode::ConstantForce);
+  const double target = 0.4 * 75.0 * kG;
+  std::vector<double> err;
+  double mean = 0;
+  int jerk_limited = 0;
+  double next = lag_s;
+  int cycle = 0;
+  for (int k = 0; k < 20000; ++k) {
+    while (next < loop.t + 0.5) {
+      loop.traj.push(test::make_prediction(cycle++, pp.cycle_s, 1.75, pp.pelvis_mean_m / 1.75,
+                                           amp_scale * pp.pelvis_amp_m / 1.75),
+                     next);
+      next += pp.cycle_s;
+    }
+    loop.step();
+    if (k >= 10000) {
+      err.push_back(loop.plant.true_force(loop.t) - target);
+      mean += err.back();
+      if (loop.res.limited & lift_command_t::LIMIT_JERK) ++jerk_limited;
+    }
+  }
+  const double n = static_cast<double>(err.size());
+  return {mean / n, rms(err), jerk_limited / n};
+}
+
+TEST(Controller, ThePredictionFeedForwardLeavesTheForceLoopOnlyThePredictionsError) {
+  // Without it (gamma = 0, the classic constant BWS) the admittance errs by
+  // about D * pelvis velocity; moving with the predicted CoM velocity leaves
+  // the loop the prediction's error. The request carries the predicted
+  // velocity but not its acceleration (which made the reference plant's force
+  // worse: docs/motion.md), so the envelope's tracking and the back-calculation
+  // take off part of it: a perfect prediction leaves 0.55 of the error, one 20 %
+  // short and 40 ms late 0.84 (measured); the mean force stays on target.
+  const ForceFigures none = constant_bws_with_predictions(0.0, 1.0, 0.0);
+  const ForceFigures perfect = constant_bws_with_predictions(1.0, 1.0, 0.0);
+  const ForceFigures off = constant_bws_with_predictions(1.0, 0.8, 0.04);
+  EXPECT_GT(none.rms, 20.0);  // the classic loop's ripple is there to remove (measured 24 N)
+  EXPECT_LT(perfect.rms, 0.65 * none.rms);
+  EXPECT_LT(off.rms, 0.92 * none.rms);
+  EXPECT_LT(perfect.rms, off.rms);
+  for (const ForceFigures* f : {&none, &perfect, &off}) {
+    EXPECT_LT(std::fabs(f->mean), 3.0);
+    EXPECT_LT(f->jerk_limited_share, 0.05);
+  }
+  std::cout << "[ figure ] constant BWS r=0.4, k=10 kN/m, pelvis +-1 cm: RMS force error " << none.rms
+            << " N without the prediction feed-forward, " << perfect.rms << " N with a perfect prediction, "
+            << off.rms << " N with one 20 % short and 40 ms late\n";
+}
+
+TEST(Controller, ThePredictionFeedForwardFadesOutWhenNoNewCycleComes) {
+  // Two controllers, the same force; one sees a trajectory moving at 5 cm/s,
+  // the other a still one. Inside the predicted cycle, and up to 0.25 s past
+  // it, the moving one's request moves with it; from 0.75 s past, nothing is
+  // left of it (the subject stopped: a repeated last cycle must not rock the
+  // lift).
+  auto request_velocity = [](double v, double extrapolated_s) {
+    BwsController c(ControllerGains{}, DeviceConfig{}.lift, kDt);
+    c.reset(MotionState{1.45, 0.0, 0.0}, 0.2);
+    c.set_mode(LiftMode::ConstantForce);
+    ControllerInput in;
+    in.force_n = 0.2 * 75.0 * kG;
+    in.force_valid = true;
+    in.vcha.valid = true;
+    in.vcha.z = 1.45;
+    in.vcha.v = v;
+    in.vcha.extrapolating = extrapolated_s > 0.0;
+    in.vcha.extrapolated_s = extrapolated_s;
+    ControllerOutput out;
+    for (int k = 1; k <= 5; ++k) {
+      in.t_s = k * kDt;
+      out = c.update(in);
+      LiftEnvelopeResult r;
+      r.commanded = MotionState{out.desired.position_m, out.desired.velocity_mps, 0.0};
+      c.commit(r);
+    }
+    return out.desired.velocity_mps;
+  };
+  for (double past : {0.0, 0.2, 0.25}) EXPECT_NEAR(request_velocity(0.05, past) - request_velocity(0.0, past), 0.05, 1e-3) << past;
+  const double half = request_velocity(0.05, 0.5) - request_velocity(0.0, 0.5);
+  EXPECT_NEAR(half, 0.025, 1e-3);  // the C2 fade's midpoint
+  for (double past : {0.75, 2.0}) EXPECT_EQ(request_velocity(0.05, past), request_velocity(0.0, past)) << past;
+}
+
 // VCHA with a perfect prediction, on its own (guard off) and with the slack
 // guard: the lift follows the pelvis, so the harness force is flat, at the
 // pretension without the guard and at the guard's force with it.
@@ -403,6 +496,17 @@ TEST(Controller, RejectsBadGainsAndNonFiniteSettings) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("admittance_damping_nspm"));
+  }
+  for (double ff : {-0.1, 1.5, std::nan("")}) {
+    ControllerGains bad;
+    bad.prediction_feedforward = ff;
+    try {
+      BwsController c(bad, DeviceConfig{}.lift, kDt);
+      FAIL() << ff;
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("prediction_feedforward"));
+      EXPECT_THAT(e.what(), HasSubstr("must be in [0, 1]"));
+    }
   }
   BwsController c(ControllerGains{}, DeviceConfig{}.lift, kDt);
   EXPECT_FALSE(c.set_beta(std::nan("")));

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 
 namespace bws::motion {
@@ -42,7 +43,9 @@ void expect_continuous(const Jump& j, const char* where) {
 }
 
 TEST(Trajectory, PointsAndTimeStepsMatchHandComputation) {
-  LiftTrajectory tr(config());
+  TrajectoryConfig c = config();
+  c.smoothing_harmonics = 0;  // the points as predicted (smoothing: the next test)
+  LiftTrajectory tr(c);
   auto p = test::make_prediction(0, 1.2, 1.80);
   p.dt_s[10] = 0.015;  // one longer step, one shorter: non-uniform times are honoured
   p.dt_s[11] = 0.009;
@@ -59,6 +62,54 @@ TEST(Trajectory, PointsAndTimeStepsMatchHandComputation) {
   // Point 0 of the repeated cycle, one closing step after point 99.
   EXPECT_NEAR(tr.newest_cycle_end_s(), 11.2, 1e-12);
   EXPECT_NEAR(tr.sample(11.2).z, tr.newest_knot_position(0), 1e-12);
+}
+
+TEST(Trajectory, APredictedCycleIsSmoothedToItsFirstHarmonics) {
+  // The double bump plus point-to-point noise of +-0.2 mm (the kind an LSTM's
+  // output carries; alternating, it is the 50th harmonic, orthogonal to the
+  // fit's 17 terms): smoothed to 8 harmonics the knots lie on the clean curve
+  // (measured 1e-12 mm; allowed 0.02 mm), and the peak jerk, which the noise
+  // drove to thousands of m/s^3, is the curve's own. Random noise:
+  // test_harmonic_smoothing.cpp.
+  auto peak_jerk = [](LiftTrajectory& tr, double t0, double T) {
+    double peak = 0.0, last_a = tr.sample(t0).a;
+    for (double t = t0 + 1e-3; t < t0 + T; t += 1e-3) {
+      const double a = tr.sample(t).a;
+      peak = std::max(peak, std::fabs(a - last_a) / 1e-3);
+      last_a = a;
+    }
+    return peak;
+  };
+  const double H = 1.75, T = 1.1;
+  com_prediction_t clean = test::make_prediction(0, T, H);
+  com_prediction_t noisy = clean;
+  for (int i = 0; i < 100; ++i) noisy.height_norm[i] += (i % 2 == 0 ? 0.0002 : -0.0002) / H;
+  TrajectoryConfig raw_config = config();
+  raw_config.smoothing_harmonics = 0;
+  LiftTrajectory smoothed(config()), raw(raw_config), reference(raw_config);
+  smoothed.push(noisy, 0.0);
+  raw.push(noisy, 0.0);
+  reference.push(clean, 0.0);
+  double worst = 0.0;
+  for (int i = 0; i < 100; ++i)
+    worst = std::max(worst, std::fabs(smoothed.newest_knot_position(i) - reference.newest_knot_position(i)));
+  EXPECT_LT(worst, 2e-5);
+  EXPECT_NEAR(std::fabs(raw.newest_knot_position(7) - reference.newest_knot_position(7)), 2e-4, 1e-12);
+  const double jerk_clean = peak_jerk(reference, 0.0, T), jerk_smoothed = peak_jerk(smoothed, 0.0, T),
+               jerk_raw = peak_jerk(raw, 0.0, T);
+  EXPECT_GT(jerk_raw, 1000.0);
+  EXPECT_LT(jerk_smoothed, 1.2 * jerk_clean + 1.0);
+  std::cout << "[ figure ] +-0.2 mm point noise: knots within " << worst * 1e3 << " mm of the clean cycle; peak jerk "
+            << jerk_raw << " m/s^3 raw, " << jerk_smoothed << " smoothed, " << jerk_clean << " clean\n";
+  // Refused: more harmonics than the fit holds.
+  TrajectoryConfig bad = config();
+  bad.smoothing_harmonics = 25;
+  try {
+    LiftTrajectory t(bad);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("smoothing_harmonics (25) must be in [0, 24]"));
+  }
 }
 
 TEST(Trajectory, SplineFollowsASmoothCycleToMicrometres) {

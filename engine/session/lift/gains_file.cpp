@@ -44,7 +44,8 @@ void write_gains_file(const std::string& path, const identification::IdentifiedP
        {{"harness_stiffness_npm", gains.harness_stiffness_npm},
         {"admittance_mass_kg", gains.admittance_mass_kg},
         {"admittance_damping_nspm", gains.admittance_damping_nspm},
-        {"force_filter_hz", gains.force_filter_hz}}},
+        {"force_filter_hz", gains.force_filter_hz},
+        {"prediction_feedforward", gains.prediction_feedforward}}},
   };
   capture::write_file_atomic(path, j.dump(2) + "\n");
 }
@@ -69,6 +70,13 @@ motion::ControllerGains read_gains_file(const std::string& path, const motion::C
   g.admittance_mass_kg = field(c, path, "controller", "admittance_mass_kg");
   g.admittance_damping_nspm = field(c, path, "controller", "admittance_damping_nspm");
   g.force_filter_hz = field(c, path, "controller", "force_filter_hz");
+  // Optional (files written before it existed keep the default).
+  if (c.contains("prediction_feedforward")) {
+    const auto& v = c["prediction_feedforward"];
+    if (!v.is_number() || !(v.get<double>() >= 0.0 && v.get<double>() <= 1.0))
+      throw Error(path + ": controller.prediction_feedforward must be a number in [0, 1], got " + v.dump());
+    g.prediction_feedforward = v.get<double>();
+  }
   try {
     motion::validate(g);
   } catch (const Error& e) {

@@ -8,7 +8,8 @@
 //                     "servo_bandwidth_hz", "servo_damping", "harness_rms_residual_n",
 //                     "lift_rms_residual_m" },
 //     "controller": { "harness_stiffness_npm", "admittance_mass_kg",
-//                     "admittance_damping_nspm", "force_filter_hz" } }
+//                     "admittance_damping_nspm", "force_filter_hz",
+//                     "prediction_feedforward" (optional, 0..1; 0 = classic constant BWS) } }
 //
 // The controller block is the admittance designed for the identified k
 // (motion::admittance_for, docs/motion.md); reading validates it and names

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 namespace bws::replay {
@@ -33,6 +34,7 @@ struct Recorded {
   std::string device_source;   // device config file the recording used ("" = the reference)
   json segments = nullptr;
   double sensing_latency_s = 0.0;  // how late the recorded IMU stream was (a live rig's: 0.03)
+  std::optional<double> prediction_feedforward;  // the controller's, when the manifest says
 };
 
 std::string where(const ReplayRequest& r) { return r.manifest_path.empty() ? r.log_path : r.manifest_path; }
@@ -144,6 +146,13 @@ Recorded recorded_setup(const ReplayRequest& r) {
       rec.strategy = session::parse_strategy(l.value("strategy", "constant"));
       if (l.contains("support_ratio") && l["support_ratio"].is_number()) rec.support_ratio = l["support_ratio"].get<double>();
       if (l.contains("beta") && l["beta"].is_number()) rec.beta = l["beta"].get<double>();
+      if (l.contains("prediction_feedforward")) {
+        const double ff = number_at(l, "prediction_feedforward", file, "lift");
+        if (!(ff >= 0.0 && ff <= 1.0))
+          throw Error(file + ": lift.prediction_feedforward must be within [0, 1], got " +
+                      l["prediction_feedforward"].dump());
+        rec.prediction_feedforward = ff;
+      }
     }
     if (m.contains("device_config") && m["device_config"].is_object())
       rec.device_source = m["device_config"].value("source", "");
@@ -154,7 +163,13 @@ Recorded recorded_setup(const ReplayRequest& r) {
     throw Error(r.log_path + ": no manifest next to the log gives the subject's body; pass --subject SUBJECT.json");
   if (!r.model_path.empty()) rec.model_path = r.model_path;
   if (r.no_model) rec.model_path.clear();
-  rec.walker.validate();
+  // The body is the recorded subject's, checked as a subject file is; the
+  // walker's narrower body model does not bind, because the samples come
+  // from the log (a live session's subject may lie outside it).
+  const subject::Anthropometrics& body = rec.walker.body;
+  check_body(body.height_m, body.leg_ratio * body.height_m, body.mass_kg,
+             r.subject ? r.subject->source : file + ": the recorded subject");
+  rec.walker.validate_without_body();
   return rec;
 }
 
@@ -215,6 +230,7 @@ ReplayResult run_replay(const ReplayRequest& r) {
     l.strategy = rec.strategy;
     l.support_ratio = rec.support_ratio;
     l.beta = rec.beta;
+    if (rec.prediction_feedforward) l.gains.prediction_feedforward = *rec.prediction_feedforward;
     // The recorded session's first request is the one it started with.
     if (!log.request.empty() && log.request.front().utime <= 0) {
       const session_request_t& q = log.request.front();

@@ -614,6 +614,8 @@ nlohmann::json LiftSession::summary() const {
       {"strategy", strategy_name(options_.strategy)},
       {"support_ratio", options_.support_ratio},
       {"beta", options_.strategy == Strategy::Blend ? options_.beta : options_.strategy == Strategy::Vcha ? 1.0 : 0.0},
+      // Not on BWS_GAINS (not tuned live): replay reads it from here.
+      {"prediction_feedforward", loop_->controller().gains().prediction_feedforward},
       {"device", options_.device.name},
       {"control_rate_hz", options_.device.control.rate_hz},
       {"plans", plans_},

@@ -5,7 +5,7 @@
 // prints figures.
 //
 //   eval_tracking [--duration S] [--seeds N] [--mass KG] [--model PATH] [--gains GAINS.json]
-//                 [--device FILE.json] [--force-filter HZ]
+//                 [--device FILE.json] [--force-filter HZ] [--feedforward GAMMA]
 //                 [--admittance-mass KG] [--admittance-damping NS/M] [--stiffness N/M]
 #include "core/device_config.hpp"
 #include "hardware/sim/sim_rig.hpp"
@@ -45,12 +45,14 @@ int main(int argc, char** argv) {
   gains.admittance_damping_nspm = arg(argc, argv, "--admittance-damping", gains.admittance_damping_nspm);
   gains.harness_stiffness_npm = arg(argc, argv, "--stiffness", gains.harness_stiffness_npm);
   gains.force_filter_hz = arg(argc, argv, "--force-filter", gains.force_filter_hz);
+  gains.prediction_feedforward = arg(argc, argv, "--feedforward", gains.prediction_feedforward);
 
   const std::string device_file = sarg(argc, argv, "--device", "");
   const DeviceConfig device = device_file.empty() ? DeviceConfig{} : load_device_config(device_file);
   test::TempDir tmp("bws-eval-tracking");
-  std::printf("reference plant, %g s per run, %d seeds, %g kg; gains M %g kg, D %g N s/m, k %g N/m\n", duration, seeds,
-              mass, gains.admittance_mass_kg, gains.admittance_damping_nspm, gains.harness_stiffness_npm);
+  std::printf("reference plant, %g s per run, %d seeds, %g kg; gains M %g kg, D %g N s/m, k %g N/m, feed-forward %g\n",
+              duration, seeds, mass, gains.admittance_mass_kg, gains.admittance_damping_nspm,
+              gains.harness_stiffness_npm, gains.prediction_feedforward);
   std::printf("%-10s %-11s %5s  %-26s  %-28s  %s  %s\n", "subject", "strategy", "speed", "VCHA lift error RMS/max mm",
               "force error RMS % BW (meas/true)", "min force N", "clipped ticks");
   for (const char* profile : {"healthy", "hemiplegic"}) {

@@ -359,6 +359,64 @@ TEST(Replay, TheRecordedSensingLatencyIsReplayedAndABadOneNamed) {
   }
 }
 
+TEST(Replay, TheRecordedPredictionFeedForwardIsReplayedAndABadOneNamed) {
+  // Not on BWS_GAINS (it is not tuned live): the manifest's lift block
+  // carries it, and a replay runs the law with it.
+  TempDir tmp("bws-replay");
+  const std::string recorded = record(tmp.path() / "rec", session::Strategy::ConstantBws, 8.0);
+  const auto rec_manifest = nlohmann::json::parse(slurp(fs::path(recorded) / "manifest.json"));
+  EXPECT_DOUBLE_EQ(rec_manifest["lift"]["prediction_feedforward"].get<double>(), 1.0);
+  const replay::ReplayResult as_recorded = replay::run_replay(request_for(recorded, tmp.path() / "same"));
+  replay::ReplayRequest classic = request_for(recorded, tmp.path() / "classic");
+  classic.manifest["lift"]["prediction_feedforward"] = 0.0;
+  const replay::ReplayResult res = replay::run_replay(classic);
+  const auto m = nlohmann::json::parse(slurp(fs::path(res.summary.session_dir) / "manifest.json"));
+  EXPECT_DOUBLE_EQ(m["lift"]["prediction_feedforward"].get<double>(), 0.0);
+  EXPECT_TRUE(same_csv(as_recorded.summary.session_dir, res.summary.session_dir, "BWS_COM_PREDICTION"));
+  EXPECT_FALSE(same_csv(as_recorded.summary.session_dir, res.summary.session_dir, "BWS_LIFT_CMD"));
+  for (const nlohmann::json& bad : {nlohmann::json(-0.5), nlohmann::json(1.5), nlohmann::json("on")}) {
+    replay::ReplayRequest r = request_for(recorded, tmp.path() / "bad");
+    r.manifest["lift"]["prediction_feedforward"] = bad;
+    try {
+      replay::run_replay(r);
+      FAIL() << "expected an error for " << bad.dump();
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("manifest.json: lift.prediction_feedforward must be"));
+      EXPECT_THAT(e.what(), HasSubstr(bad.dump()));
+    }
+  }
+}
+
+TEST(Replay, ABodyOutsideTheWalkersModelReplaysAndOneOutsideASubjectFilesIsNamed) {
+  // A live session takes any valid subject (leg length / height 0.41 is
+  // outside the walker's 0.44 .. 0.60, inside a subject file's limits); its
+  // replay does not need the walker's body model, since the samples come
+  // from the log.
+  // Recorded without the lift: a recorded lift stood over a 0.53 body's
+  // pelvis, which the planner rightly refuses for a 0.41 one.
+  TempDir tmp("bws-replay");
+  session::SimulateOptions o;
+  o.duration_s = 8.0;
+  o.seed = 5;
+  o.out_dir = (tmp.path() / "rec").string();
+  SimClock clock;
+  const std::string recorded = session::run_simulation(o, clock, kStartUtc).session_dir;
+  replay::ReplayRequest shorter_legs = request_for(recorded, tmp.path() / "ratio");
+  shorter_legs.manifest["parameters"]["leg_ratio"] = 0.41;
+  const replay::ReplayResult res = replay::run_replay(shorter_legs);
+  const auto m = nlohmann::json::parse(slurp(fs::path(res.summary.session_dir) / "manifest.json"));
+  EXPECT_NEAR(m["subject"]["leg_length_m"].get<double>(), 0.41 * m["subject"]["height_m"].get<double>(), 1e-9);
+  EXPECT_GT(res.summary.cycles[0] + res.summary.cycles[1], 4);
+  replay::ReplayRequest tall = request_for(recorded, tmp.path() / "tall");
+  tall.manifest["parameters"]["height_m"] = 2.5;
+  try {
+    replay::run_replay(tall);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("manifest.json: the recorded subject: height_m (2.5) must lie within [1.2, 2.2]"));
+  }
+}
+
 TEST(Replay, ResimulatingNeedsThePelvisPath) {
   TempDir tmp("bws-replay");
   const std::string recorded = record(tmp.path() / "rec", session::Strategy::ConstantBws);
