@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -95,6 +96,12 @@ struct GainsInfo {
   double ratio_rate_per_s = 0;            // max |d r / dt|
 };
 
+// A CoM model file read and checked ahead of its swap; what it holds is the
+// session's (session::StagedModel).
+struct PreparedModel {
+  virtual ~PreparedModel() = default;
+};
+
 class ScriptHost {
  public:
   virtual ~ScriptHost() = default;
@@ -114,6 +121,14 @@ class ScriptHost {
   virtual PredictionInfo prediction() const = 0;
   // Swaps the CoM model at the next cycle boundary; throws bws::Error naming the file.
   virtual void swap_model(const std::string& path) = 0;
+  // The cheap half of a swap whose file was read elsewhere: a script on its
+  // own thread reads, checks and unpacks the model there (GatedHost), outside
+  // the session gate, and only this hand-over waits for the session. A host
+  // that takes no prepared model (the default) swaps by path.
+  virtual void swap_prepared_model(const std::string& path, std::unique_ptr<PreparedModel> prepared) {
+    (void)prepared;
+    swap_model(path);
+  }
 
   // Lift (through the envelope).
   virtual LiftStatus lift() const = 0;

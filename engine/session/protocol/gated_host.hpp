@@ -16,6 +16,8 @@
 #include "session/control/session_gate.hpp"
 
 #include <atomic>
+#include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -24,7 +26,12 @@ namespace bws::session {
 
 class GatedHost final : public lua::ScriptHost {
  public:
-  GatedHost(lua::ScriptHost& inner, control::SessionGate& gate) : inner_(inner), gate_(gate) {}
+  // prepare: reads a model file for swap_model outside the gate (any
+  // thread, no session state; prepare_model_file for a SessionHost). Without
+  // it a swap reads the file under the gate.
+  using ModelPreparer = std::function<std::unique_ptr<lua::PreparedModel>(const std::string&)>;
+  GatedHost(lua::ScriptHost& inner, control::SessionGate& gate, ModelPreparer prepare = {})
+      : inner_(inner), gate_(gate), prepare_(std::move(prepare)) {}
 
   // Session thread, holding the gate: from now on nothing is forwarded. The
   // first reason stays (a script thread may be reading it once closed).
@@ -60,8 +67,15 @@ class GatedHost final : public lua::ScriptHost {
   }
   std::string model_name() const override { return call([&] { return inner_.model_name(); }); }
   lua::PredictionInfo prediction() const override { return call([&] { return inner_.prediction(); }); }
-  // Loads the file under the gate: the session waits for it (docs/scripting.md).
-  void swap_model(const std::string& path) override { call([&] { inner_.swap_model(path); }); }
+  // Reads the file first, on this thread, then hands the model over under the
+  // gate: the session never waits for the read (docs/scripting.md). On the
+  // session thread itself (a batch run) it goes straight through.
+  void swap_model(const std::string& path) override {
+    if (!prepare_ || gate_.held_here()) return call([&] { inner_.swap_model(path); });
+    if (closed_.load()) refuse();
+    std::unique_ptr<lua::PreparedModel> prepared = prepare_(path);  // throws naming the file
+    call([&] { inner_.swap_prepared_model(path, std::move(prepared)); });
+  }
   lua::LiftStatus lift() const override { return call([&] { return inner_.lift(); }); }
   lua::Granted set_lift_mode(const std::string& mode) override { return call([&] { return inner_.set_lift_mode(mode); }); }
   lua::Granted set_support_ratio(double r) override { return call([&] { return inner_.set_support_ratio(r); }); }
@@ -97,6 +111,7 @@ class GatedHost final : public lua::ScriptHost {
 
   lua::ScriptHost& inner_;
   control::SessionGate& gate_;
+  ModelPreparer prepare_;
   std::atomic<bool> closed_{false};
   std::string why_;  // written before closed_ is set, read after it is seen
 };

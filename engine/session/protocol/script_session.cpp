@@ -38,7 +38,7 @@ SessionHostOptions host_options(const ScriptSessionOptions& o) {
 // thread never reads the runner while the script runs.
 struct ScriptSession::Core {
   Core(lua::ScriptHost& host, control::SessionGate& gate, std::string protocol, lua::SandboxOptions sb)
-      : gated(host, gate), path(std::move(protocol)), sandbox(std::move(sb)) {}
+      : gated(host, gate, prepare_model_file), path(std::move(protocol)), sandbox(std::move(sb)) {}
   GatedHost gated;
   const std::string path;  // the protocol file (a copy: the thread may outlive the session)
   lua::SandboxOptions sandbox;

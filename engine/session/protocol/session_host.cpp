@@ -143,6 +143,18 @@ lua::PredictionInfo SessionHost::prediction() const {
 
 void SessionHost::swap_model(const std::string& path) { session_->swap_model(path); }
 
+std::unique_ptr<lua::PreparedModel> prepare_model_file(const std::string& path) {
+  auto prepared = std::make_unique<PreparedStagedModel>();
+  prepared->staged = stage_model(path);
+  return prepared;
+}
+
+void SessionHost::swap_prepared_model(const std::string& path, std::unique_ptr<lua::PreparedModel> prepared) {
+  auto* staged = dynamic_cast<PreparedStagedModel*>(prepared.get());
+  if (staged == nullptr) return swap_model(path);
+  session_->swap_model(std::move(staged->staged));
+}
+
 lua::LiftStatus SessionHost::lift() const {
   lua::LiftStatus st;
   LiftSession* l = session_->lift();

@@ -19,6 +19,7 @@
 // Threading: the session thread, between ticks; no call blocks.
 
 #include "lua/script_host.hpp"
+#include "session/simulation/com_estimator.hpp"
 #include "session/simulation/session_driver.hpp"
 
 #include <functional>
@@ -27,6 +28,14 @@
 #include <vector>
 
 namespace bws::session {
+
+// What a script thread reads ahead of a model swap (GatedHost): the staged
+// model, for SessionHost::swap_prepared_model. Any thread; reads no session
+// state. Throws bws::Error naming the file.
+struct PreparedStagedModel final : lua::PreparedModel {
+  StagedModel staged;
+};
+std::unique_ptr<lua::PreparedModel> prepare_model_file(const std::string& path);
 
 struct PhaseRecord {
   std::string name;
@@ -108,6 +117,8 @@ class SessionHost final : public lua::ScriptHost {
   std::string model_name() const override;
   lua::PredictionInfo prediction() const override;
   void swap_model(const std::string& path) override;
+  // A PreparedStagedModel (prepare_model_file) installs without reading the file.
+  void swap_prepared_model(const std::string& path, std::unique_ptr<lua::PreparedModel> prepared) override;
   lua::LiftStatus lift() const override;
   lua::Granted set_lift_mode(const std::string& mode) override;
   lua::Granted set_support_ratio(double r) override;

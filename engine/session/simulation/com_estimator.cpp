@@ -12,23 +12,31 @@ namespace bws::session {
 
 ComEstimator::ComEstimator(const std::string& model_path, double height_m, double leg_ratio, bool deterministic)
     : height_m_(height_m), leg_ratio_(leg_ratio), deterministic_(deterministic) {
-  load(model_path);
+  install(stage_model(model_path));
   features_.resize(static_cast<size_t>(estimation::kCyclePoints * estimation::kInputFeatures));
   latency_s_.reserve(4096);
 }
 
-void ComEstimator::load(const std::string& model_path) {
-  const estimation::LstmModel model = estimation::load_model(model_path);  // throws naming the file
+StagedModel stage_model(const std::string& model_path) {
+  StagedModel staged;
+  staged.model = estimation::load_model(model_path);  // throws naming the file
   const std::string hash = file_sha256_hex(model_path);
   const auto slash = model_path.find_last_of('/');
-  model_id_ = (slash == std::string::npos ? model_path : model_path.substr(slash + 1)) + "@sha256:" + hash;
-  worker_ = std::make_unique<estimation::EstimatorWorker>(model);
+  staged.id = (slash == std::string::npos ? model_path : model_path.substr(slash + 1)) + "@sha256:" + hash;
+  return staged;
+}
+
+void ComEstimator::install(StagedModel&& staged) {
+  worker_ = std::make_unique<estimation::EstimatorWorker>(staged.model);
+  model_id_ = std::move(staged.id);
   result_ = worker_->make_prediction();
   msg_.model_id = model_id_;
 }
 
-void ComEstimator::swap_model(const std::string& model_path) {
-  load(model_path);
+void ComEstimator::swap_model(const std::string& model_path) { swap_model(stage_model(model_path)); }
+
+void ComEstimator::swap_model(StagedModel&& staged) {
+  install(std::move(staged));
   // A prediction still in flight belonged to the old worker; the next cycle
   // end submits to the new model.
   pending_seq_ = 0;

@@ -15,6 +15,7 @@
 // publishes when the result has arrived.
 
 #include "bws/com_prediction_t.hpp"
+#include "estimation/model.hpp"
 #include "estimation/worker.hpp"
 #include "kinematics/segmentation.hpp"
 
@@ -25,6 +26,15 @@
 
 namespace bws::session {
 
+// A model file read, checksummed and unpacked: the slow part of a swap, done
+// on any thread (stage_model), so that the session thread only installs it.
+struct StagedModel {
+  estimation::LstmModel model;
+  std::string id;  // "<file name>@sha256:<hex>"
+};
+// Throws bws::Error naming the file.
+StagedModel stage_model(const std::string& model_path);
+
 class ComEstimator {
  public:
   ComEstimator(const std::string& model_path, double height_m, double leg_ratio, bool deterministic);
@@ -32,6 +42,7 @@ class ComEstimator {
   // Replaces the model between cycles (the protocol's model swap); throws
   // bws::Error naming the file, the old model stays in use then.
   void swap_model(const std::string& model_path);
+  void swap_model(StagedModel&& staged);  // the same, for a model read elsewhere (cheap)
   int swaps() const { return swaps_; }
 
   // The source's sensing latency [s] (SampleSource::sensing_latency_s): a
@@ -59,7 +70,7 @@ class ComEstimator {
   double active_start_s() const { return active_start_s_; }
 
  private:
-  void load(const std::string& model_path);
+  void install(StagedModel&& staged);
   void take(const estimation::Prediction& p, int64_t utime);
 
   std::unique_ptr<estimation::EstimatorWorker> worker_;

@@ -23,6 +23,8 @@
 
 namespace bws::session {
 
+struct StagedModel;  // session/simulation/com_estimator.hpp
+
 struct ImuHealth {
   bool healthy = false;   // a valid sample within the last 100 ms
   double age_s = 1e9;     // since the last valid sample
@@ -44,6 +46,7 @@ class SessionControl {
   virtual const com_prediction_t* last_prediction() const = 0;  // null before the first
   virtual std::string model_id() const = 0;                     // "" without a model
   virtual void swap_model(const std::string& path) = 0;         // at the next cycle; throws bws::Error
+  virtual void swap_model(StagedModel&& staged) = 0;            // the same, the file read elsewhere (cheap)
   // BWS_PROTOCOL (kind = protocol_event_t::KIND_*); a PHASE_START opens a new phase.
   virtual void protocol_event(int8_t kind, const std::string& phase, const std::string& text) = 0;
   // BWS_SAFETY: a session request the envelope clipped or refused.

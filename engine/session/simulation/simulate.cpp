@@ -206,8 +206,17 @@ class SimulationRun final : public SessionControl {
   const com_prediction_t* last_prediction() const override { return have_prediction_ ? &last_prediction_ : nullptr; }
   std::string model_id() const override { return estimator_ ? estimator_->model_id() : std::string(); }
   void swap_model(const std::string& path) override {
-    if (!estimator_) throw Error("swap_model: this session runs without a CoM model (no --model)");
+    if (!estimator_) throw no_model();
     estimator_->swap_model(path);
+    swapped();
+  }
+  void swap_model(StagedModel&& staged) override {
+    if (!estimator_) throw no_model();
+    estimator_->swap_model(std::move(staged));
+    swapped();
+  }
+  static Error no_model() { return Error("swap_model: this session runs without a CoM model (no --model)"); }
+  void swapped() {
     protocol_event(current_phase_, protocol_event_t::KIND_LOG, "model swapped to " + estimator_->model_id(), last_utime_);
   }
   void protocol_event(int8_t kind, const std::string& phase, const std::string& text) override {

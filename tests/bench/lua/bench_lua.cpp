@@ -1,6 +1,7 @@
 // ns per simple binding call (bws.clock.now from Lua), also through the
 // session gate a real-time protocol's calls take (GatedHost), and per
-// on_cycle callback delivered by the runner. Run: bench_lua.
+// on_cycle callback delivered by the runner, and what a model swap holds the
+// gate for. Run: bench_lua.
 
 #include <benchmark/benchmark.h>
 
@@ -11,6 +12,7 @@
 #include "lua/api.hpp"
 #include "lua/sandbox.hpp"
 #include "session/protocol/gated_host.hpp"
+#include "session/simulation/com_estimator.hpp"
 
 namespace {
 
@@ -117,6 +119,27 @@ BENCHMARK_CAPTURE(BM_RunawayLoopStopped, infinite_loop, "local n = 0\nwhile true
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_RunawayLoopStopped, memory_bomb, "local t = {}\nwhile true do t[#t + 1] = ('x'):rep(1000) .. #t end\n")
     ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// What a model swap (bws.estimator.swap_model) costs the thread that holds
+// the session gate, i.e. how long the control loop waits: the whole swap by
+// path (read, checksum, unpack, start the worker), as a batch run and the
+// console still do, against only the hand-over of a model the script's
+// thread read first (GatedHost with session::prepare_model_file).
+void BM_ModelSwapWholeUnderTheGate(benchmark::State& state) {
+  bws::session::ComEstimator estimator(BWS_DEFAULT_MODEL, 1.70, 0.53, true);
+  for (auto _ : state) estimator.swap_model(std::string(BWS_DEFAULT_MODEL));
+}
+void BM_ModelSwapHandOverOnly(benchmark::State& state) {
+  bws::session::ComEstimator estimator(BWS_DEFAULT_MODEL, 1.70, 0.53, true);
+  for (auto _ : state) {
+    state.PauseTiming();
+    bws::session::StagedModel staged = bws::session::stage_model(BWS_DEFAULT_MODEL);
+    state.ResumeTiming();
+    estimator.swap_model(std::move(staged));
+  }
+}
+BENCHMARK(BM_ModelSwapWholeUnderTheGate)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ModelSwapHandOverOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK(BM_ClockNowCall);
 BENCHMARK(BM_ClockNowCallThroughTheGate);

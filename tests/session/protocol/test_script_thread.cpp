@@ -5,6 +5,7 @@
 // "has not happened yet" checks and bounded joins; nothing asserts a duration.
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
@@ -226,6 +227,42 @@ TEST(GatedHost, AProtocolThroughTheGateMakesTheSameCallsAsWithout) {
   EXPECT_EQ(behind.calls, direct.calls);
   EXPECT_EQ(behind.clips, direct.clips);
   EXPECT_FALSE(direct.calls.empty());
+}
+
+TEST(GatedHost, AModelSwapReadsTheFileOutsideTheGateAndHandsItOverInside) {
+  // The session holds the gate (it is working); a script thread swaps the
+  // model. Reading the file (milliseconds) must not wait for the session,
+  // and must not make the session wait: it runs while the gate is held; only
+  // the hand-over waits for the gate.
+  test::FakeHost inner;
+  control::SessionGate gate;
+  std::atomic<bool> read{false};
+  GatedHost host(inner, gate, [&](const std::string& path) {
+    EXPECT_EQ(path, "m.bwsm");
+    read = true;
+    return std::make_unique<lua::PreparedModel>();
+  });
+  gate.lock();
+  std::thread script([&] { host.swap_model("m.bwsm"); });
+  for (int i = 0; i < 5000 && !read; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_TRUE(read.load());
+  EXPECT_TRUE(inner.calls.empty());  // the hand-over waits for the gate
+  gate.unlock();
+  script.join();
+  EXPECT_THAT(inner.calls, ElementsAre("swap_model m.bwsm"));  // FakeHost takes a prepared model by path
+
+  // A file that does not read is the script's error, and nothing reaches the session.
+  test::FakeHost untouched;
+  GatedHost failing(untouched, gate, [](const std::string& path) -> std::unique_ptr<lua::PreparedModel> {
+    throw Error(path + ": cannot open model file");
+  });
+  try {
+    failing.swap_model("missing.bwsm");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "missing.bwsm: cannot open model file");
+  }
+  EXPECT_TRUE(untouched.calls.empty());
 }
 
 TEST(GatedHost, AfterCloseEveryCallIsAScriptErrorAndNothingReachesTheSession) {
