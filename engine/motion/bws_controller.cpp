@@ -98,6 +98,7 @@ void BwsController::reset(const MotionState& lift, double support_ratio) {
   z_ref_ = lift.z;
   z_g_ = lift.z;
   v_g_ = 0.0;
+  feedforward_trust_ = 0.0;
   beta_ = 0.0;
   ratio_ = ratio_target_ = std::clamp(support_ratio, 0.0, 1.0);
   force_init_ = false;
@@ -142,7 +143,7 @@ double BwsController::prediction_feedforward(const TrajectorySample& vcha) const
   // stopped, or the estimator did), so a repeated last cycle never rocks the
   // lift under a standing subject.
   const double fade = smooth01((vcha.extrapolated_s - kFeedforwardFullPast_s) / kFeedforwardFade_s);
-  return (1.0 - fade) * gains_.prediction_feedforward * vcha.v;
+  return smooth01(feedforward_trust_) * (1.0 - fade) * gains_.prediction_feedforward * vcha.v;
 }
 
 LiftRequest BwsController::run_law(const ControllerInput& in, double beta_rate, double force_error,
@@ -232,6 +233,7 @@ ControllerOutput BwsController::update(const ControllerInput& in) {
   beta_ = slew(beta_, beta_target(), g.beta_rate_per_s * dt_);
   const double beta_rate = (beta_ - beta_before) / dt_;
   ratio_ = slew(ratio_, ratio_target_, g.ratio_rate_per_s * dt_);
+  feedforward_trust_ = slew(feedforward_trust_, in.feedforward_allowed ? 1.0 : 0.0, dt_ / kFeedforwardTrustRamp_s);
   const double force_target = ratio_ * g.body_mass_kg * g.gravity_mps2;
   const double force_error = (force_ok && force_init_) ? force_target - force_f_ : 0.0;
 

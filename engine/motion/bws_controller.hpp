@@ -95,6 +95,8 @@ void validate(const ControllerGains& gains);
 // past its newest predicted cycle, zero after another kFeedforwardFade_s.
 inline constexpr double kFeedforwardFullPast_s = 0.25;
 inline constexpr double kFeedforwardFade_s = 0.5;
+// How fast it follows ControllerInput::feedforward_allowed (0 -> 1 or back).
+inline constexpr double kFeedforwardTrustRamp_s = 0.25;
 
 inline constexpr double kDefaultAdmittanceBandwidth = 55.0;  // w_n [rad/s]
 inline constexpr double kDefaultAdmittanceDamping = 0.8;     // zeta [1]
@@ -109,6 +111,10 @@ struct ControllerInput {
   TrajectorySample vcha;     // trajectory sample at t_s
   LiftRequest planned;       // planned-move sample at t_s (planned mode)
   bool planned_valid = false;
+  // The session trusts the estimator (normal state): the prediction
+  // feed-forward may act. Off (degrade and worse: the safe states rely on
+  // the load cell alone), it fades out over kFeedforwardTrustRamp_s.
+  bool feedforward_allowed = true;
 };
 
 struct ControllerOutput {
@@ -171,6 +177,7 @@ class BwsController {
   double z_a_ = 0.0, v_a_ = 0.0;
   double z_g_ = 0.0, v_g_ = 0.0;  // slack guard: its raised VCHA path [m], [m/s]
   double z_ref_ = 0.0;
+  double feedforward_trust_ = 0.0;  // follows ControllerInput::feedforward_allowed at a bounded rate
   MotionState cmd_;       // last commanded (envelope output)
   RestProfile brake_;     // hold / quick stop / idle
   double brake_t0_ = 0.0;

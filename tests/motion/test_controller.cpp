@@ -237,11 +237,11 @@ TEST(Controller, ThePredictionFeedForwardLeavesTheForceLoopOnlyThePredictionsErr
 
 TEST(Controller, ThePredictionFeedForwardFadesOutWhenNoNewCycleComes) {
   // Two controllers, the same force; one sees a trajectory moving at 5 cm/s,
-  // the other a still one. Inside the predicted cycle, and up to 0.25 s past
+  // the other a still one (each run 0.3 s, past the trust ramp). Inside the predicted cycle, and up to 0.25 s past
   // it, the moving one's request moves with it; from 0.75 s past, nothing is
   // left of it (the subject stopped: a repeated last cycle must not rock the
   // lift).
-  auto request_velocity = [](double v, double extrapolated_s) {
+  auto request_velocity = [](double v, double extrapolated_s, bool allowed = true) {
     BwsController c(ControllerGains{}, DeviceConfig{}.lift, kDt);
     c.reset(MotionState{1.45, 0.0, 0.0}, 0.2);
     c.set_mode(LiftMode::ConstantForce);
@@ -253,8 +253,11 @@ TEST(Controller, ThePredictionFeedForwardFadesOutWhenNoNewCycleComes) {
     in.vcha.v = v;
     in.vcha.extrapolating = extrapolated_s > 0.0;
     in.vcha.extrapolated_s = extrapolated_s;
+    in.feedforward_allowed = allowed;
     ControllerOutput out;
-    for (int k = 1; k <= 5; ++k) {
+    // Past the trust ramp (kFeedforwardTrustRamp_s): the feed-forward starts
+    // from nothing after a reset.
+    for (int k = 1; k <= 300; ++k) {
       in.t_s = k * kDt;
       out = c.update(in);
       LiftEnvelopeResult r;
@@ -267,6 +270,8 @@ TEST(Controller, ThePredictionFeedForwardFadesOutWhenNoNewCycleComes) {
   const double half = request_velocity(0.05, 0.5) - request_velocity(0.0, 0.5);
   EXPECT_NEAR(half, 0.025, 1e-3);  // the C2 fade's midpoint
   for (double past : {0.75, 2.0}) EXPECT_EQ(request_velocity(0.05, past), request_velocity(0.0, past)) << past;
+  // Outside the normal state the session does not allow it: nothing of it.
+  EXPECT_EQ(request_velocity(0.05, 0.0, false), request_velocity(0.0, 0.0, false));
 }
 
 // VCHA with a perfect prediction, on its own (guard off) and with the slack

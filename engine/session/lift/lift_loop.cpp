@@ -158,6 +158,7 @@ void LiftLoop::tick(int64_t t_us) {
   in.force_n = force_.force_n;
   in.force_valid = force_.status == 0 && std::isfinite(force_.force_n);
   in.vcha = trajectory_.sample(t_s);
+  in.feedforward_allowed = state == SafeState::Normal;  // a safe state relies on the load cell alone
   if (plan_sampler_) {
     const planning::LiftState s = plan_sampler_->sample(t_s);
     in.planned = {s.z_m, s.v_mps, s.a_mps2};
