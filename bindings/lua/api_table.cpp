@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <iterator>
+#include <string>
 
 #include <lua.hpp>
 
@@ -332,6 +334,7 @@ const GainField kGainFields[] = {
     {"tracking_gain", &GainsInfo::tracking_gain_per_s},
     {"beta_rate", &GainsInfo::beta_rate_per_s},
     {"ratio_rate", &GainsInfo::ratio_rate_per_s},
+    {"prediction_feedforward", &GainsInfo::prediction_feedforward},
 };
 
 int l_lift_gains(lua_State* L) {
@@ -341,7 +344,7 @@ int l_lift_gains(lua_State* L) {
       lua_pushnil(L);
       return 1;
     }
-    lua_createtable(L, 0, 5);
+    lua_createtable(L, 0, static_cast<int>(std::size(kGainFields)));
     for (const GainField& f : kGainFields) set_number(L, f.name, g.*f.member);
     return 1;
   });
@@ -362,9 +365,9 @@ int l_lift_set_gains(lua_State* L) {
       for (const GainField& f : kGainFields)
         if (std::strcmp(lua_tostring(L, -2), f.name) == 0) field = &f;
     if (field == nullptr) {
-      lua_pushfstring(L, "unknown gain '%s' (known: admittance_bandwidth, admittance_damping, tracking_gain, "
-                         "beta_rate, ratio_rate)",
-                      luaL_tolstring(L, -2, nullptr));
+      std::string known;
+      for (const GainField& f : kGainFields) known += (known.empty() ? "" : ", ") + std::string(f.name);
+      lua_pushfstring(L, "unknown gain '%s' (known: %s)", luaL_tolstring(L, -2, nullptr), known.c_str());
       return arg_error_top(L, 1);
     }
     if (lua_type(L, -1) != LUA_TNUMBER || !std::isfinite(lua_tonumber(L, -1))) {
@@ -588,7 +591,10 @@ const std::vector<ApiType>& api_types() {
         {"admittance_damping", "number", "1", "Admittance damping ratio zeta (D = 2 zeta k / w_n).", true},
         {"tracking_gain", "number", "1/s", "K_t: how fast the admittance follows the lift near beta = 1.", true},
         {"beta_rate", "number", "1/s", "Largest rate of change of beta.", true},
-        {"ratio_rate", "number", "1/s", "Largest rate of change of the support ratio.", true}}},
+        {"ratio_rate", "number", "1/s", "Largest rate of change of the support ratio.", true},
+        {"prediction_feedforward", "number", "1",
+         "Share of the predicted CoM velocity constant BWS moves with: 0 = the classic force control, 1 = all "
+         "(docs/motion.md).", true}}},
       {"bws.CycleEvent", "One finished gait cycle.",
        {{"index", "integer", "", "That side's cycle index."},
         {"side", "string", "", "\"right\" or \"left\"."},

@@ -66,6 +66,7 @@
 ---@field tracking_gain number? [1/s] K_t: how fast the admittance follows the lift near beta = 1.
 ---@field beta_rate number? [1/s] Largest rate of change of beta.
 ---@field ratio_rate number? [1/s] Largest rate of change of the support ratio.
+---@field prediction_feedforward number? [1] Share of the predicted CoM velocity constant BWS moves with: 0 = the classic force control, 1 = all (docs/motion.md).
 
 ---One finished gait cycle.
 ---@class bws.CycleEvent

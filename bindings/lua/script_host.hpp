@@ -94,6 +94,7 @@ struct GainsInfo {
   double tracking_gain_per_s = 0;         // K_t
   double beta_rate_per_s = 0;             // max |d beta / dt|
   double ratio_rate_per_s = 0;            // max |d r / dt|
+  double prediction_feedforward = 0;      // gamma: 0 = classic constant BWS, 1 = moves with the predicted CoM
 };
 
 // A CoM model file read and checked ahead of its swap; what it holds is the

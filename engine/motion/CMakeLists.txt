@@ -9,7 +9,7 @@ add_library(bws_motion
   lift_trajectory.cpp
   bws_controller.cpp)
 target_include_directories(bws_motion PUBLIC ${PROJECT_SOURCE_DIR}/engine)
-target_link_libraries(bws_motion PUBLIC bws_core bws_msgs Eigen3::Eigen)
+target_link_libraries(bws_motion PUBLIC bws_core bws_msgs)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/planning/CMakeLists.txt)
   add_subdirectory(planning)

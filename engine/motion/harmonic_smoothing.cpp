@@ -1,7 +1,8 @@
 #include "motion/harmonic_smoothing.hpp"
 
-#include <Eigen/Dense>
+#include "motion/periodic_spline.hpp"
 
+#include <array>
 #include <cmath>
 
 namespace bws::motion {
@@ -9,47 +10,46 @@ namespace bws::motion {
 namespace {
 
 constexpr double kTwoPi = 6.28318530717958647692;
-constexpr int kMaxKnots = 128;
-constexpr int kMaxTerms = 2 * kMaxSmoothingHarmonics + 1;
-
-// Dynamic sizes with fixed maxima: Eigen keeps them on the stack.
-using Basis = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxKnots, kMaxTerms>;
-using Normal = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxTerms, kMaxTerms>;
-using Values = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxKnots, 1>;
-using Coefficients = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxTerms, 1>;
+constexpr std::size_t kN = PeriodicCubicSpline::kPoints;
 
 }  // namespace
 
-bool smooth_periodic(const double* t, double* z, std::size_t n, double period, int harmonics) {
-  if (harmonics < 1 || harmonics > kMaxSmoothingHarmonics || n > static_cast<std::size_t>(kMaxKnots)) return false;
-  const int rows = static_cast<int>(n), terms = 2 * harmonics + 1;
-  if (rows < terms || !(std::isfinite(period) && period > 0.0)) return false;
-  Basis a(rows, terms);
-  Values y(rows);
-  for (int i = 0; i < rows; ++i) {
-    const double phase = kTwoPi * (t[i] - t[0]) / period;
-    a(i, 0) = 1.0;
-    for (int k = 1; k <= harmonics; ++k) {
-      a(i, 2 * k - 1) = std::cos(k * phase);
-      a(i, 2 * k) = std::sin(k * phase);
+bool smooth_cycle(const double* knots_s, double* values, int harmonics) {
+  if (harmonics < 1 || harmonics > kMaxSmoothingHarmonics) return false;
+  static_assert(2 * kMaxSmoothingHarmonics + 1 <= static_cast<int>(kN), "the series fits in the samples");
+  const double t0 = knots_s[0], period = knots_s[kN] - knots_s[0];
+  if (!(std::isfinite(period) && period > 0.0)) return false;
+  for (std::size_t i = 0; i < kN; ++i)
+    if (!(knots_s[i + 1] > knots_s[i])) return false;
+
+  PeriodicCubicSpline through_knots;
+  through_knots.fit(knots_s, values);
+  std::array<double, kN> even{};
+  for (std::size_t j = 0; j < kN; ++j) even[j] = through_knots.evaluate(t0 + period * j / kN).z;
+
+  // Discrete Fourier coefficients of the even samples, up to `harmonics`.
+  std::array<double, kMaxSmoothingHarmonics + 1> a{}, b{};
+  for (std::size_t j = 0; j < kN; ++j) a[0] += even[j];
+  a[0] /= kN;
+  for (int k = 1; k <= harmonics; ++k) {
+    for (std::size_t j = 0; j < kN; ++j) {
+      const double phase = kTwoPi * k * static_cast<double>(j) / kN;
+      a[k] += even[j] * std::cos(phase);
+      b[k] += even[j] * std::sin(phase);
     }
-    y(i) = z[i];
+    a[k] *= 2.0 / kN;
+    b[k] *= 2.0 / kN;
   }
-  // Normal equations: well conditioned here (near-uniform phases make the
-  // columns nearly orthogonal), and LDLT on a fixed-maximum matrix does not
-  // allocate, unlike a QR's workspace.
-  Normal ata(terms, terms);
-  ata.noalias() = a.transpose() * a;
-  Coefficients aty(terms);
-  aty.noalias() = a.transpose() * y;
-  const Eigen::LDLT<Normal> ldlt(ata);
-  if (ldlt.info() != Eigen::Success) return false;
-  const Coefficients c = ldlt.solve(aty);
-  const Values fit = a * c;
-  for (int i = 0; i < rows; ++i) {
-    if (!std::isfinite(fit(i))) return false;
+
+  std::array<double, kN> smoothed{};
+  for (std::size_t i = 0; i < kN; ++i) {
+    const double phase = kTwoPi * (knots_s[i] - t0) / period;
+    double v = a[0];
+    for (int k = 1; k <= harmonics; ++k) v += a[k] * std::cos(k * phase) + b[k] * std::sin(k * phase);
+    if (!std::isfinite(v)) return false;
+    smoothed[i] = v;
   }
-  for (int i = 0; i < rows; ++i) z[i] = fit(i);
+  for (std::size_t i = 0; i < kN; ++i) values[i] = smoothed[i];
   return true;
 }
 

@@ -5,16 +5,25 @@
 // The LSTM's 100 heights carry point-to-point noise of a few tenths of a mm.
 // A spline through them passes that noise on as acceleration and jerk: on the
 // reference plant the jerk of a raw predicted cycle peaks at 300-700 m/s^3,
-// past the lift's 300 m/s^3, so the envelope clipped 10-19 % of VCHA ticks and
-// the lift lagged its own trajectory by about 40 ms. A walking CoM cycle is a
-// smooth periodic curve: its first harmonics (2 per step) carry it, and
-// truncating to 8 harmonics moved the prediction's error against the walker's
-// true CoM from 2.72 to 2.71 mm RMS while the peak jerk fell to ~90 m/s^3.
+// past the lift's 300 m/s^3, so the envelope clipped 10-19 % of VCHA ticks.
+// A walking CoM cycle is a smooth periodic curve: its first harmonics (2 per
+// step) carry it, and truncating to 8 harmonics moved the prediction's error
+// against the walker's true CoM from 2.72 to 2.71 mm RMS while the peak jerk
+// fell to ~90 m/s^3.
 //
-// The fit is least squares of a Fourier series of `harmonics` terms over one
-// period at the knots' phases, so non-uniform time steps are handled; the
-// values are replaced by the series at the same knots. Fixed-size storage:
-// no allocation (the control thread calls it).
+// How: the cycle is resampled at 100 even phases by the periodic spline
+// through its knots (exact for the even steps the estimator makes; for
+// uneven ones the spline's O(h^4) interpolation error), truncated there to
+// its first `harmonics` harmonics (the discrete Fourier series, for even
+// samples exactly the least-squares fit), and the series replaces the values
+// at the knots' own times. Fixed-size storage: no allocation (the control
+// thread calls it).
+//
+// Sums rather than an Eigen least-squares solve, on purpose: Eigen's generic
+// GEMM/GEMV kernels are the same symbols in every translation unit, and the
+// linker may hand this file the AVX2 build of them from
+// estimation/network.cpp, which stored to this file's 16-byte-aligned buffers
+// as if they were 32-byte aligned (UBSan caught it; docs/motion.md).
 
 #include <cstddef>
 
@@ -22,9 +31,10 @@ namespace bws::motion {
 
 inline constexpr int kMaxSmoothingHarmonics = 24;
 
-// t[0..n-1]: knot times within one period [t[0], t[0] + period); z: values,
-// replaced by the fit. harmonics in [1, kMaxSmoothingHarmonics] and
-// 2 * harmonics + 1 <= n; otherwise z is left as it is and false is returned.
-bool smooth_periodic(const double* t, double* z, std::size_t n, double period, int harmonics);
+// knots_s: 101 strictly increasing times, the last closing the period;
+// values: the 100 positions, replaced by the smoothed ones. harmonics in
+// [1, kMaxSmoothingHarmonics]; otherwise the values are left as they are and
+// false is returned.
+bool smooth_cycle(const double* knots_s, double* values, int harmonics);
 
 }  // namespace bws::motion

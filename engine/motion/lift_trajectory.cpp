@@ -106,7 +106,7 @@ void LiftTrajectory::push(const com_prediction_t& p, double start_s) {
   knots[kPredictionPoints] = start_s + p.duration_s;
   for (std::size_t i = 0; i < kPredictionPoints; ++i) z[i] = p.height_norm[i] * p.body_height_m + base;
   if (config_.smoothing_harmonics > 0)
-    smooth_periodic(knots.data(), z.data(), kPredictionPoints, p.duration_s, config_.smoothing_harmonics);
+    smooth_cycle(knots.data(), z.data(), config_.smoothing_harmonics);
   slots_[slot].spline.fit(knots.data(), z.data());
   slots_[slot].end_s = knots[kPredictionPoints];
   slots_[slot].cycle_index = p.cycle_index;

@@ -170,10 +170,13 @@ void gains_rows(std::string& out, const json& v) {
     line(out, "GAINS     - (no BWS_GAINS yet)");
     return;
   }
-  line(out, "GAINS     since %s  k %s N/m  admittance %s rad/s, damping %s  tracking %s /s  rates beta %s r %s /s",
+  line(out,
+       "GAINS     since %s  k %s N/m  admittance %s rad/s, damping %s  tracking %s /s  rates beta %s r %s /s  "
+       "feed-forward %s",
        clock_of(g, "t_s").c_str(), f(g, "harness_stiffness_npm", "%.0f").c_str(),
        f(g, "admittance_bandwidth_rad_s", "%.1f").c_str(), f(g, "admittance_damping_ratio").c_str(),
-       f(g, "tracking_gain_per_s", "%.1f").c_str(), f(g, "beta_rate_per_s").c_str(), f(g, "ratio_rate_per_s").c_str());
+       f(g, "tracking_gain_per_s", "%.1f").c_str(), f(g, "beta_rate_per_s").c_str(), f(g, "ratio_rate_per_s").c_str(),
+       f(g, "prediction_feedforward").c_str());
 }
 
 void loop_rows(std::string& out, const json& v) {

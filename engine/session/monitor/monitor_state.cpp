@@ -451,6 +451,7 @@ nlohmann::json MonitorState::to_json(double now_s) const {
                   {"tracking_gain_per_s", g.tracking_gain_per_s},
                   {"beta_rate_per_s", g.beta_rate_per_s},
                   {"ratio_rate_per_s", g.ratio_rate_per_s},
+                  {"prediction_feedforward", g.prediction_feedforward},
                   {"force_filter_hz", g.force_filter_hz}};
   } else {
     j["gains"] = json();

@@ -37,13 +37,13 @@ lua::Granted grant(double requested, double lo, double hi, const std::string& lo
 }  // namespace
 
 const std::vector<GainBound>& live_gain_bounds() {
-  // Around the defaults (55 rad/s, 0.8, 20 /s, 0.5 /s, 0.2 /s; motion/bws_controller.hpp):
+  // Around the defaults (55 rad/s, 0.8, 20 /s, 0.5 /s, 0.2 /s, 1; motion/bws_controller.hpp):
   // wide enough to tune a harness, narrow enough that no value makes the
   // admittance loop ring (zeta >= 0.5) or lets r and beta jump.
   static const std::vector<GainBound> bounds = {
       {"admittance_bandwidth", 20.0, 80.0, "rad/s"}, {"admittance_damping", 0.5, 1.5, ""},
       {"tracking_gain", 5.0, 40.0, "1/s"},           {"beta_rate", 0.05, 1.0, "1/s"},
-      {"ratio_rate", 0.05, 0.5, "1/s"},
+      {"ratio_rate", 0.05, 0.5, "1/s"},             {"prediction_feedforward", 0.0, 1.0, ""},
   };
   return bounds;
 }
@@ -240,6 +240,7 @@ lua::GainsInfo SessionHost::gains() const {
   i.tracking_gain_per_s = g.tracking_gain;
   i.beta_rate_per_s = g.beta_rate_per_s;
   i.ratio_rate_per_s = g.ratio_rate_per_s;
+  i.prediction_feedforward = g.prediction_feedforward;
   return i;
 }
 
@@ -252,7 +253,7 @@ lua::Granted SessionHost::set_gains(const lua::GainsInfo& req) {
     return out;
   }
   const double asked[] = {req.admittance_bandwidth_rad_s, req.admittance_damping_ratio, req.tracking_gain_per_s,
-                          req.beta_rate_per_s, req.ratio_rate_per_s};
+                          req.beta_rate_per_s, req.ratio_rate_per_s, req.prediction_feedforward};
   const std::vector<GainBound>& bounds = live_gain_bounds();
   for (size_t k = 0; k < bounds.size(); ++k) {
     const double v = asked[k];
@@ -274,6 +275,7 @@ lua::Granted SessionHost::set_gains(const lua::GainsInfo& req) {
   g.tracking_gain = pick(req.tracking_gain_per_s, now.tracking_gain_per_s);
   g.beta_rate_per_s = pick(req.beta_rate_per_s, now.beta_rate_per_s);
   g.ratio_rate_per_s = pick(req.ratio_rate_per_s, now.ratio_rate_per_s);
+  g.prediction_feedforward = pick(req.prediction_feedforward, now.prediction_feedforward);
   l->set_gains(g);
   observed("gains");
   return out;

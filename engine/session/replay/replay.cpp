@@ -10,7 +10,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 #include <sstream>
 
 namespace bws::replay {
@@ -34,7 +33,6 @@ struct Recorded {
   std::string device_source;   // device config file the recording used ("" = the reference)
   json segments = nullptr;
   double sensing_latency_s = 0.0;  // how late the recorded IMU stream was (a live rig's: 0.03)
-  std::optional<double> prediction_feedforward;  // the controller's, when the manifest says
 };
 
 std::string where(const ReplayRequest& r) { return r.manifest_path.empty() ? r.log_path : r.manifest_path; }
@@ -146,13 +144,6 @@ Recorded recorded_setup(const ReplayRequest& r) {
       rec.strategy = session::parse_strategy(l.value("strategy", "constant"));
       if (l.contains("support_ratio") && l["support_ratio"].is_number()) rec.support_ratio = l["support_ratio"].get<double>();
       if (l.contains("beta") && l["beta"].is_number()) rec.beta = l["beta"].get<double>();
-      if (l.contains("prediction_feedforward")) {
-        const double ff = number_at(l, "prediction_feedforward", file, "lift");
-        if (!(ff >= 0.0 && ff <= 1.0))
-          throw Error(file + ": lift.prediction_feedforward must be within [0, 1], got " +
-                      l["prediction_feedforward"].dump());
-        rec.prediction_feedforward = ff;
-      }
     }
     if (m.contains("device_config") && m["device_config"].is_object())
       rec.device_source = m["device_config"].value("source", "");
@@ -230,7 +221,6 @@ ReplayResult run_replay(const ReplayRequest& r) {
     l.strategy = rec.strategy;
     l.support_ratio = rec.support_ratio;
     l.beta = rec.beta;
-    if (rec.prediction_feedforward) l.gains.prediction_feedforward = *rec.prediction_feedforward;
     // The recorded session's first request is the one it started with.
     if (!log.request.empty() && log.request.front().utime <= 0) {
       const session_request_t& q = log.request.front();

@@ -174,6 +174,7 @@ constexpr GainField kGainFields[] = {
     {&motion::ControllerGains::tracking_gain, &controller_gains_t::tracking_gain_per_s},
     {&motion::ControllerGains::beta_rate_per_s, &controller_gains_t::beta_rate_per_s},
     {&motion::ControllerGains::ratio_rate_per_s, &controller_gains_t::ratio_rate_per_s},
+    {&motion::ControllerGains::prediction_feedforward, &controller_gains_t::prediction_feedforward},
 };
 }  // namespace
 
@@ -614,7 +615,7 @@ nlohmann::json LiftSession::summary() const {
       {"strategy", strategy_name(options_.strategy)},
       {"support_ratio", options_.support_ratio},
       {"beta", options_.strategy == Strategy::Blend ? options_.beta : options_.strategy == Strategy::Vcha ? 1.0 : 0.0},
-      // Not on BWS_GAINS (not tuned live): replay reads it from here.
+      // As it ended (BWS_GAINS has every change).
       {"prediction_feedforward", loop_->controller().gains().prediction_feedforward},
       {"device", options_.device.name},
       {"control_rate_hz", options_.device.control.rate_hz},

@@ -146,7 +146,7 @@ TEST(ConsoleSession, CommandsAreEvaluatedInTheSandboxRepliedAndLogged) {
   test::TempDir dir("bws-console-cmd");
   Steer steer;
   unsigned dir_mode = 0, sock_mode = 0;
-  double tracking_gain = 0.0;
+  double tracking_gain = 0.0, feedforward = -1.0;
   steer.actions = {
       {0.5,
        [&](Steer& c, session::SessionControl& s) {
@@ -168,9 +168,12 @@ TEST(ConsoleSession, CommandsAreEvaluatedInTheSandboxRepliedAndLogged) {
          c.eval("bws.lift.set_gains{tracking_gain = 100}");
          c.eval("bws.lift.set_gains{tracking_gain = 30}");
          c.eval("print('a', 1) return bws.lift.status().mode");
+         c.eval("bws.lift.set_gains{prediction_feedforward = 1.5}");
+         c.eval("bws.lift.set_gains{prediction_feedforward = 0}");  // the classic constant BWS
        }},
       {4.5, [&](Steer& c, session::SessionControl& s) {
          tracking_gain = s.lift()->loop().controller().gains().tracking_gain;
+         feedforward = s.lift()->loop().controller().gains().prediction_feedforward;
          c.client->send("quit");
          c.pinging = false;
        }},
@@ -181,7 +184,7 @@ TEST(ConsoleSession, CommandsAreEvaluatedInTheSandboxRepliedAndLogged) {
   EXPECT_EQ(sock_mode, 0600u);
   EXPECT_EQ(steer.hello, "hello bws-console 1 " + r.session_dir);
   const double r_max = 0.87374399301005;  // harness force_max_n over the default walker's body weight
-  ASSERT_EQ(steer.replies.size(), 12u);  // 11 evals (one "more") and the quit's bye
+  ASSERT_EQ(steer.replies.size(), 14u);  // 13 evals (one "more") and the quit's bye
   EXPECT_EQ(steer.replies[0], "ok 0.3\tfalse");
   EXPECT_EQ(steer.replies[1], "more");
   EXPECT_EQ(steer.replies[2], "ok ");
@@ -195,8 +198,11 @@ TEST(ConsoleSession, CommandsAreEvaluatedInTheSandboxRepliedAndLogged) {
   EXPECT_EQ(steer.replies[8], "ok false\ttracking_gain 100 1/s is outside the allowed [5, 40] 1/s");
   EXPECT_EQ(steer.replies[9], "ok true");
   EXPECT_EQ(steer.replies[10], "ok a\t1\\nconstant");
-  EXPECT_EQ(steer.replies[11], "bye goodbye");
+  EXPECT_EQ(steer.replies[11], "ok false\tprediction_feedforward 1.5 is outside the allowed [0, 1]");
+  EXPECT_EQ(steer.replies[12], "ok true");
+  EXPECT_EQ(steer.replies[13], "bye goodbye");
   EXPECT_DOUBLE_EQ(tracking_gain, 30.0) << "the accepted gain reached the controller";
+  EXPECT_EQ(feedforward, 0.0) << "the classic law, asked for live";
 
   // Captured: every command and its reply, in order.
   const console_event_t* cmd = find_event(r, console_event_t::KIND_COMMAND, "bws.lift.set_support_ratio(0.3)");
@@ -212,8 +218,8 @@ TEST(ConsoleSession, CommandsAreEvaluatedInTheSandboxRepliedAndLogged) {
     commands += e.kind == console_event_t::KIND_COMMAND;
     answers += e.kind == console_event_t::KIND_REPLY || e.kind == console_event_t::KIND_ERROR;
   }
-  EXPECT_EQ(commands, 10);
-  EXPECT_EQ(answers, 10);
+  EXPECT_EQ(commands, 12);
+  EXPECT_EQ(answers, 12);
 
   // The request went through the session like a protocol's (BWS_REQUEST), the
   // out-of-envelope one was clipped and reported on BWS_SAFETY.

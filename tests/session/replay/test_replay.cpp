@@ -142,9 +142,15 @@ TEST(Replay, TheSameLogReplaysToTheSameBytes) {
 // session again, byte for byte; before BWS_GAINS it ran on the defaults.
 TEST(Replay, TheRecordedGainsAreAppliedFromTheStartAndAtEveryChange) {
   TempDir tmp("bws-replay-gains");
-  const motion::ControllerGains start = motion::admittance_for(8000.0, 45.0, 0.9);
+  // Started as the classic constant BWS (no prediction feed-forward), retuned
+  // with it.
+  motion::ControllerGains start = motion::admittance_for(8000.0, 45.0, 0.9);
+  start.prediction_feedforward = 0.0;
   test::ScheduleDriver driver({{6.0, [](session::LiftSession& l) {
-                                  l.set_gains(motion::admittance_for(8000.0, 62.5, 0.7, l.loop().controller().gains()));
+                                  motion::ControllerGains g =
+                                      motion::admittance_for(8000.0, 62.5, 0.7, l.loop().controller().gains());
+                                  g.prediction_feedforward = 1.0;
+                                  l.set_gains(g);
                                 }}},
                               11.0);
   session::SimulateOptions o;
@@ -170,6 +176,8 @@ TEST(Replay, TheRecordedGainsAreAppliedFromTheStartAndAtEveryChange) {
   EXPECT_DOUBLE_EQ(gains[0].admittance_mass_kg, 8000.0 / (45.0 * 45.0));
   EXPECT_NEAR(static_cast<double>(gains[1].utime) * 1e-6, 6.0, 0.011);
   EXPECT_DOUBLE_EQ(gains[1].admittance_mass_kg, 8000.0 / (62.5 * 62.5));
+  EXPECT_EQ(gains[0].prediction_feedforward, 0.0);
+  EXPECT_EQ(gains[1].prediction_feedforward, 1.0);
 
   replay::ReplayRequest r = request_for(recorded, tmp.path() / "out");
   r.resimulate = true;
@@ -354,34 +362,6 @@ TEST(Replay, TheRecordedSensingLatencyIsReplayedAndABadOneNamed) {
       FAIL() << "expected an error for " << bad.dump();
     } catch (const Error& e) {
       EXPECT_THAT(e.what(), HasSubstr("manifest.json: parameters.sensing_latency_s must be"));
-      EXPECT_THAT(e.what(), HasSubstr(bad.dump()));
-    }
-  }
-}
-
-TEST(Replay, TheRecordedPredictionFeedForwardIsReplayedAndABadOneNamed) {
-  // Not on BWS_GAINS (it is not tuned live): the manifest's lift block
-  // carries it, and a replay runs the law with it.
-  TempDir tmp("bws-replay");
-  const std::string recorded = record(tmp.path() / "rec", session::Strategy::ConstantBws, 8.0);
-  const auto rec_manifest = nlohmann::json::parse(slurp(fs::path(recorded) / "manifest.json"));
-  EXPECT_DOUBLE_EQ(rec_manifest["lift"]["prediction_feedforward"].get<double>(), 1.0);
-  const replay::ReplayResult as_recorded = replay::run_replay(request_for(recorded, tmp.path() / "same"));
-  replay::ReplayRequest classic = request_for(recorded, tmp.path() / "classic");
-  classic.manifest["lift"]["prediction_feedforward"] = 0.0;
-  const replay::ReplayResult res = replay::run_replay(classic);
-  const auto m = nlohmann::json::parse(slurp(fs::path(res.summary.session_dir) / "manifest.json"));
-  EXPECT_DOUBLE_EQ(m["lift"]["prediction_feedforward"].get<double>(), 0.0);
-  EXPECT_TRUE(same_csv(as_recorded.summary.session_dir, res.summary.session_dir, "BWS_COM_PREDICTION"));
-  EXPECT_FALSE(same_csv(as_recorded.summary.session_dir, res.summary.session_dir, "BWS_LIFT_CMD"));
-  for (const nlohmann::json& bad : {nlohmann::json(-0.5), nlohmann::json(1.5), nlohmann::json("on")}) {
-    replay::ReplayRequest r = request_for(recorded, tmp.path() / "bad");
-    r.manifest["lift"]["prediction_feedforward"] = bad;
-    try {
-      replay::run_replay(r);
-      FAIL() << "expected an error for " << bad.dump();
-    } catch (const Error& e) {
-      EXPECT_THAT(e.what(), HasSubstr("manifest.json: lift.prediction_feedforward must be"));
       EXPECT_THAT(e.what(), HasSubstr(bad.dump()));
     }
   }
