@@ -28,7 +28,8 @@ if(BWS_ESTIMATION_AVX2)
   # Only the kernels (network.cpp, the one file that uses Eigen) get AVX2+FMA:
   # inline library code (std, nlohmann) compiled elsewhere in this library then
   # cannot be picked by the linker for the rest of the program, and the CPU
-  # check (cpu_check.cpp) still runs on any x86-64.
+  # check (cpu_check.cpp) still runs on any x86-64. network.cpp includes Eigen
+  # under a name of its own, so its AVX2 Eigen kernels cannot be either.
   set_source_files_properties(network.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
   target_compile_definitions(bws_estimation PRIVATE BWS_ESTIMATION_AVX2=1)
 endif()

@@ -6,6 +6,13 @@
 
 #include "core/error.hpp"
 
+// This file is compiled with AVX2 (CMake BWS_ESTIMATION_AVX2). Eigen's
+// kernels are templates the linker merges by name across the whole program,
+// so under their own name the AVX2 builds made here could be handed to any
+// other file's Eigen products (UBSan caught one: docs/estimation.md). Renamed,
+// they are this file's alone; nothing of Eigen leaves it (network.hpp has raw
+// pointers only).
+#define Eigen bws_estimation_avx2_eigen
 #include <Eigen/Core>
 
 #include <algorithm>

@@ -19,11 +19,9 @@
 // at the knots' own times. Fixed-size storage: no allocation (the control
 // thread calls it).
 //
-// Sums rather than an Eigen least-squares solve, on purpose: Eigen's generic
-// GEMM/GEMV kernels are the same symbols in every translation unit, and the
-// linker may hand this file the AVX2 build of them from
-// estimation/network.cpp, which stored to this file's 16-byte-aligned buffers
-// as if they were 32-byte aligned (UBSan caught it; docs/motion.md).
+// Plain sums: simpler than a least-squares solve for even samples. (A first
+// version with an Eigen solve exposed estimation/network.cpp's AVX2 kernels
+// leaking into other files under Eigen's names; fixed there, docs/estimation.md.)
 
 #include <cstddef>
 
