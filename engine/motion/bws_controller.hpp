@@ -80,8 +80,9 @@ struct ControllerGains {
   // (0 = the classic constant BWS, force feedback alone; 1 = all). On the
   // reference plant γ = 1 halves the constant-BWS force error (2.2-3.0 % ->
   // 1.1-1.5 % of body weight, docs/lift-session.md); lead or an acceleration
-  // feed-forward made it worse (the spline of 100 predicted points is not
-  // smooth enough in acceleration: the jerk limit clips it).
+  // feed-forward made it worse (it passes the prediction's high-frequency
+  // error straight to the lift). Live-tunable (bws.lift.set_gains), on
+  // BWS_GAINS.
   double prediction_feedforward = 1.0;
   double hold_accel_mps2 = 2.0;
   double hold_jerk_mps3 = 100.0;
