@@ -101,15 +101,6 @@ TEST(Trajectory, APredictedCycleIsSmoothedToItsFirstHarmonics) {
   EXPECT_LT(jerk_smoothed, 1.2 * jerk_clean + 1.0);
   std::cout << "[ figure ] +-0.2 mm point noise: knots within " << worst * 1e3 << " mm of the clean cycle; peak jerk "
             << jerk_raw << " m/s^3 raw, " << jerk_smoothed << " smoothed, " << jerk_clean << " clean\n";
-  // Refused: more harmonics than the fit holds.
-  TrajectoryConfig bad = config();
-  bad.smoothing_harmonics = 25;
-  try {
-    LiftTrajectory t(bad);
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("smoothing_harmonics (25) must be in [0, 24]"));
-  }
 }
 
 TEST(Trajectory, SplineFollowsASmoothCycleToMicrometres) {
@@ -248,6 +239,14 @@ TEST(Trajectory, RejectsBadConfig) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("harness_stiffness_npm"));
+  }
+  c = config();
+  c.smoothing_harmonics = 25;  // more harmonics than the smoothing holds
+  try {
+    LiftTrajectory tr(c);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("smoothing_harmonics (25) must be in [0, 24]"));
   }
   c = config();
   c.blend_fraction = 1.5;
