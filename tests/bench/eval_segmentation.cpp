@@ -3,7 +3,8 @@
 // true cycles per condition, with the Measure IMU noise.
 // Columns: hip-peak cycles found and false boundaries; median |heel-strike
 // error| (the target); signed median heel-strike and toe-off errors
-// (detected - true) and the stance share they make, true vs detected.
+// (detected - true) and the stance share they make, true vs detected; the
+// hip peak's signed median error and the half-width of its central 90 %.
 // With --to-sweep it also re-segments the same runs at every
 // SegmenterOptions::to_fraction 0..1 and prints the signed median toe-off
 // error, the walker side of the choice made in docs/kinematics.md (the real
@@ -21,11 +22,13 @@ using namespace bws::kinematics;
 
 namespace {
 
-double median(std::vector<double> v) {
+double quantile(std::vector<double> v, double q) {
   if (v.empty()) return std::nan("");
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
+  const auto k = static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  return v[k];
 }
+double median(std::vector<double> v) { return quantile(std::move(v), 0.5); }
 
 // Stance share of the true and of the detected strides (HS -> TO -> HS on the
 // same side), per side, over the whole run after t_from.
@@ -67,8 +70,8 @@ int main(int argc, char** argv) {
                         {"hemi-III", subject::Profile::Hemiplegic, subject::Lovett::III},
                         {"hemi-IV", subject::Profile::Hemiplegic, subject::Lovett::IV}};
   constexpr int kFractions = 11;
-  std::printf("%-9s %5s %6s %7s %7s %8s %7s %7s %11s %11s\n", "profile", "speed", "cycles", "found%", "false%",
-              "HSmed_ms", "HS_ms", "TO_ms", "stance%r/l", "detect%r/l");
+  std::printf("%-9s %5s %6s %7s %7s %8s %7s %7s %11s %11s %7s %8s\n", "profile", "speed", "cycles", "found%",
+              "false%", "HSmed_ms", "HS_ms", "TO_ms", "stance%r/l", "detect%r/l", "HP_ms", "HP90_ms");
   bool all_ok = true;
   std::vector<std::vector<double>> sweep_rows;
   for (const P& pr : profiles) {
@@ -92,6 +95,7 @@ int main(int argc, char** argv) {
         total.hs_err_s.insert(total.hs_err_s.end(), sc.hs_err_s.begin(), sc.hs_err_s.end());
         total.hs_signed_s.insert(total.hs_signed_s.end(), sc.hs_signed_s.begin(), sc.hs_signed_s.end());
         total.to_signed_s.insert(total.to_signed_s.end(), sc.to_signed_s.begin(), sc.to_signed_s.end());
+        total.hp_signed_s.insert(total.hp_signed_s.end(), sc.hp_signed_s.begin(), sc.hp_signed_s.end());
         stance_shares(r, t_from, st_true, st_det);
         if (to_sweep) {
           for (int f = 0; f < kFractions; ++f) {
@@ -108,10 +112,15 @@ int main(int argc, char** argv) {
       const double hs_ms = 1000.0 * median(total.hs_err_s);
       const bool ok = found >= 99.5 && fals <= 0.5 && hs_ms <= 20.0;
       all_ok = all_ok && ok;
-      std::printf("%-9s %5.1f %6d %7.2f %7.2f %8.1f %+7.1f %+7.1f %5.1f/%5.1f %5.1f/%5.1f %s\n", pr.name, speed,
-                  total.true_cycles, found, fals, hs_ms, 1000.0 * median(total.hs_signed_s),
+      // Hip peak (the cycle boundary): signed median, and the half-width of
+      // the central 90 % of the signed errors (the jitter a cycle's start
+      // and length carry into estimation datasets).
+      const double hp_spread_ms =
+          500.0 * (quantile(total.hp_signed_s, 0.95) - quantile(total.hp_signed_s, 0.05));
+      std::printf("%-9s %5.1f %6d %7.2f %7.2f %8.1f %+7.1f %+7.1f %5.1f/%5.1f %5.1f/%5.1f %+7.1f %8.1f %s\n", pr.name,
+                  speed, total.true_cycles, found, fals, hs_ms, 1000.0 * median(total.hs_signed_s),
                   1000.0 * median(total.to_signed_s), median(st_true[0]), median(st_true[1]), median(st_det[0]),
-                  median(st_det[1]), ok ? "" : "  <- misses target");
+                  median(st_det[1]), 1000.0 * median(total.hp_signed_s), hp_spread_ms, ok ? "" : "  <- misses target");
       if (to_sweep) {
         std::vector<double> row;
         for (const auto& v : to_by_fraction) row.push_back(1000.0 * median(v));

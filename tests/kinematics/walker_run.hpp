@@ -69,7 +69,7 @@ struct SegScore {
   std::vector<double> hs_err_s;  // |detected HS - nearest true HS|
   // Signed detected - true, for each true event with a detected one of the
   // same kind within 0.3 s.
-  std::vector<double> hs_signed_s, to_signed_s;
+  std::vector<double> hs_signed_s, to_signed_s, hp_signed_s;
 };
 
 // A true hip peak counts as found when a detected one lies within +-tol_s; a
@@ -112,6 +112,7 @@ inline SegScore score(const WalkerRun& r, double t_from, double tol_s = 0.05) {
     };
     signed_errors(th, dh, sc.hs_signed_s);
     signed_errors(tt, dt, sc.to_signed_s);
+    signed_errors(tp, dp, sc.hp_signed_s);
   }
   return sc;
 }
