@@ -1,9 +1,11 @@
-// bws eval: accuracy of a CoM-height model on a dataset, against the template baseline.
+// bws eval: accuracy of a CoM-height model on a dataset, against the template baseline
+// (and, with --linear-baseline, a linear map fitted on a training dataset).
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "app/estimation_report.hpp"
 #include "core/error.hpp"
 #include "estimation/dataset.hpp"
+#include "estimation/linear_baseline.hpp"
 #include "estimation/model_file.hpp"
 
 #include <algorithm>
@@ -13,15 +15,49 @@
 
 namespace bws::app {
 
+namespace {
+
+// The linear baseline fitted on TRAIN: on the model's own training dataset,
+// on the subjects the model was trained on; on any other dataset, on all of
+// it, which must share no subject id with the pairs it is scored on.
+estimation::LinearBaseline linear_baseline_for(const std::string& train_path, const nlohmann::json& prov,
+                                               const std::vector<estimation::CyclePair>& scored) {
+  estimation::Dataset t = estimation::load_dataset(train_path);
+  if (prov.value("dataset_hash", std::string()) == estimation::dataset_hash(train_path)) {
+    const auto ids = prov["split"]["train_subjects"].get<std::vector<int32_t>>();
+    const std::set<int32_t> trained(ids.begin(), ids.end());
+    t.pairs.erase(std::remove_if(t.pairs.begin(), t.pairs.end(),
+                                 [&](const auto& p) { return trained.count(p.subject) == 0; }),
+                  t.pairs.end());
+  }
+  std::set<int32_t> fitted;
+  for (const auto& p : t.pairs) fitted.insert(p.subject);
+  for (const auto& p : scored)
+    if (fitted.count(p.subject))
+      throw Error(train_path + ": subject " + std::to_string(p.subject) +
+                  " is also among the scored pairs: a baseline must not be scored on subjects it was fitted on "
+                  "(give the datasets distinct subject ids, bws dataset cohort --first-id)");
+  try {
+    return estimation::LinearBaseline::fit(t.pairs);
+  } catch (const Error& e) {
+    throw Error(train_path + ": " + e.what());
+  }
+}
+
+}  // namespace
+
 int cmd_eval(const std::vector<std::string>& argv) {
   const Args args("eval",
                   "Reports a model's accuracy on a dataset, per speed, per subject and per profile: RMSE in\n"
                   "mm and as % of each cycle's reference CoM range, and the maximum error in mm; then the\n"
                   "per-speed template baseline stored with the model, and the paired per-cycle comparison.\n"
-                  "On the model's own training dataset only its held-out test subjects are scored.",
+                  "On the model's own training dataset only its held-out test subjects are scored.\n"
+                  "--linear-baseline fits a ridge regression from cycle k to cycle k+1 on TRAIN (its\n"
+                  "training subjects, when TRAIN is the model's own dataset) and reports it the same way.",
                   {
                       {"remove-cycle-mean", "", "compare shapes only: subtract each cycle's mean (real data)", ""},
                       {"json", "FILE", "also write the figures as JSON", ""},
+                      {"linear-baseline", "TRAIN.bwsds", "also compare with a linear map fitted on this dataset", ""},
                   },
                   {"MODEL", "DATASET"}, argv);
   if (args.print_help_if_requested()) return 0;
@@ -46,7 +82,13 @@ int cmd_eval(const std::vector<std::string>& argv) {
                  clamped, model.speed_min_mps, model.speed_max_mps);
   estimation::ErrorOptions eo;
   eo.remove_cycle_mean = args.flag("remove-cycle-mean");
-  const AccuracyText report = accuracy_report(d.pairs, lstm, template_from_provenance(prov), eo, scope);
+  std::vector<BaselinePredictions> baselines;
+  if (const auto t = template_from_provenance(prov))
+    baselines.push_back({"template", "per-speed template baseline", t->predict(d.pairs)});
+  if (args.has("linear-baseline"))
+    baselines.push_back({"linear", "linear (ridge) baseline",
+                         linear_baseline_for(args.str("linear-baseline"), prov, d.pairs).predict(d.pairs)});
+  const AccuracyText report = accuracy_report(d.pairs, lstm, baselines, eo, scope);
   std::fputs(report.text.c_str(), stdout);
   if (args.has("json")) {
     std::ofstream f(args.str("json"));

@@ -5,6 +5,7 @@
 #include "app/progress.hpp"
 #include "core/error.hpp"
 #include "estimation/dataset.hpp"
+#include "estimation/linear_baseline.hpp"
 #include "estimation/model_file.hpp"
 #include "estimation/training.hpp"
 
@@ -122,8 +123,9 @@ int cmd_train(const std::vector<std::string>& argv) {
     return 130;
   }
 
-  // Test report against the per-speed template of the training subjects; both
-  // travel in the model's provenance so `bws eval` can repeat the comparison.
+  // Test report against the per-speed template of the training subjects (it
+  // travels in the model's provenance so `bws eval` can repeat the comparison)
+  // and against a linear map fitted on them.
   const auto train_pairs = pick(d, split.train);
   const auto baseline = estimation::TemplateBaseline::fit(train_pairs);
   nlohmann::json prov = nlohmann::json::parse(r.model.provenance_json);
@@ -131,8 +133,14 @@ int cmd_train(const std::vector<std::string>& argv) {
   prov["split"]["test_subjects"] = estimation::subjects_of(d, split.test);
   if (!split.test.empty()) {
     const auto test_pairs = pick(d, split.test);
-    const AccuracyText report = accuracy_report(test_pairs, predict_pairs(r.model, test_pairs), baseline, {},
-                                                "held-out test subjects");
+    std::vector<BaselinePredictions> baselines{{"template", "per-speed template baseline", baseline.predict(test_pairs)}};
+    // The linear map of the same training subjects: how much a model with no
+    // memory explains (skipped on sets too small to fit its 23 features).
+    if (train_pairs.size() > static_cast<size_t>(estimation::LinearBaseline::kFeatures))
+      baselines.push_back({"linear", "linear (ridge) baseline",
+                           estimation::LinearBaseline::fit(train_pairs).predict(test_pairs)});
+    const AccuracyText report =
+        accuracy_report(test_pairs, predict_pairs(r.model, test_pairs), baselines, {}, "held-out test subjects");
     std::fputs(report.text.c_str(), stdout);
     prov["test_metrics"] = report.json;
   }

@@ -35,21 +35,21 @@ std::optional<estimation::TemplateBaseline> template_from_provenance(const nlohm
 }
 
 AccuracyText accuracy_report(const std::vector<estimation::CyclePair>& pairs, const std::vector<Curve>& lstm,
-                             const std::optional<estimation::TemplateBaseline>& baseline,
+                             const std::vector<BaselinePredictions>& baselines,
                              const estimation::ErrorOptions& options, const std::string& title) {
   AccuracyText r;
   const auto lstm_errors = estimation::pair_errors(pairs, lstm, options);
   const auto lstm_summary = estimation::summarise(lstm_errors);
   r.text = estimation::format_report(lstm_summary, title + " — LSTM");
   r.json["lstm"] = nlohmann::json::parse(estimation::report_json(lstm_summary));
-  if (baseline) {
-    const auto template_errors = estimation::pair_errors(pairs, baseline->predict(pairs), options);
-    const auto template_summary = estimation::summarise(template_errors);
-    r.text += "\n" + estimation::format_report(template_summary, title + " — per-speed template baseline");
-    const auto cmp = estimation::compare_paired(lstm_errors, template_errors);
-    r.text += "\n" + estimation::format_comparison(cmp, "LSTM", "template");
-    r.json["template"] = nlohmann::json::parse(estimation::report_json(template_summary));
-    r.json["lstm_vs_template"] = nlohmann::json::parse(estimation::comparison_json(cmp, "LSTM", "template"));
+  for (const BaselinePredictions& b : baselines) {
+    const auto errors = estimation::pair_errors(pairs, b.curves, options);
+    const auto summary = estimation::summarise(errors);
+    r.text += "\n" + estimation::format_report(summary, title + " — " + b.title);
+    const auto cmp = estimation::compare_paired(lstm_errors, errors);
+    r.text += "\n" + estimation::format_comparison(cmp, "LSTM", b.key);
+    r.json[b.key] = nlohmann::json::parse(estimation::report_json(summary));
+    r.json["lstm_vs_" + b.key] = nlohmann::json::parse(estimation::comparison_json(cmp, "LSTM", b.key));
   }
   return r;
 }

@@ -1,7 +1,7 @@
 #pragma once
 // Shared by `bws train` and `bws eval`: predictions of a model over dataset
 // pairs, the template baseline stored in a model's provenance, and the
-// accuracy report that compares the two (issue 3, Measure).
+// accuracy report that compares the model with its baselines (issue 3, Measure).
 
 #include "estimation/dataset.hpp"
 #include "estimation/metrics.hpp"
@@ -26,11 +26,17 @@ struct AccuracyText {
   std::string text;     // tables for the terminal
   nlohmann::json json;  // the same figures
 };
-// LSTM per speed, subject and profile; the template baseline's overall line;
-// and the paired per-cycle comparison LSTM vs template (when a template is given).
+// A baseline's predictions for the same pairs, to be reported beside the LSTM.
+struct BaselinePredictions {
+  std::string key;    // JSON key and name in the comparison: "template", "linear"
+  std::string title;  // table title, e.g. "per-speed template baseline"
+  std::vector<estimation::Curve> curves;
+};
+// The LSTM per speed, subject and profile; then for each baseline its tables
+// and the paired per-cycle comparison LSTM vs it (JSON: KEY, "lstm_vs_KEY").
 AccuracyText accuracy_report(const std::vector<estimation::CyclePair>& pairs,
                              const std::vector<estimation::Curve>& lstm,
-                             const std::optional<estimation::TemplateBaseline>& baseline,
+                             const std::vector<BaselinePredictions>& baselines,
                              const estimation::ErrorOptions& options, const std::string& title);
 
 }  // namespace bws::app

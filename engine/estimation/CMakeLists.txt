@@ -36,4 +36,4 @@ endif()
 
 # Datasets (.bwsds files), the per-speed template baseline and the accuracy
 # metrics: plain C++, no kernels (owned by the dataset engineer, docs/datasets.md).
-target_sources(bws_estimation PRIVATE dataset.cpp metrics.cpp template_baseline.cpp)
+target_sources(bws_estimation PRIVATE dataset.cpp metrics.cpp template_baseline.cpp linear_baseline.cpp)

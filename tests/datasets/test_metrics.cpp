@@ -1,5 +1,6 @@
 // Template baseline = per-speed mean; metrics against hand-computed values.
 #include "core/error.hpp"
+#include "estimation/linear_baseline.hpp"
 #include "estimation/metrics.hpp"
 #include "estimation/template_baseline.hpp"
 
@@ -38,6 +39,73 @@ TEST(TemplateBaseline, IsThePerSpeedMeanInterpolated) {
     EXPECT_NEAR(t.predict(1.5f)[j], base + 0.015, 1e-7);   // above range: nearest
   }
   EXPECT_THROW(TemplateBaseline::fit({}), Error);
+}
+
+// Pairs whose next cycle is an exact linear function of the baseline's
+// features (leg ratio, speed, speed^2, hip and knee flexion at every 10th point).
+std::vector<CyclePair> linear_world(int n, uint32_t seed) {
+  std::vector<CyclePair> out;
+  uint32_t state = seed;
+  auto next = [&state] {  // a small LCG: deterministic and enough for spread-out features
+    state = state * 1664525u + 1013904223u;
+    return static_cast<float>(state >> 8) / static_cast<float>(1u << 24);
+  };
+  for (int i = 0; i < n; ++i) {
+    CyclePair p = pair(i, 0.4f + 1.4f * next(), 0.0f);
+    p.leg_ratio = 0.49f + 0.08f * next();
+    for (int j = 0; j < kCyclePoints; ++j) {
+      p.hip_flexion_deg[j] = 30.0f * next() - 10.0f;
+      p.knee_flexion_deg[j] = 60.0f * next();
+    }
+    for (int j = 0; j < kCyclePoints; ++j) {
+      double y = 0.5 + 0.2 * (p.leg_ratio - 0.53) + 0.01 * p.speed_mps - 0.003 * p.speed_mps * p.speed_mps;
+      y += 1e-4 * p.hip_flexion_deg[10 * (j % 10)] - 5e-5 * p.knee_flexion_deg[10 * ((j + 3) % 10)];
+      p.com_next[j] = static_cast<float>(y);
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+TEST(LinearBaseline, RecoversALinearNextCycleOnNewPairs) {
+  const auto train = linear_world(200, 1), test = linear_world(50, 2);
+  const auto b = LinearBaseline::fit(train, 0.0);
+  EXPECT_EQ(b.training_pairs(), 200u);
+  double worst = 0;
+  for (const CyclePair& p : test) {
+    const Curve c = b.predict(p);
+    for (int j = 0; j < kCyclePoints; ++j) worst = std::max(worst, std::abs(double(c[j]) - p.com_next[j]));
+  }
+  EXPECT_LT(worst, 2e-6);  // float storage of features and targets; 2e-6 x 1.6 m = 3 um
+  // The same pairs give the same bits.
+  const Curve again = LinearBaseline::fit(train, 0.0).predict(test[0]), first = b.predict(test[0]);
+  for (int j = 0; j < kCyclePoints; ++j) EXPECT_EQ(again[j], first[j]);
+}
+
+TEST(LinearBaseline, ARidgeShrinksTowardsTheTrainingMeanAndBadFitsAreRefused) {
+  const auto train = linear_world(100, 3);
+  const auto b = LinearBaseline::fit(train, 1e9);
+  for (int j = 0; j < kCyclePoints; ++j) {
+    double mean = 0;
+    for (const CyclePair& p : train) mean += p.com_next[j] / train.size();
+    EXPECT_NEAR(b.predict(train[0])[j], mean, 1e-7);
+  }
+  // One speed only: that feature carries nothing, and the fit still works.
+  auto one_speed = train;
+  for (auto& p : one_speed) p.speed_mps = 1.0f;
+  EXPECT_NO_THROW(LinearBaseline::fit(one_speed));
+  try {
+    LinearBaseline::fit(linear_world(23, 4));
+    ADD_FAILURE() << "23 pairs fitted";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "linear baseline: 23 training pairs for 23 features: too few to fit");
+  }
+  try {
+    LinearBaseline::fit(train, -1.0);
+    ADD_FAILURE() << "negative ridge accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("ridge -1.000000 must be a finite number >= 0"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Metrics, HandComputed) {

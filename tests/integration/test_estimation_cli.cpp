@@ -63,6 +63,22 @@ TEST_F(EstimationCli, DatasetInfoAndEvalReportBothPredictors) {
   EXPECT_NE(e.out.find("template"), std::string::npos) << e.out;
 }
 
+TEST_F(EstimationCli, EvalComparesWithALinearBaselineFittedOnOtherSubjectsOnly) {
+  const std::string model = (dir_ / "m.bwsm").string(), data = (dir_ / "d.bwsds").string();
+  // On the model's own dataset: fitted on its training subjects, scored on the held-out one.
+  const CliResult e = run("eval " + model + " " + data + " --linear-baseline " + data);
+  ASSERT_EQ(e.code, 0) << e.err;
+  EXPECT_NE(e.out.find("held-out test subjects of the training dataset — linear (ridge) baseline"), std::string::npos) << e.out;
+  EXPECT_NE(e.out.find("paired per cycle, LSTM vs linear (24 cycles)"), std::string::npos) << e.out;
+  // Another dataset whose subject ids include the scored subject is refused, naming it.
+  const fs::path other = dir_ / "other.bwsds";
+  ASSERT_EQ(run("dataset cohort --healthy 3 --speeds 1.0 --cycles 9 --seed 4 --out " + other.string()).code, 0);
+  const CliResult bad = run("eval " + model + " " + data + " --linear-baseline " + other.string());
+  EXPECT_EQ(bad.code, 1) << bad.out;
+  EXPECT_NE(bad.err.find(other.string() + ": subject "), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("is also among the scored pairs"), std::string::npos) << bad.err;
+}
+
 TEST_F(EstimationCli, EstimateFollowsTheKinematicsCycles) {
   const fs::path imu = dir_ / "imu.csv", angles = dir_ / "angles.csv", out = dir_ / "com.csv";
   const CliResult sim = run("simulate --duration 25 --no-estimation --seed 4 --imu-csv " + imu.string() +
