@@ -84,10 +84,10 @@ int cmd_eval(const std::vector<std::string>& argv) {
   eo.remove_cycle_mean = args.flag("remove-cycle-mean");
   std::vector<BaselinePredictions> baselines;
   if (const auto t = template_from_provenance(prov))
-    baselines.push_back({"template", "per-speed template baseline", t->predict(d.pairs)});
+    baselines.push_back(template_predictions(*t, d.pairs));
   if (args.has("linear-baseline"))
-    baselines.push_back({"linear", "linear (ridge) baseline",
-                         linear_baseline_for(args.str("linear-baseline"), prov, d.pairs).predict(d.pairs)});
+    baselines.push_back(
+        linear_predictions(linear_baseline_for(args.str("linear-baseline"), prov, d.pairs), d.pairs));
   const AccuracyText report = accuracy_report(d.pairs, lstm, baselines, eo, scope);
   std::fputs(report.text.c_str(), stdout);
   if (args.has("json")) {

@@ -133,12 +133,11 @@ int cmd_train(const std::vector<std::string>& argv) {
   prov["split"]["test_subjects"] = estimation::subjects_of(d, split.test);
   if (!split.test.empty()) {
     const auto test_pairs = pick(d, split.test);
-    std::vector<BaselinePredictions> baselines{{"template", "per-speed template baseline", baseline.predict(test_pairs)}};
+    std::vector<BaselinePredictions> baselines{template_predictions(baseline, test_pairs)};
     // The linear map of the same training subjects: how much a model with no
     // memory explains (skipped on sets too small to fit its 23 features).
     if (train_pairs.size() > static_cast<size_t>(estimation::LinearBaseline::kFeatures))
-      baselines.push_back({"linear", "linear (ridge) baseline",
-                           estimation::LinearBaseline::fit(train_pairs).predict(test_pairs)});
+      baselines.push_back(linear_predictions(estimation::LinearBaseline::fit(train_pairs), test_pairs));
     const AccuracyText report =
         accuracy_report(test_pairs, predict_pairs(r.model, test_pairs), baselines, {}, "held-out test subjects");
     std::fputs(report.text.c_str(), stdout);

@@ -34,6 +34,16 @@ std::optional<estimation::TemplateBaseline> template_from_provenance(const nlohm
                                                    t.at("counts").get<std::vector<size_t>>());
 }
 
+BaselinePredictions template_predictions(const estimation::TemplateBaseline& t,
+                                         const std::vector<estimation::CyclePair>& pairs) {
+  return {"template", "per-speed template baseline", t.predict(pairs)};
+}
+
+BaselinePredictions linear_predictions(const estimation::LinearBaseline& b,
+                                       const std::vector<estimation::CyclePair>& pairs) {
+  return {"linear", "linear (ridge) baseline", b.predict(pairs)};
+}
+
 AccuracyText accuracy_report(const std::vector<estimation::CyclePair>& pairs, const std::vector<Curve>& lstm,
                              const std::vector<BaselinePredictions>& baselines,
                              const estimation::ErrorOptions& options, const std::string& title) {

@@ -4,6 +4,7 @@
 // accuracy report that compares the model with its baselines (issue 3, Measure).
 
 #include "estimation/dataset.hpp"
+#include "estimation/linear_baseline.hpp"
 #include "estimation/metrics.hpp"
 #include "estimation/model.hpp"
 #include "estimation/template_baseline.hpp"
@@ -32,6 +33,10 @@ struct BaselinePredictions {
   std::string title;  // table title, e.g. "per-speed template baseline"
   std::vector<estimation::Curve> curves;
 };
+BaselinePredictions template_predictions(const estimation::TemplateBaseline& t,
+                                         const std::vector<estimation::CyclePair>& pairs);
+BaselinePredictions linear_predictions(const estimation::LinearBaseline& b,
+                                       const std::vector<estimation::CyclePair>& pairs);
 // The LSTM per speed, subject and profile; then for each baseline its tables
 // and the paired per-cycle comparison LSTM vs it (JSON: KEY, "lstm_vs_KEY").
 AccuracyText accuracy_report(const std::vector<estimation::CyclePair>& pairs,
