@@ -68,13 +68,16 @@ std::vector<PairError> pair_errors(const std::vector<CyclePair>& pairs, const st
     if (!opt.remove_cycle_mean) mean_ref = mean_pred = 0;
     const double h_mm = 1000.0 * p.height_m;
     double sq = 0, mx = 0;
+    std::array<double, kCycleTenths> tenth_sq{};
     const auto [lo, hi] = std::minmax_element(p.com_next.begin(), p.com_next.end());
     for (int j = 0; j < kCyclePoints; ++j) {
       const double e = ((y[static_cast<size_t>(j)] - mean_pred) - (p.com_next[static_cast<size_t>(j)] - mean_ref)) * h_mm;
       sq += e * e;
       mx = std::max(mx, std::abs(e));
+      tenth_sq[static_cast<size_t>(j * kCycleTenths / kCyclePoints)] += e * e;
     }
     PairError r;
+    r.sq_by_tenth_mm2 = tenth_sq;
     r.subject = p.subject;
     r.profile = p.profile;
     r.speed_mps = p.speed_mps;
@@ -109,6 +112,10 @@ ErrorSummary summarise_group(const std::vector<PairError>& e, const std::string&
 AccuracyReport summarise(const std::vector<PairError>& e) {
   AccuracyReport r;
   r.overall = summarise_group(e, "all");
+  for (const PairError& x : e)
+    for (size_t k = 0; k < r.rmse_by_tenth_mm.size(); ++k) r.rmse_by_tenth_mm[k] += x.sq_by_tenth_mm2[k];
+  const double per_tenth = static_cast<double>(e.size()) * (kCyclePoints / kCycleTenths);
+  for (double& v : r.rmse_by_tenth_mm) v = std::sqrt(v / per_tenth);
   // Speeds are grouped at 0.01 m/s: cohort speeds are exact multiples of 0.2,
   // recorded speeds are estimates and are only told apart to a cm/s.
   std::map<long, std::vector<PairError>> by_speed;
@@ -145,6 +152,12 @@ std::string format_report(const AccuracyReport& r, const std::string& title) {
   section("per profile", r.per_profile);
   s += "  overall\n";
   row(r.overall);
+  s += "  RMSE mm by tenth of the cycle:";
+  for (double v : r.rmse_by_tenth_mm) {
+    std::snprintf(line, sizeof line, " %.2f", v);
+    s += line;
+  }
+  s += "\n";
   return s;
 }
 
@@ -156,6 +169,7 @@ std::string report_json(const AccuracyReport& r) {
     for (const ErrorSummary& x : *v) j[key].push_back(summary_json(x));
   }
   j["overall"] = summary_json(r.overall);
+  j["rmse_by_tenth_mm"] = r.rmse_by_tenth_mm;
   return j.dump(2);
 }
 

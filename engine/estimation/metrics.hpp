@@ -6,7 +6,8 @@
 // Outputs: per pair RMSE [mm] (error x body height), RMSE as % of that
 //          cycle's reference CoM range (max - min of com_next x height) and the
 //          maximum absolute error [mm]; summaries per speed, subject, profile
-//          and overall (mean RMSE, mean %, max of max); a paired per-cycle
+//          and overall (mean RMSE, mean %, max of max), the overall RMSE by
+//          tenth of the cycle (the error is largest at the cycle's ends); a paired per-cycle
 //          comparison of two predictors; printable tables and JSON.
 // Errors : bws::Error for a size mismatch, a non-finite prediction (names the
 //          pair and point) or a reference with zero range (names the pair).
@@ -27,12 +28,16 @@ struct ErrorOptions {
   bool remove_cycle_mean = false;
 };
 
+// Where in the cycle the error sits: the cycle cut into tenths of 10 points.
+inline constexpr int kCycleTenths = 10;
+
 struct PairError {
   int32_t subject = 0;
   SubjectProfile profile = SubjectProfile::Healthy;
   float speed_mps = 0;
   int32_t cycle = 0;
   double rmse_mm = 0, rmse_pct = 0, max_abs_mm = 0, range_mm = 0;
+  std::array<double, kCycleTenths> sq_by_tenth_mm2{};  // sum of squared errors over each tenth
 };
 
 std::vector<PairError> pair_errors(const std::vector<CyclePair>& pairs, const std::vector<Curve>& predictions,
@@ -51,6 +56,8 @@ struct AccuracyReport {
   std::vector<ErrorSummary> per_subject;  // ascending id
   std::vector<ErrorSummary> per_profile;  // profile enum order
   ErrorSummary overall;
+  // RMSE over each tenth of the cycle (points 0-9, 10-19, ...), pooled over all cycles.
+  std::array<double, kCycleTenths> rmse_by_tenth_mm{};
 };
 AccuracyReport summarise(const std::vector<PairError>& e);
 

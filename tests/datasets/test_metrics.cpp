@@ -147,6 +147,18 @@ TEST(Metrics, HandComputed) {
   EXPECT_NE(format_report(r, "t").find("1.00 m/s"), std::string::npos);
   const auto j = nlohmann::json::parse(report_json(r));
   EXPECT_NEAR(j["overall"]["mean_rmse_mm"].get<double>(), 2.4, 2e-4);
+
+  // Pooled by tenth of the cycle: both pairs err evenly, so every tenth is sqrt((1.6^2 + 3.2^2) / 2).
+  for (double v : r.rmse_by_tenth_mm) EXPECT_NEAR(v, std::sqrt((1.6 * 1.6 + 3.2 * 3.2) / 2), 3e-4);
+  ASSERT_EQ(j["rmse_by_tenth_mm"].size(), 10u);
+  // An error at the start of the cycle only shows in the first tenth alone.
+  std::vector<Curve> start_only(1, pairs[0].com_next);
+  for (int k = 0; k < 10; ++k) start_only[0][k] += 0.001f;
+  const AccuracyReport s = summarise(pair_errors({pairs[0]}, start_only));
+  EXPECT_NEAR(s.rmse_by_tenth_mm[0], 1.6, 2e-4);
+  for (int k = 1; k < kCycleTenths; ++k) EXPECT_EQ(s.rmse_by_tenth_mm[k], 0.0) << k;
+  EXPECT_NE(format_report(s, "t").find("RMSE mm by tenth of the cycle: 1.60 0.00 0.00"), std::string::npos)
+      << format_report(s, "t");
 }
 
 TEST(Metrics, Refusals) {
