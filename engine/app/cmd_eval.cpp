@@ -11,21 +11,36 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <initializer_list>
 #include <set>
 
 namespace bws::app {
 
 namespace {
 
+// The subject ids the model's split lists under `keys` ("train_subjects",
+// "validation_subjects"); a model whose provenance lacks them is named.
+std::set<int32_t> split_subjects(const nlohmann::json& prov, std::initializer_list<const char*> keys,
+                                 const std::string& model_path) {
+  std::set<int32_t> ids;
+  for (const char* k : keys) {
+    if (!prov.contains("split") || !prov["split"].contains(k) || !prov["split"][k].is_array())
+      throw Error(model_path + ": the model's provenance has no split." + k +
+                  ", so its own dataset cannot be told apart into trained and held-out subjects");
+    for (int32_t s : prov["split"][k].get<std::vector<int32_t>>()) ids.insert(s);
+  }
+  return ids;
+}
+
 // The linear baseline fitted on TRAIN: on the model's own training dataset,
 // on the subjects the model was trained on; on any other dataset, on all of
 // it, which must share no subject id with the pairs it is scored on.
 estimation::LinearBaseline linear_baseline_for(const std::string& train_path, const nlohmann::json& prov,
+                                               const std::string& model_path,
                                                const std::vector<estimation::CyclePair>& scored) {
   estimation::Dataset t = estimation::load_dataset(train_path);
   if (prov.value("dataset_hash", std::string()) == estimation::dataset_hash(train_path)) {
-    const auto ids = prov["split"]["train_subjects"].get<std::vector<int32_t>>();
-    const std::set<int32_t> trained(ids.begin(), ids.end());
+    const std::set<int32_t> trained = split_subjects(prov, {"train_subjects"}, model_path);
     t.pairs.erase(std::remove_if(t.pairs.begin(), t.pairs.end(),
                                  [&](const auto& p) { return trained.count(p.subject) == 0; }),
                   t.pairs.end());
@@ -67,9 +82,7 @@ int cmd_eval(const std::vector<std::string>& argv) {
   std::string scope = "all subjects";
   if (prov.value("dataset_hash", std::string()) == estimation::dataset_hash(args.positional(1))) {
     // Never score a subject the model was trained or early-stopped on.
-    std::set<int32_t> seen;
-    for (const char* k : {"train_subjects", "validation_subjects"})
-      for (int32_t s : prov["split"][k].get<std::vector<int32_t>>()) seen.insert(s);
+    const std::set<int32_t> seen = split_subjects(prov, {"train_subjects", "validation_subjects"}, args.positional(0));
     d.pairs.erase(std::remove_if(d.pairs.begin(), d.pairs.end(), [&](const auto& p) { return seen.count(p.subject) > 0; }),
                   d.pairs.end());
     scope = "held-out test subjects of the training dataset";
@@ -87,7 +100,7 @@ int cmd_eval(const std::vector<std::string>& argv) {
     baselines.push_back(template_predictions(*t, d.pairs));
   if (args.has("linear-baseline"))
     baselines.push_back(
-        linear_predictions(linear_baseline_for(args.str("linear-baseline"), prov, d.pairs), d.pairs));
+        linear_predictions(linear_baseline_for(args.str("linear-baseline"), prov, args.positional(0), d.pairs), d.pairs));
   const AccuracyText report = accuracy_report(d.pairs, lstm, baselines, eo, scope);
   std::fputs(report.text.c_str(), stdout);
   if (args.has("json")) {

@@ -13,9 +13,10 @@ LinearBaseline::FeatureVector LinearBaseline::raw_features(const CyclePair& p) {
   f(0) = p.leg_ratio;
   f(1) = p.speed_mps;
   f(2) = static_cast<double>(p.speed_mps) * p.speed_mps;
-  for (int j = 0; j < 10; ++j) {
-    f(3 + j) = p.hip_flexion_deg[static_cast<size_t>(10 * j)];
-    f(13 + j) = p.knee_flexion_deg[static_cast<size_t>(10 * j)];
+  constexpr int step = kCyclePoints / kSampledPoints;
+  for (int j = 0; j < kSampledPoints; ++j) {
+    f(3 + j) = p.hip_flexion_deg[static_cast<size_t>(step * j)];
+    f(3 + kSampledPoints + j) = p.knee_flexion_deg[static_cast<size_t>(step * j)];
   }
   return f;
 }
@@ -42,12 +43,13 @@ LinearBaseline LinearBaseline::fit(const std::vector<CyclePair>& training, doubl
   for (int k = 0; k < kFeatures; ++k) {
     const double sd = std::sqrt(X.col(k).squaredNorm() / static_cast<double>(n));
     // A feature constant over the training set (one speed only) carries no
-    // information: its column stays zero and the ridge keeps the system solvable.
+    // information: its column stays zero (its weight comes out 0).
     b.sd_(k) = sd > 1e-12 ? sd : 1.0;
     X.col(k) /= b.sd_(k);
   }
   Eigen::MatrixXd A = X.transpose() * X;
-  A.diagonal().array() += ridge * static_cast<double>(n) + 1e-12 * static_cast<double>(n);
+  // The 1e-12 floor keeps a zero column solvable when ridge = 0.
+  A.diagonal().array() += (ridge + 1e-12) * static_cast<double>(n);
   b.weights_ = A.ldlt().solve(X.transpose() * Y);
   return b;
 }

@@ -20,7 +20,8 @@ namespace bws::estimation {
 
 class LinearBaseline {
  public:
-  static constexpr int kFeatures = 23;
+  static constexpr int kSampledPoints = 10;                 // hip and knee flexion at points 0, 10, ..., 90
+  static constexpr int kFeatures = 3 + 2 * kSampledPoints;  // leg ratio, speed, speed^2, then the samples
   static constexpr double kDefaultRidge = 1e-3;
 
   // ridge: lambda of (X'X + lambda n I) W = X'Y on the standardised features.
