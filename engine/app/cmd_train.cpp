@@ -48,6 +48,8 @@ int cmd_train(const std::vector<std::string>& argv) {
           {"layers", "N", "LSTM layers", "2"},
           {"units", "N", "units per layer", "120"},
           {"init-sd", "X", "Gaussian initialisation sd", "0.1"},
+          {"linear-skip", "", "add a linear skip path: a ridge map of cycle k fitted first, the LSTM learns its residual", ""},
+          {"skip-ridge", "X", "ridge lambda of the skip path's fit", "1e-3"},
           {"seed", "N", "seed (initialisation, split, shuffling)", "1"},
           {"threads", "N", "worker threads (the result does not depend on it)", "2"},
           {"checkpoint", "PATH", "where an interrupted run saves its state", ""},
@@ -74,6 +76,9 @@ int cmd_train(const std::vector<std::string>& argv) {
   o.arch.layers = static_cast<int>(args.integer("layers"));
   o.arch.units = static_cast<int>(args.integer("units"));
   o.init_sd = static_cast<float>(args.number("init-sd"));
+  o.linear_skip = args.flag("linear-skip");
+  o.skip_ridge = args.number("skip-ridge");
+  if (args.has("skip-ridge") && !o.linear_skip) throw UsageError("train: --skip-ridge needs --linear-skip");
   const long seed = args.integer("seed");
   if (seed < 0) throw UsageError("train: --seed must be >= 0");
   o.seed = static_cast<uint64_t>(seed);

@@ -1,7 +1,8 @@
 // Resumable training checkpoints: the model-file container (model_file.hpp)
 // with magic "BWSCKPT\n"; JSON holds the options, split, counters and history
 // (doubles printed round-trip exact by nlohmann), the payload holds
-// params | opt_m | opt_v | best_params as float32.
+// params | opt_m | opt_v | best_params as float32, then the model's linear
+// skip path (fixed during training) when it has one.
 #include "core/error.hpp"
 #include "estimation/model_file.hpp"
 #include "estimation/train_state.hpp"
@@ -20,7 +21,8 @@ void save_checkpoint(const TrainState& s, const std::string& path) {
                   {"learning_rate", o.learning_rate}, {"momentum", o.momentum},
                   {"weight_decay", o.weight_decay}, {"adam", {o.adam_beta1, o.adam_beta2, o.adam_eps}},
                   {"batch", o.batch}, {"epochs", o.epochs}, {"patience", o.patience},
-                  {"init_sd", o.init_sd}, {"seed", o.seed}, {"dataset_hash", o.dataset_hash}};
+                  {"init_sd", o.init_sd}, {"seed", o.seed}, {"dataset_hash", o.dataset_hash},
+                  {"linear_skip", o.linear_skip}, {"skip_ridge", o.skip_ridge}};
   j["normalisation"] = {s.model.in_mean, s.model.in_sd, s.model.out_mean, s.model.out_sd};
   j["speed_range"] = {s.model.speed_min_mps, s.model.speed_max_mps};
   j["train_idx"] = s.train_idx;
@@ -37,6 +39,9 @@ void save_checkpoint(const TrainState& s, const std::string& path) {
   j["history"] = h;
   std::vector<float> payload;
   for (const auto* v : {&s.model.params, &s.opt_m, &s.opt_v, &s.best_params}) payload.insert(payload.end(), v->begin(), v->end());
+  const LinearSkip& k = s.model.skip;
+  for (const auto* v : {&k.feature_mean, &k.feature_sd, &k.weights, &k.intercept})
+    payload.insert(payload.end(), v->begin(), v->end());
   write_container(path, kCheckpointMagic, j.dump(), payload);
 }
 
@@ -62,6 +67,8 @@ TrainState load_checkpoint(const std::string& path) {
     o.init_sd = op.at("init_sd").get<float>();
     o.seed = op.at("seed").get<uint64_t>();
     o.dataset_hash = op.at("dataset_hash").get<std::string>();
+    o.linear_skip = op.value("linear_skip", false);  // absent in version 1 checkpoints
+    o.skip_ridge = op.value("skip_ridge", kSkipDefaultRidge);
     s.model = LstmModel::zeros(o.arch);
     const auto& nz = j.at("normalisation");
     s.model.in_mean = nz.at(0).get<std::vector<float>>();
@@ -96,14 +103,28 @@ TrainState load_checkpoint(const std::string& path) {
     throw Error("checkpoint " + path + ": bad header: " + e.what());
   }
   const size_t n = param_layout(s.options.arch).total;
-  if (c.payload.size() != 4 * n)
+  const size_t F = static_cast<size_t>(kSkipFeatures), S = static_cast<size_t>(s.options.arch.steps);
+  const size_t skip_floats = s.options.linear_skip ? 2 * F + F * S + S : 0;
+  if (c.payload.size() != 4 * n + skip_floats)
     throw Error("checkpoint " + path + ": payload has " + std::to_string(c.payload.size()) + " floats, expected " +
-                std::to_string(4 * n));
-  auto take = [&](size_t k) { return std::vector<float>(c.payload.begin() + static_cast<long>(k * n), c.payload.begin() + static_cast<long>((k + 1) * n)); };
-  s.model.params = take(0);
-  s.opt_m = take(1);
-  s.opt_v = take(2);
-  s.best_params = take(3);
+                std::to_string(4 * n + skip_floats));
+  size_t at = 0;
+  auto take = [&](size_t k) {
+    std::vector<float> v(c.payload.begin() + static_cast<long>(at), c.payload.begin() + static_cast<long>(at + k));
+    at += k;
+    return v;
+  };
+  s.model.params = take(n);
+  s.opt_m = take(n);
+  s.opt_v = take(n);
+  s.best_params = take(n);
+  if (s.options.linear_skip) {
+    s.model.skip.feature_mean = take(F);
+    s.model.skip.feature_sd = take(F);
+    s.model.skip.weights = take(F * S);
+    s.model.skip.intercept = take(S);
+  }
+  s.model.validate("checkpoint " + path);
   return s;
 }
 

@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "estimation/dataset.hpp"
 
 #include <cmath>
 
@@ -100,6 +101,26 @@ void LstmModel::validate(const std::string& context) const {
   };
   finite_sd(in_mean, in_sd, "input");
   finite_sd(out_mean, out_sd, "output");
+  if (!skip.present()) return;
+  // The skip's features are the cycle-pair layout's (dataset.hpp), one output per point.
+  if (arch.inputs != kInputFeatures || arch.outputs != 1 || arch.steps != kCyclePoints)
+    throw Error(context + ": a linear skip path needs inputs 4, outputs 1 and steps 100 (got " +
+                std::to_string(arch.inputs) + ", " + std::to_string(arch.outputs) + ", " + std::to_string(arch.steps) +
+                ")");
+  const auto F = static_cast<size_t>(kSkipFeatures), S = static_cast<size_t>(arch.steps);
+  if (skip.feature_mean.size() != F || skip.feature_sd.size() != F || skip.weights.size() != F * S ||
+      skip.intercept.size() != S)
+    throw Error(context + ": linear skip sizes do not match " + std::to_string(F) + " features x " +
+                std::to_string(S) + " points");
+  finite_sd(skip.feature_mean, skip.feature_sd, "linear skip feature");
+  auto finite = [&](const std::vector<float>& v, const char* what) {
+    for (size_t i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i]))
+        throw Error(context + ": linear skip " + what + " " + std::to_string(i) + " is " +
+                    (std::isnan(v[i]) ? "nan" : "inf"));
+  };
+  finite(skip.weights, "weight");
+  finite(skip.intercept, "intercept");
 }
 
 }  // namespace bws::estimation

@@ -14,6 +14,9 @@
 // then the head W_y (outputs x H, row-major) and b_y (outputs).
 // Normalisation: x_n = (x - in_mean) / in_sd per feature; the network predicts
 // y_n and y = out_mean + out_sd * y_n.
+// Optional linear skip path (LinearSkip below, docs/estimation.md "Linear skip
+// path"): y = skip(cycle k) + out_mean + out_sd * y_n, so the LSTM learns only
+// what a linear map of cycle k leaves unexplained and starts from that map.
 
 #include <cstddef>
 #include <string>
@@ -52,12 +55,30 @@ void validate_architecture(const LstmArchitecture& a);
 // "layer 1 W_h" etc. for the block holding parameter `index`; for error messages.
 std::string param_block_name(const LstmArchitecture& a, size_t index);
 
+// The skip path's features, from the raw inputs of cycle k (steps x 4):
+// leg ratio and speed (point 0), speed squared, then hip flexion and knee
+// flexion at every tenth point (0, 10, ..., 90 of 100). Fitted by ridge
+// regression (estimation/linear_baseline.hpp) on the training pairs.
+inline constexpr int kSkipSampledPoints = 10;
+inline constexpr int kSkipFeatures = 3 + 2 * kSkipSampledPoints;
+inline constexpr double kSkipDefaultRidge = 1e-3;  // lambda of the ridge fit (linear_baseline.hpp)
+
+// y_skip[t] = intercept[t] + sum_f weights[f * steps + t] * (raw_f - feature_mean[f]) / feature_sd[f]
+struct LinearSkip {
+  std::vector<float> feature_mean, feature_sd;  // kSkipFeatures each
+  std::vector<float> weights;                   // kSkipFeatures x steps, row-major (one row per feature)
+  std::vector<float> intercept;                 // steps
+  bool present() const { return !weights.empty(); }
+  size_t floats() const { return feature_mean.size() + feature_sd.size() + weights.size() + intercept.size(); }
+};
+
 struct LstmModel {
   LstmArchitecture arch;
   std::vector<float> params;            // param_layout(arch).total floats
   std::vector<float> in_mean, in_sd;    // arch.inputs each
   std::vector<float> out_mean, out_sd;  // arch.outputs each
   float speed_min_mps = 0, speed_max_mps = 0;  // speeds seen in training (input 1)
+  LinearSkip skip;                      // empty: the LSTM alone (the paper's network)
   std::string provenance_json = "{}";   // dataset hash, seed, hyperparameters, metrics, version
 
   // A model of this architecture with zero parameters and identity normalisation.

@@ -39,9 +39,11 @@ std::string read_bytes(const std::string& path, const char* what) {
 }  // namespace
 
 void write_container(const std::string& path, const char* magic, const std::string& json,
-                     const std::vector<float>& payload) {
+                     const std::vector<float>& payload, uint32_t version) {
+  if (version < kModelFileVersionOldest || version > kModelFileVersion)
+    throw Error("write_container " + path + ": version " + std::to_string(version) + " is not one this build writes");
   std::string s(magic, kMagicLen);
-  put<uint32_t>(s, kModelFileVersion);
+  put<uint32_t>(s, version);
   put<uint32_t>(s, static_cast<uint32_t>(json.size()));
   s += json;
   put<uint64_t>(s, payload.size());
@@ -72,9 +74,9 @@ Container read_container(const std::string& path, const char* magic, const char*
   if (s.compare(0, kMagicLen, magic, kMagicLen) != 0)
     throw Error(name + ": bad magic (not a " + what + " of this format)");
   const auto version = get<uint32_t>(s, kMagicLen);
-  if (version != kModelFileVersion)
-    throw Error(name + ": unsupported version " + std::to_string(version) + " (this build reads version " +
-                std::to_string(kModelFileVersion) + ")");
+  if (version < kModelFileVersionOldest || version > kModelFileVersion)
+    throw Error(name + ": unsupported version " + std::to_string(version) + " (this build reads versions " +
+                std::to_string(kModelFileVersionOldest) + " to " + std::to_string(kModelFileVersion) + ")");
   const size_t json_len = get<uint32_t>(s, kMagicLen + 4);
   if (s.size() < kFixed + json_len + 8) throw truncated(kFixed + json_len + 8 + kHashLen);
   const uint64_t n = get<uint64_t>(s, kFixed + json_len);
@@ -88,6 +90,7 @@ Container read_container(const std::string& path, const char* magic, const char*
   if (std::memcmp(h.data(), s.data() + expected - kHashLen, kHashLen) != 0)
     throw Error(name + ": checksum mismatch (SHA-256 differs: the file is corrupted or was modified)");
   Container c;
+  c.version = version;
   c.json = s.substr(kFixed, json_len);
   c.payload.resize(static_cast<size_t>(n));
   std::memcpy(c.payload.data(), s.data() + kFixed + json_len + 8, static_cast<size_t>(n) * sizeof(float));
@@ -107,15 +110,30 @@ void save_model(const LstmModel& m, const std::string& path) {
   j["normalisation"] = {{"in_mean", m.in_mean}, {"in_sd", m.in_sd}, {"out_mean", m.out_mean}, {"out_sd", m.out_sd}};
   j["speed_range_mps"] = {m.speed_min_mps, m.speed_max_mps};
   j["provenance"] = nlohmann::json::parse(m.provenance_json);
-  write_container(path, kModelMagic, j.dump(1), m.params);
+  std::vector<float> payload = m.params;
+  if (m.skip.present()) {
+    j["linear_skip"] = {
+        {"features", {"leg_ratio", "speed_mps", "speed_mps^2", "hip_flexion_deg at points 0,10,..,90",
+                      "knee_flexion_deg at points 0,10,..,90"}},
+        {"feature_count", kSkipFeatures},
+        {"floats", m.skip.floats()},
+        {"payload_order", "after the LSTM parameters: feature_mean, feature_sd, weights (features x steps, "
+                          "row-major), intercept (steps)"},
+        {"output", "added to out_mean + out_sd * y_n"}};
+    for (const auto* v : {&m.skip.feature_mean, &m.skip.feature_sd, &m.skip.weights, &m.skip.intercept})
+      payload.insert(payload.end(), v->begin(), v->end());
+  }
+  write_container(path, kModelMagic, j.dump(1), payload, m.skip.present() ? 2 : 1);
 }
 
 LstmModel load_model(const std::string& path, int required_inputs) {
   Container c = read_container(path, kModelMagic, "model file");
   const std::string name = "model file " + path;
   LstmModel m;
+  bool has_skip = false;
   try {
     const auto j = nlohmann::json::parse(c.json);
+    has_skip = j.contains("linear_skip");
     const auto& a = j.at("architecture");
     m.arch.inputs = a.at("inputs").get<int>();
     m.arch.layers = a.at("layers").get<int>();
@@ -137,6 +155,27 @@ LstmModel load_model(const std::string& path, int required_inputs) {
   if (required_inputs > 0 && m.arch.inputs != required_inputs)
     throw Error(name + ": model has " + std::to_string(m.arch.inputs) + " inputs, " +
                 std::to_string(required_inputs) + " are needed");
+  if (has_skip && c.version < 2)
+    throw Error(name + ": version " + std::to_string(c.version) + " file declares a linear skip path (needs version 2)");
+  const size_t n_params = param_layout(m.arch).total;
+  if (has_skip) {
+    const size_t F = static_cast<size_t>(kSkipFeatures), S = static_cast<size_t>(m.arch.steps);
+    const size_t need = n_params + 2 * F + F * S + S;
+    if (c.payload.size() != need)
+      throw Error(name + ": payload has " + std::to_string(c.payload.size()) + " floats, the architecture and its " +
+                  "linear skip path need " + std::to_string(need));
+    auto take = [&](size_t& at, size_t k) {
+      std::vector<float> v(c.payload.begin() + static_cast<long>(at), c.payload.begin() + static_cast<long>(at + k));
+      at += k;
+      return v;
+    };
+    size_t at = n_params;
+    m.skip.feature_mean = take(at, F);
+    m.skip.feature_sd = take(at, F);
+    m.skip.weights = take(at, F * S);
+    m.skip.intercept = take(at, S);
+    c.payload.resize(n_params);
+  }
   m.params = std::move(c.payload);
   m.validate(name);
   return m;

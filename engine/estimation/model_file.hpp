@@ -3,7 +3,8 @@
 //
 // Container, byte by byte (all integers little-endian):
 //   8  magic            "BWSLSTM\n" (model) or "BWSCKPT\n" (checkpoint)
-//   4  uint32 version   1
+//   4  uint32 version   1, or 2 for a model with a linear skip path (its
+//                        floats follow the parameters; docs/estimation.md)
 //   4  uint32 json_len
 //   json_len  UTF-8 JSON header (self-describing: architecture, normalisation,
 //             provenance; docs/estimation.md "Model file")
@@ -20,17 +21,21 @@
 
 namespace bws::estimation {
 
-inline constexpr uint32_t kModelFileVersion = 1;
+// Versions this build reads; a writer uses the lowest that holds its content,
+// so a model without a skip path stays readable by older builds.
+inline constexpr uint32_t kModelFileVersionOldest = 1;
+inline constexpr uint32_t kModelFileVersion = 2;
 inline constexpr char kModelMagic[] = "BWSLSTM\n";
 inline constexpr char kCheckpointMagic[] = "BWSCKPT\n";
 
 struct Container {
+  uint32_t version = kModelFileVersion;
   std::string json;
   std::vector<float> payload;
 };
 // `what` names the kind of file in errors ("model file", "checkpoint").
 void write_container(const std::string& path, const char* magic, const std::string& json,
-                     const std::vector<float>& payload);
+                     const std::vector<float>& payload, uint32_t version = kModelFileVersion);
 Container read_container(const std::string& path, const char* magic, const char* what);
 
 // Writes the model; refuses (bws::Error) a model that does not validate.

@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 #include "estimation/cpu_check.hpp"
 #include "estimation/features.hpp"
+#include "estimation/linear_baseline.hpp"
 #include "estimation/network.hpp"
 
 #include <algorithm>
@@ -23,6 +24,11 @@ LstmPredictor::LstmPredictor(const LstmModel& model) {
   xbuf_.resize(static_cast<size_t>(arch_.steps * arch_.inputs));
   ybuf_.resize(static_cast<size_t>(arch_.steps * arch_.outputs));
   kernel_ = std::make_unique<InferenceKernel>(arch_, model.params.data());
+  if (model.skip.present()) {
+    skip_ = std::make_unique<LinearBaseline>(LinearBaseline::from_skip(model.skip));
+    clamped_.resize(xbuf_.size());
+    skipbuf_.resize(static_cast<size_t>(arch_.steps));
+  }
 }
 
 LstmPredictor::~LstmPredictor() = default;
@@ -46,13 +52,17 @@ PredictInfo LstmPredictor::predict(const float* features, float* out) {
         }
         v = c;
       }
+      if (skip_) clamped_[static_cast<size_t>(i * I + f)] = v;
       xbuf_[static_cast<size_t>(i * I + f)] = (v - in_mean_[static_cast<size_t>(f)]) * in_inv_sd_[static_cast<size_t>(f)];
     }
   kernel_->run(xbuf_.data(), ybuf_.data());
+  // A skip path implies one output per point (LstmModel::validate).
+  if (skip_) skip_->predict(clamped_.data(), skipbuf_.data());
   for (int i = 0; i < S; ++i)
     for (int o = 0; o < O; ++o) {
       const auto k = static_cast<size_t>(i * O + o);
-      out[k] = out_mean_[static_cast<size_t>(o)] + out_sd_[static_cast<size_t>(o)] * ybuf_[k];
+      const float base = skip_ ? skipbuf_[static_cast<size_t>(i)] : 0.0f;
+      out[k] = base + out_mean_[static_cast<size_t>(o)] + out_sd_[static_cast<size_t>(o)] * ybuf_[k];
     }
   return info;
 }
@@ -68,9 +78,11 @@ PredictInfo LstmPredictor::predict(const std::vector<float>& features, std::vect
 }
 
 size_t LstmPredictor::state_bytes() const {
-  return kernel_->state_bytes() + (xbuf_.size() + ybuf_.size()) * sizeof(float);
+  return kernel_->state_bytes() + (xbuf_.size() + ybuf_.size() + clamped_.size() + skipbuf_.size()) * sizeof(float);
 }
 
-size_t LstmPredictor::weight_bytes() const { return kernel_->weight_bytes(); }
+size_t LstmPredictor::weight_bytes() const {
+  return kernel_->weight_bytes() + (skip_ ? sizeof(LinearBaseline) : 0);
+}
 
 }  // namespace bws::estimation

@@ -1,6 +1,7 @@
 #pragma once
 // Fast inference: one cycle (steps x inputs raw features, row-major) in, the
-// normalised CoM curve of the next cycle out. fp32, Eigen (AVX2+FMA), all
+// normalised CoM curve of the next cycle out (the model's linear skip path
+// added when it has one, fed the same clamped features). fp32, Eigen (AVX2+FMA), all
 // buffers allocated at construction, no heap allocation per call,
 // deterministic. Not thread-safe: one predictor per thread (EstimatorWorker).
 //
@@ -18,6 +19,7 @@
 namespace bws::estimation {
 
 class InferenceKernel;
+class LinearBaseline;
 
 struct PredictInfo {
   bool speed_clamped = false;
@@ -52,6 +54,8 @@ class LstmPredictor {
   float speed_min_ = 0, speed_max_ = 0;
   std::vector<float> xbuf_, ybuf_;
   std::unique_ptr<InferenceKernel> kernel_;
+  std::unique_ptr<LinearBaseline> skip_;  // null: no skip path
+  std::vector<float> clamped_, skipbuf_;  // the raw features after clamping; the skip's output
 };
 
 // Plain scalar reference (simple loops, no Eigen, std::tanh/std::exp): the

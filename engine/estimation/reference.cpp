@@ -25,13 +25,14 @@ void ReferencePredictor::predict(const float* features, float* out) {
   const size_t S = static_cast<size_t>(a.steps), H = static_cast<size_t>(a.units);
   const size_t I = static_cast<size_t>(a.inputs), O = static_cast<size_t>(a.outputs);
   const float* w = m_.params.data();
+  auto raw = [&](size_t t, size_t f) {
+    float v = features[t * I + f];
+    if (I == kInputFeatures && f == 1 && m_.speed_max_mps > m_.speed_min_mps)
+      v = std::fmin(std::fmax(v, m_.speed_min_mps), m_.speed_max_mps);
+    return v;
+  };
   for (size_t t = 0; t < S; ++t)
-    for (size_t f = 0; f < I; ++f) {
-      float v = features[t * I + f];
-      if (I == kInputFeatures && f == 1 && m_.speed_max_mps > m_.speed_min_mps)
-        v = std::fmin(std::fmax(v, m_.speed_min_mps), m_.speed_max_mps);
-      x_[t * I + f] = (v - m_.in_mean[f]) / m_.in_sd[f];
-    }
+    for (size_t f = 0; f < I; ++f) x_[t * I + f] = (raw(t, f) - m_.in_mean[f]) / m_.in_sd[f];
   const float* in = x_.data();
   size_t n_in = I;
   for (const auto& lo : p_.layer) {
@@ -61,6 +62,24 @@ void ReferencePredictor::predict(const float* features, float* out) {
       for (size_t k = 0; k < H; ++k) s += w[p_.wy + o * H + k] * seq_[t * H + k];
       out[t * O + o] = m_.out_mean[o] + m_.out_sd[o] * s;
     }
+  if (!m_.skip.present()) return;
+  // The linear skip path (model.hpp), written out here independently of
+  // linear_baseline.cpp: features of cycle k, standardised, times the weights.
+  const LinearSkip& k = m_.skip;
+  const size_t step = S / kSkipSampledPoints;
+  double feat[kSkipFeatures];
+  feat[0] = raw(0, 0);
+  feat[1] = raw(0, 1);
+  feat[2] = feat[1] * feat[1];
+  for (size_t j = 0; j < kSkipSampledPoints; ++j) {
+    feat[3 + j] = raw(step * j, 2);
+    feat[3 + kSkipSampledPoints + j] = raw(step * j, 3);
+  }
+  for (size_t t = 0; t < S; ++t) {
+    double y = k.intercept[t];
+    for (size_t f = 0; f < kSkipFeatures; ++f) y += double(k.weights[f * S + t]) * (feat[f] - k.feature_mean[f]) / k.feature_sd[f];
+    out[t * O] += static_cast<float>(y);
+  }
 }
 
 }  // namespace bws::estimation

@@ -5,6 +5,7 @@
 #include "core/version.hpp"
 #include "estimation/cpu_check.hpp"
 #include "estimation/features.hpp"
+#include "estimation/linear_baseline.hpp"
 #include "estimation/network.hpp"
 #include "estimation/predictor.hpp"
 #include "estimation/train_state.hpp"
@@ -41,8 +42,31 @@ void check_indices(const Dataset& d, const std::vector<size_t>& idx, const char*
   }
 }
 
-// Mean and sd of each input feature and of the target over the training pairs.
+// The skip path's curve for each pair in idx (pairs x S, zero elsewhere and
+// everywhere without a skip path): the LSTM's target is com_next minus it.
+std::vector<float> skip_outputs(const LstmModel& m, const Dataset& d, const std::vector<size_t>& idx) {
+  std::vector<float> base(d.pairs.size() * S, 0.0f);
+  if (!m.skip.present()) return base;
+  const LinearBaseline b = LinearBaseline::from_skip(m.skip);
+  std::vector<float> x(S * I);
+  for (size_t k : idx) {
+    pair_features(d.pairs[k], k, x.data());
+    b.predict(x.data(), &base[k * S]);
+  }
+  return base;
+}
+
+LinearSkip fit_skip(const Dataset& d, const std::vector<size_t>& idx, double ridge) {
+  std::vector<CyclePair> pairs;
+  pairs.reserve(idx.size());
+  for (size_t k : idx) pairs.push_back(d.pairs[k]);
+  return LinearBaseline::fit(pairs, ridge).to_skip();
+}
+
+// Mean and sd of each input feature and of the target (after the skip path)
+// over the training pairs.
 void fit_normalisation(const Dataset& d, const std::vector<size_t>& idx, LstmModel& m) {
+  const std::vector<float> base = skip_outputs(m, d, idx);
   double sx[I] = {}, sxx[I] = {}, sy = 0, syy = 0;
   float vmin = 1e30f, vmax = -1e30f;
   for (size_t k : idx) {
@@ -55,8 +79,9 @@ void fit_normalisation(const Dataset& d, const std::vector<size_t>& idx, LstmMod
         sx[f] += x[f];
         sxx[f] += x[f] * x[f];
       }
-      sy += p.com_next[t];
-      syy += double(p.com_next[t]) * p.com_next[t];
+      const double y = double(p.com_next[t]) - base[k * S + t];
+      sy += y;
+      syy += y * y;
     }
   }
   const double n = double(idx.size() * S);
@@ -91,13 +116,17 @@ class Trainer {
     xn_.resize(d.pairs.size() * S * I);
     yn_.resize(d.pairs.size() * S);
     std::vector<char> used(d.pairs.size(), 0);
+    std::vector<size_t> used_idx;
     for (size_t k : s.train_idx) used[k] = 1;
     for (size_t k : s.val_idx) used[k] = 1;
-    for (size_t k = 0; k < d.pairs.size(); ++k) {
-      if (!used[k]) continue;
+    for (size_t k = 0; k < d.pairs.size(); ++k)
+      if (used[k]) used_idx.push_back(k);
+    base_ = skip_outputs(m, d, used_idx);
+    for (size_t k : used_idx) {
       pair_features(d.pairs[k], k, &xn_[k * S * I]);
       for (size_t j = 0; j < S * I; ++j) xn_[k * S * I + j] = (xn_[k * S * I + j] - m.in_mean[j % I]) / m.in_sd[j % I];
-      for (size_t t = 0; t < S; ++t) yn_[k * S + t] = (d.pairs[k].com_next[t] - m.out_mean[0]) / m.out_sd[0];
+      for (size_t t = 0; t < S; ++t)
+        yn_[k * S + t] = (d.pairs[k].com_next[t] - base_[k * S + t] - m.out_mean[0]) / m.out_sd[0];
     }
     slice_cap_ = (static_cast<size_t>(s.options.batch) + kSlices - 1) / kSlices;
     for (auto& sl : slices_) {
@@ -187,9 +216,11 @@ class Trainer {
       for (size_t k = 0; k < kSlices; ++k) {
         const Slice& sl = slices_[k];
         for (size_t j = 0; j < sl.n; ++j) {
-          const CyclePair& p = d_.pairs[v[b0 + k * per + j]];
+          const size_t pi = v[b0 + k * per + j];
+          const CyclePair& p = d_.pairs[pi];
           for (size_t t = 0; t < S; ++t) {
-            const double e = (m.out_mean[0] + m.out_sd[0] * sl.out[t * sl.n + j] - p.com_next[t]) * p.height_m * 1e3;
+            const double y = base_[pi * S + t] + m.out_mean[0] + m.out_sd[0] * sl.out[t * sl.n + j];
+            const double e = (y - p.com_next[t]) * p.height_m * 1e3;
             se += e * e;
           }
         }
@@ -204,6 +235,7 @@ class Trainer {
   const Dataset& d_;
   TrainState& s_;
   std::vector<float> xn_, yn_, grad_;
+  std::vector<float> base_;  // the skip path's curve per pair (zeros without one)
   size_t slice_cap_ = 0;
   std::array<Slice, kSlices> slices_;
 };
@@ -222,7 +254,8 @@ std::string provenance(const Dataset& d, const TrainState& s, const TrainResult&
                           {"learning_rate", o.learning_rate}, {"momentum", o.momentum},
                           {"weight_decay", o.weight_decay}, {"batch", o.batch}, {"epochs", o.epochs},
                           {"patience", o.patience}, {"init_sd", o.init_sd}, {"loss", "mse"},
-                          {"slices", kSlices}};
+                          {"slices", kSlices}, {"linear_skip", o.linear_skip}};
+  if (o.linear_skip) j["hyperparameters"]["skip_ridge"] = o.skip_ridge;
   j["split"] = {{"train_pairs", s.train_idx.size()}, {"validation_pairs", s.val_idx.size()},
                 {"train_subjects", subjects_of(d, s.train_idx)}, {"validation_subjects", subjects_of(d, s.val_idx)}};
   j["final_metrics"] = {{"epochs_run", r.epochs_run}, {"best_epoch", r.best_epoch},
@@ -366,6 +399,7 @@ TrainResult train(const Dataset& d, const std::vector<size_t>& train_idx, const 
   s.model = LstmModel::zeros(o.arch);
   Rng init = Rng(o.seed).fork(0x696e6974ull);
   s.model.init_gaussian(init, o.init_sd);
+  if (o.linear_skip) s.model.skip = fit_skip(d, train_idx, o.skip_ridge);
   fit_normalisation(d, train_idx, s.model);
   s.opt_m.assign(s.model.params.size(), 0.0f);
   s.opt_v.assign(s.model.params.size(), 0.0f);

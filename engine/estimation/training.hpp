@@ -45,6 +45,11 @@ struct TrainOptions {
   int epochs = 100;
   int patience = 10;     // epochs without validation improvement; 0 = never stop early
   float init_sd = 0.1f;  // Gaussian initialisation N(0, init_sd)
+  // A linear skip path (model.hpp): fitted by ridge regression on the
+  // training pairs first; the LSTM then learns the residual. Off by default
+  // (the paper's network alone).
+  bool linear_skip = false;
+  double skip_ridge = kSkipDefaultRidge;
   uint64_t seed = 1;
   int threads = 2;
   std::string dataset_hash;     // provenance only

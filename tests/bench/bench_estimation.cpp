@@ -1,5 +1,6 @@
 // LSTM figures (docs/estimation.md): inference latency of the 2x120 model
-// (fast path and scalar reference in the same run, with their ratio),
+// (fast path and scalar reference in the same run, with their ratio; and the
+// fast path with a linear skip path, as the shipped model has),
 // training throughput at batch 30 on 2 and 1 threads, inference state bytes,
 // and training peak RSS on 6600 synthetic cycles (--rss).
 //   ./build-perf/tests/bench/bench_estimation               (benchmarks)
@@ -22,7 +23,9 @@ namespace est = bws::estimation;
 
 namespace {
 
-est::LstmModel random_model() {
+// with_skip: a linear skip path of random weights (its cost does not depend
+// on their values).
+est::LstmModel random_model(bool with_skip = false) {
   est::LstmModel m = est::LstmModel::zeros(est::LstmArchitecture{});
   bws::Rng r(1);
   m.init_gaussian(r, 0.1f);
@@ -30,6 +33,13 @@ est::LstmModel random_model() {
   m.in_sd = {0.02f, 0.45f, 15.0f, 20.0f};
   m.out_mean = {0.53f};
   m.out_sd = {0.01f};
+  if (with_skip) {
+    const size_t F = est::kSkipFeatures, S = 100;
+    m.skip.feature_mean.assign(F, 1.0f);
+    m.skip.feature_sd.assign(F, 2.0f);
+    for (size_t i = 0; i < F * S; ++i) m.skip.weights.push_back(static_cast<float>(r.normal(0.0, 0.001)));
+    m.skip.intercept.assign(S, 0.5f);
+  }
   return m;
 }
 
@@ -76,6 +86,15 @@ void BM_InferenceFast(benchmark::State& st) {
   st.counters["state_bytes"] = static_cast<double>(p.state_bytes());
   st.counters["weight_bytes"] = static_cast<double>(p.weight_bytes());
 }
+void BM_InferenceFastWithLinearSkip(benchmark::State& st) {
+  est::LstmPredictor p(random_model(true));
+  const auto x = features();
+  std::vector<float> y(100);
+  for (auto _ : st) {
+    p.predict(x.data(), y.data());
+    benchmark::DoNotOptimize(y.data());
+  }
+}
 void BM_InferenceScalarReference(benchmark::State& st) {
   est::ReferencePredictor p(random_model());
   const auto x = features();
@@ -99,6 +118,7 @@ void BM_Training(benchmark::State& st) {
 }
 
 BENCHMARK(BM_InferenceFast)->Repetitions(20)->ReportAggregatesOnly(true)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_InferenceFastWithLinearSkip)->Repetitions(20)->ReportAggregatesOnly(true)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_InferenceScalarReference)->Repetitions(5)->ReportAggregatesOnly(true)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Training)->Arg(2)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
 
@@ -135,13 +155,16 @@ int main(int argc, char** argv) {
   if (argc > 1 && std::strcmp(argv[1], "--rss") == 0) return rss_run();
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
-  est::LstmPredictor fast(random_model());
+  est::LstmPredictor fast(random_model()), fast_skip(random_model(true));
   est::ReferencePredictor ref(random_model());
   const auto x = features();
   std::vector<float> y(100);
   g_fast_ns = median_ns([&] { fast.predict(x.data(), y.data()); }, 2000);
+  const double skip_ns = median_ns([&] { fast_skip.predict(x.data(), y.data()); }, 2000);
   g_ref_ns = median_ns([&] { ref.predict(x.data(), y.data()); }, 200);
   std::printf("inference 2x120, 100 steps: fast median %.1f us, scalar reference median %.1f us, ratio %.1fx; state %zu bytes (weights %zu bytes)\n",
               g_fast_ns / 1e3, g_ref_ns / 1e3, g_ref_ns / g_fast_ns, fast.state_bytes(), fast.weight_bytes());
+  std::printf("with a linear skip path: fast median %.1f us (+%.1f us); state %zu bytes (weights %zu bytes)\n",
+              skip_ns / 1e3, (skip_ns - g_fast_ns) / 1e3, fast_skip.state_bytes(), fast_skip.weight_bytes());
   return 0;
 }

@@ -4,6 +4,7 @@
 // bws::Rng. Each subject gets its own leg ratio and phase offset.
 #include "core/rng.hpp"
 #include "estimation/dataset.hpp"
+#include "estimation/linear_baseline.hpp"
 #include "estimation/model.hpp"
 
 #include <cmath>
@@ -54,6 +55,12 @@ inline Dataset synthetic_dataset(int subjects, int pairs_per_subject, uint64_t s
     }
   }
   return d;
+}
+
+// m with a linear skip path fitted (ridge) on all of d's pairs.
+inline LstmModel with_skip(LstmModel m, const Dataset& d) {
+  m.skip = LinearBaseline::fit(d.pairs).to_skip();
+  return m;
 }
 
 inline std::string temp_path(const std::string& name) {

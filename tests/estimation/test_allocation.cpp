@@ -20,10 +20,13 @@
 namespace bws::estimation {
 namespace {
 
-TEST(Allocation, PredictAllocatesNothing) {
-  const LstmModel m = test::random_model(41);
+class PredictAllocation : public ::testing::TestWithParam<bool> {};
+
+// With and without the linear skip path.
+TEST_P(PredictAllocation, AllocatesNothing) {
+  const Dataset d = test::synthetic_dataset(1, 30, 10);
+  const LstmModel m = GetParam() ? test::with_skip(test::random_model(41), d) : test::random_model(41);
   LstmPredictor p(m);
-  const Dataset d = test::synthetic_dataset(1, 3, 10);
   std::vector<float> x(400), y(100);
   pair_features(d.pairs[0], 0, x.data());
   p.predict(x.data(), y.data());  // warm-up (nothing lazily allocated either, but be fair)
@@ -40,6 +43,8 @@ TEST(Allocation, PredictAllocatesNothing) {
   auto v = std::make_unique<std::vector<int>>(10);  // the counter works
   EXPECT_GT(g_allocations.load(), before);
 }
+INSTANTIATE_TEST_SUITE_P(SkipPath, PredictAllocation, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "WithLinearSkip" : "LstmOnly"; });
 
 TEST(Allocation, WorkerSubmitAndPollAllocateNothing) {
   const LstmModel m = test::random_model(41);

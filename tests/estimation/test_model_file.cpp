@@ -93,9 +93,9 @@ TEST(ModelFile, Refusals) {
   EXPECT_EQ(message(p), "model file " + p + ": bad magic (not a model file of this format)");
 
   s = good;
-  s[8] = 2;
+  s[8] = 3;
   spit(p, s);
-  EXPECT_EQ(message(p), "model file " + p + ": unsupported version 2 (this build reads version 1)");
+  EXPECT_EQ(message(p), "model file " + p + ": unsupported version 3 (this build reads versions 1 to 2)");
 
   s = good;
   s[n - 100] = static_cast<char>(s[n - 100] ^ 0x01);  // one bit of one weight
@@ -122,6 +122,43 @@ TEST(ModelFile, Refusals) {
   c.payload[lay.layer[1].wh + 5] = std::nanf("");
   write_container(p, kModelMagic, c.json, c.payload);
   EXPECT_EQ(message(p), "model file " + p + ": weight " + std::to_string(lay.layer[1].wh + 5) + " (layer 1 W_h) is nan");
+}
+
+// A model with a linear skip path: version 2, the skip floats after the
+// parameters, bit-exact round trip; a model without one stays version 1.
+TEST(ModelFile, LinearSkipRoundTripsInVersion2) {
+  LstmModel m = small_model();
+  const std::string p1 = test::temp_path("v1.bwsm"), p2 = test::temp_path("v2.bwsm");
+  save_model(m, p1);
+  EXPECT_EQ(slurp(p1)[8], 1);
+  m = test::with_skip(m, test::synthetic_dataset(3, 10, 4));
+  save_model(m, p2);
+  const std::string bytes = slurp(p2);
+  EXPECT_EQ(bytes[8], 2);
+  const LstmModel r = load_model(p2);
+  EXPECT_EQ(r.params, m.params);
+  EXPECT_EQ(r.skip.feature_mean, m.skip.feature_mean);
+  EXPECT_EQ(r.skip.feature_sd, m.skip.feature_sd);
+  EXPECT_EQ(r.skip.weights, m.skip.weights);
+  EXPECT_EQ(r.skip.intercept, m.skip.intercept);
+  EXPECT_EQ(r.skip.weights.size(), 2300u);  // 23 features x 100 points
+  const Container c = read_container(p2, kModelMagic, "model file");
+  EXPECT_EQ(c.payload.size(), param_layout(m.arch).total + 23 + 23 + 2300 + 100);
+  EXPECT_FALSE(load_model(p1).skip.present());
+
+  // A version-1 container that declares a skip path; a skip block one float short.
+  write_container(p2, kModelMagic, c.json, c.payload, 1);
+  EXPECT_EQ(message(p2), "model file " + p2 + ": version 1 file declares a linear skip path (needs version 2)");
+  std::vector<float> short_payload(c.payload.begin(), c.payload.end() - 1);
+  write_container(p2, kModelMagic, c.json, short_payload, 2);
+  EXPECT_EQ(message(p2), "model file " + p2 + ": payload has " + std::to_string(short_payload.size()) +
+                             " floats, the architecture and its linear skip path need " +
+                             std::to_string(c.payload.size()));
+  // A non-finite skip weight, with a valid checksum.
+  std::vector<float> nan_payload = c.payload;
+  nan_payload[param_layout(m.arch).total + 46 + 7] = std::nanf("");
+  write_container(p2, kModelMagic, c.json, nan_payload, 2);
+  EXPECT_EQ(message(p2), "model file " + p2 + ": linear skip weight 7 is nan");
 }
 
 TEST(ModelFile, ParamLayoutIsDocumentedOrder) {

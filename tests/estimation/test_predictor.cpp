@@ -99,6 +99,57 @@ TEST(Predictor, DeterministicAndStateUnder1MB) {
   EXPECT_EQ(p1.weight_bytes(), 175801u * 4);
 }
 
+// The linear skip path: the fast predictor and the scalar reference add it
+// alike; with the LSTM's head zeroed the model IS the linear map; the skip
+// sees the clamped speed too.
+TEST(Predictor, LinearSkipIsAddedOnBothPathsAndIsTheLinearMap) {
+  const Dataset d = test::synthetic_dataset(4, 6, 15);
+  LstmModel m = test::with_skip(test::random_model(16), d);
+  ASSERT_TRUE(m.skip.present());
+  LstmPredictor fast(m);
+  ReferencePredictor ref(m);
+  const LinearBaseline lin = LinearBaseline::fit(d.pairs);
+  std::vector<float> x(400), a(100), b(100), lstm_only(100);
+  LstmModel plain = m;
+  plain.skip = {};
+  LstmPredictor no_skip(plain);
+  for (size_t k = 0; k < d.pairs.size(); ++k) {
+    pair_features(d.pairs[k], k, x.data());
+    fast.predict(x.data(), a.data());
+    ref.predict(x.data(), b.data());
+    no_skip.predict(x.data(), lstm_only.data());
+    const Curve l = lin.predict(d.pairs[k]);
+    double fast_ref = 0, sum_err = 0;
+    for (size_t i = 0; i < 100; ++i) {
+      fast_ref = std::max(fast_ref, double(std::fabs(a[i] - b[i])));
+      // skip + LSTM = the linear map + the same model without the skip.
+      sum_err = std::max(sum_err, std::fabs(double(a[i]) - (double(l[i]) + lstm_only[i])));
+    }
+    // Same bound as MatchesScalarReference (outputs ~1.06 here: 2 ulp ~ 2.4e-7).
+    EXPECT_LT(fast_ref, 5e-7) << "pair " << k;
+    // Float skip weights against the double fit: measured ~1e-7.
+    EXPECT_LT(sum_err, 1e-6) << "pair " << k;
+  }
+  // Head zeroed, out_mean 0: the prediction is the linear map alone.
+  const ParamLayout lay = param_layout(m.arch);
+  std::fill(m.params.begin() + static_cast<long>(lay.wy), m.params.end(), 0.0f);
+  m.out_mean = {0.0f};
+  LstmPredictor map_only(m);
+  pair_features(d.pairs[3], 3, x.data());
+  map_only.predict(x.data(), a.data());
+  const Curve l = lin.predict(d.pairs[3]);
+  for (size_t i = 0; i < 100; ++i) EXPECT_NEAR(a[i], l[i], 1e-6) << "point " << i;
+  // Clamping: speed 2.5 predicts as 1.8 (the skip's speed and speed^2 too).
+  for (int i = 0; i < 100; ++i) x[static_cast<size_t>(i * 4 + 1)] = 2.5f;
+  EXPECT_TRUE(map_only.predict(x.data(), a.data()).speed_clamped);
+  for (int i = 0; i < 100; ++i) x[static_cast<size_t>(i * 4 + 1)] = 1.8f;
+  map_only.predict(x.data(), b.data());
+  EXPECT_EQ(a, b);
+  for (int i = 0; i < 100; ++i) x[static_cast<size_t>(i * 4 + 1)] = 1.0f;
+  map_only.predict(x.data(), lstm_only.data());
+  EXPECT_GT(std::fabs(lstm_only[50] - b[50]), 1e-5);  // and speed does move the map
+}
+
 TEST(Predictor, SpeedOutsideTrainedRangeIsClamped) {
   const LstmModel m = test::random_model(13);
   LstmPredictor p(m);

@@ -2,10 +2,12 @@
 // across thread counts), interrupt + resume equals an uninterrupted run,
 // splits never share a subject.
 #include "core/error.hpp"
+#include "estimation/linear_baseline.hpp"
 #include "estimation/model_file.hpp"
 #include "estimation/training.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <atomic>
 #include <cmath>
@@ -87,12 +89,13 @@ TEST(Training, SameSeedSameBitsOnOneOrTwoThreads) {
   EXPECT_NE(a.model.params, e.model.params);
 }
 
-TEST(Training, InterruptAndResumeGivesTheSameModel) {
+void interrupt_and_resume_gives_the_same_model(bool linear_skip) {
   const Dataset d = test::synthetic_dataset(4, 11, 3);  // 44 pairs: ragged last batch
   const Split s = split_by_subject(d, 2);
   TrainOptions o = small_options();
   o.epochs = 5;
   o.patience = 3;
+  o.linear_skip = linear_skip;
   const TrainResult full = train(d, s.train, s.validation, o);
 
   std::atomic<bool> stop{false};
@@ -114,9 +117,48 @@ TEST(Training, InterruptAndResumeGivesTheSameModel) {
   ASSERT_EQ(rest.history.size(), full.history.size());
   for (size_t i = 0; i < full.history.size(); ++i) EXPECT_EQ(rest.history[i].train_loss, full.history[i].train_loss) << "epoch " << i + 1;
   // The trained model saves and reloads.
+  EXPECT_EQ(rest.model.skip.weights, full.model.skip.weights);
+  EXPECT_EQ(rest.model.skip.present(), linear_skip);
   const std::string mp = test::temp_path("trained.bwsm");
   save_model(rest.model, mp);
   EXPECT_EQ(load_model(mp).params, full.model.params);
+  EXPECT_EQ(load_model(mp).skip.intercept, full.model.skip.intercept);
+}
+
+TEST(Training, InterruptAndResumeGivesTheSameModel) { interrupt_and_resume_gives_the_same_model(false); }
+TEST(Training, InterruptAndResumeGivesTheSameModelWithALinearSkip) { interrupt_and_resume_gives_the_same_model(true); }
+
+// The linear skip path is the ridge map of the training pairs, fitted before
+// the LSTM; the LSTM on top then beats both that map alone and the LSTM
+// alone on unseen subjects (the synthetic target holds a speed x amplitude
+// product that no linear map of the features does).
+TEST(Training, LinearSkipIsFittedFirstAndTheLstmAddsToIt) {
+  const Dataset d = test::synthetic_dataset(10, 16, 1);
+  const Split s = split_by_subject(d, 5);
+  TrainOptions o = small_options();
+  o.linear_skip = true;
+  o.epochs = 40;
+  const TrainResult r = train(d, s.train, s.validation, o);
+  std::vector<CyclePair> train_pairs;
+  for (size_t k : s.train) train_pairs.push_back(d.pairs[k]);
+  const LinearBaseline lin = LinearBaseline::fit(train_pairs);
+  EXPECT_EQ(r.model.skip.weights, lin.to_skip().weights);
+  EXPECT_EQ(r.model.skip.intercept, lin.to_skip().intercept);
+  double se = 0;
+  for (size_t k : s.test) {
+    const Curve c = lin.predict(d.pairs[k]);
+    for (size_t t = 0; t < kCyclePoints; ++t) se += std::pow((c[t] - d.pairs[k].com_next[t]) * d.pairs[k].height_m * 1e3, 2);
+  }
+  const double map_rmse = std::sqrt(se / double(s.test.size() * kCyclePoints));
+  const Accuracy a = evaluate(r.model, d, s.test);
+  o.linear_skip = false;
+  const Accuracy alone = evaluate(train(d, s.train, s.validation, o).model, d, s.test);
+  // Measured (release): skip + LSTM 0.73 mm, the map alone 0.83, the LSTM alone 1.08.
+  EXPECT_LT(a.rmse_mm, 0.95 * map_rmse) << "skip + LSTM " << a.rmse_mm << " mm, map alone " << map_rmse << " mm";
+  EXPECT_LT(a.rmse_mm, 0.8 * alone.rmse_mm) << "skip + LSTM " << a.rmse_mm << " mm, LSTM alone " << alone.rmse_mm << " mm";
+  const auto prov = nlohmann::json::parse(r.model.provenance_json);
+  EXPECT_EQ(prov.at("hyperparameters").at("linear_skip"), true);
+  EXPECT_EQ(prov.at("hyperparameters").at("skip_ridge"), kSkipDefaultRidge);
 }
 
 TEST(Training, SplitsNeverShareASubject) {
