@@ -15,6 +15,11 @@ local settle_cycles, capture_cycles, rest_s = 5, 20, 30
 
 bws.protocol.log(("subject %s, Lovett %s: constant BWS at r = %.1f"):format(subject.pseudonym, subject.lovett, r))
 
+-- Constant BWS as the paper compares it: force control alone, without the
+-- engine's default feed-forward of the predicted CoM velocity (gamma = 0,
+-- docs/motion.md). VCHA tracks the prediction by position and is unaffected.
+bws.lift.set_gains { prediction_feedforward = 0 }
+
 study.phase("warm-up", function()
   study.lift { mode = "constant", ratio = r }
   study.speed(0.8, 0.1)
