@@ -13,6 +13,7 @@ int cmd_kinematics(const std::vector<std::string>& args);
 int cmd_dataset(const std::vector<std::string>& args);
 int cmd_train(const std::vector<std::string>& args);
 int cmd_eval(const std::vector<std::string>& args);
+int cmd_adapt(const std::vector<std::string>& args);
 int cmd_estimate(const std::vector<std::string>& args);
 int cmd_can(const std::vector<std::string>& args);
 int cmd_identify(const std::vector<std::string>& args);

@@ -27,6 +27,7 @@ const Command kCommands[] = {
     {"dataset", "build, convert and inspect CoM-estimation datasets", bws::app::cmd_dataset},
     {"train", "train the CoM-height LSTM", bws::app::cmd_train},
     {"eval", "accuracy of a model on a dataset, against the template baseline", bws::app::cmd_eval},
+    {"adapt", "correct a model's output offset for one subject from their recorded cycles", bws::app::cmd_adapt},
     {"estimate", "next-cycle CoM height from hip and knee angles (CSV in, CSV out)", bws::app::cmd_estimate},
     {"identify", "harness/lift identification (Ceres) from step and sweep responses, and the gains", bws::app::cmd_identify},
     {"can", "CAN commissioning: decoded CANopen trace, SDO read/write", bws::app::cmd_can},

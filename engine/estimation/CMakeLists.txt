@@ -34,6 +34,7 @@ if(BWS_ESTIMATION_AVX2)
   target_compile_definitions(bws_estimation PRIVATE BWS_ESTIMATION_AVX2=1)
 endif()
 
-# Datasets (.bwsds files), the per-speed template baseline and the accuracy
+# Datasets (.bwsds files), the per-speed template and linear baselines, subject
+# adaptation and the accuracy
 # metrics: plain C++, no kernels (owned by the dataset engineer, docs/datasets.md).
-target_sources(bws_estimation PRIVATE dataset.cpp metrics.cpp template_baseline.cpp linear_baseline.cpp)
+target_sources(bws_estimation PRIVATE dataset.cpp metrics.cpp template_baseline.cpp linear_baseline.cpp adaptation.cpp)

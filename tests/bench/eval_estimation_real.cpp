@@ -1,13 +1,17 @@
 // CoM-height prediction on real data: gaittoolbox S02 (Vicon-derived hip and
 // knee flexion -> pairs, reference PELV_3), compared with the per-speed
 // template baseline of a virtual training cohort and, when --model is given,
-// with the LSTM. RMSE as % of range, raw and with the per-cycle mean removed.
+// with the LSTM, also after subject adaptation (estimation/adaptation.hpp)
+// scored leave-one-pair-out: each pair is predicted by the model adapted on
+// the other pairs of the recording. RMSE as % of range, raw and with the
+// per-cycle mean removed.
 //   eval_estimation_real DATA_REAL_DIR [--train FILE.bwsds] [--model FILE] [--csv OUT.csv]
 // Without --train, the paper's 11 x 8 x 75 cohort (seed 1) is generated.
 // Not a ctest test: it needs ../shared/data/real.
 #include "core/error.hpp"
 #include "datasets/cohort.hpp"
 #include "datasets/recorded.hpp"
+#include "estimation/adaptation.hpp"
 #include "estimation/features.hpp"
 #include "estimation/metrics.hpp"
 #include "estimation/model_file.hpp"
@@ -55,6 +59,22 @@ int main(int argc, char** argv) {
     }
     const auto tmpl = TemplateBaseline::fit(train.pairs);
     std::vector<std::pair<std::string, std::vector<Curve>>> predictors = {{"template", tmpl.predict(real.pairs)}};
+    if (real.pairs.size() < 2) throw Error("S02 gave " + std::to_string(real.pairs.size()) + " pairs; leave-one-out needs 2");
+    {
+      // The template given the same offset adaptation as the model below (the
+      // mean residual of the other pairs), so the adapted figures compare fairly.
+      const std::vector<Curve>& t = predictors[0].second;
+      std::vector<Curve> shifted = t;
+      for (size_t i = 0; i < real.pairs.size(); ++i) {
+        double r = 0;
+        for (size_t j = 0; j < real.pairs.size(); ++j)
+          if (j != i)
+            for (size_t k = 0; k < kCyclePoints; ++k) r += double(real.pairs[j].com_next[k]) - t[j][k];
+        r /= double((real.pairs.size() - 1) * kCyclePoints);
+        for (float& v : shifted[i]) v = static_cast<float>(v + r);
+      }
+      predictors.emplace_back("template adapted (offset, leave-one-pair-out)", shifted);
+    }
     if (!model_path.empty()) {
       const LstmModel m = load_model(model_path);
       LstmPredictor p(m);
@@ -67,6 +87,18 @@ int main(int argc, char** argv) {
           std::printf("  pair %zu: speed %.2f clamped to %.2f m/s\n", i, info.speed_in_mps, info.speed_used_mps);
       }
       predictors.emplace_back("lstm", out);
+      for (AdaptMode mode : {AdaptMode::Offset, AdaptMode::Curve}) {
+        std::vector<Curve> adapted(real.pairs.size());
+        for (size_t i = 0; i < real.pairs.size(); ++i) {
+          std::vector<CyclePair> others = real.pairs;
+          others.erase(others.begin() + static_cast<long>(i));
+          const Adaptation a = adapt(m, others, mode, "S02 without pair " + std::to_string(i));
+          LstmPredictor pa(a.model);
+          pair_features(real.pairs[i], i, f.data());
+          pa.predict(f.data(), adapted[i].data());
+        }
+        predictors.emplace_back(std::string("lstm adapted (") + adapt_mode_name(mode) + ", leave-one-pair-out)", adapted);
+      }
     }
     std::vector<std::vector<PairError>> raw_errors;
     for (const auto& [name, pred] : predictors) {
@@ -78,7 +110,12 @@ int main(int argc, char** argv) {
         std::printf("%s", format_report(summarise(e), name + (remove_mean ? ", per-cycle mean removed" : ", raw")).c_str());
       }
     }
-    if (raw_errors.size() == 2) std::printf("%s", format_comparison(compare_paired(raw_errors[1], raw_errors[0]), "lstm", "template").c_str());
+    // predictors: template, template adapted, then (with --model) lstm, lstm adapted offset, lstm adapted curve.
+    if (raw_errors.size() == 5) {
+      std::printf("%s", format_comparison(compare_paired(raw_errors[2], raw_errors[0]), "lstm", "template").c_str());
+      std::printf("%s", format_comparison(compare_paired(raw_errors[3], raw_errors[1]), "lstm adapted (offset)",
+                                          "template adapted (offset)").c_str());
+    }
   } catch (const Error& e) {
     std::fprintf(stderr, "eval_estimation_real: %s\n", e.what());
     return 1;

@@ -135,3 +135,31 @@ TEST_F(EstimationCli, EstimateRefusesBadInputNamingTheFile) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("/nonexistent.bwsm"), std::string::npos) << r.err;
 }
+
+// bws adapt: a curve adaptation on the model's own dataset, recorded with the
+// base model's and the dataset's SHA-256; refusals name the value or file.
+TEST_F(EstimationCli, AdaptWritesARecordedAdaptationAndRefusesBadInput) {
+  const std::string m = (dir_ / "m.bwsm").string(), d = (dir_ / "d.bwsds").string(), out = (dir_ / "a.bwsm").string();
+  CliResult r = run("adapt " + m + " " + d + " --mode curve --out " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("adapted on 72 pairs (curve): mean correction "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(in-sample: score on other cycles)"), std::string::npos) << r.out;
+  std::ifstream f(out, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 16u);
+  EXPECT_EQ(bytes[8], 2);  // a curve needs the skip path: version 2
+  EXPECT_NE(bytes.find("\"adaptations\""), std::string::npos);
+  EXPECT_NE(bytes.find("\"base_model_sha256\""), std::string::npos);
+  EXPECT_NE(bytes.find("\"dataset_sha256\""), std::string::npos);
+  EXPECT_EQ(run("eval " + out + " " + d).code, 0);
+
+  r = run("adapt " + m + " " + d + " --mode shift --out " + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("adapt: --mode must be offset or curve, got 'shift'"), std::string::npos) << r.err;
+  r = run("adapt " + m + " " + d);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("adapt: --out ADAPTED.bwsm is required"), std::string::npos) << r.err;
+  r = run("adapt " + m + " /nonexistent.bwsds --out " + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("/nonexistent.bwsds"), std::string::npos) << r.err;
+}
