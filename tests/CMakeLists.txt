@@ -1,6 +1,25 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Test sources compile at -O1 in every build type, with one precompiled header
+# shared by every test binary. Why: test sources are half of a cold build's
+# compile time (CI builds twice) and are glue around the engine, whose
+# libraries keep the build type's flags; -O1 and the PCH took a typical test
+# source from 10.1 to 5.1 s (docs/testing.md "Build time"). A PCH that GCC
+# finds incompatible with a target's flags is not an error: the listed
+# headers are then parsed as usual.
+# The PCH is only used by a compile whose macro-defining flags match its own:
+# every test source gets the same -pthread and -fno-strict-aliasing (both
+# come from some of the engine's libraries: Threads, bws_msgs' LCM decoding).
+set(BWS_TEST_COMPILE_OPTIONS -O1 -pthread -fno-strict-aliasing)
+add_library(bws_test_pch OBJECT support/pch_anchor.cpp)
+target_link_libraries(bws_test_pch PRIVATE GTest::gtest)
+target_compile_options(bws_test_pch PRIVATE ${BWS_TEST_COMPILE_OPTIONS})
+target_precompile_headers(bws_test_pch PRIVATE
+  <gtest/gtest.h> <gmock/gmock.h> <nlohmann/json.hpp>
+  <algorithm> <array> <cmath> <cstdint> <cstdio> <cstdlib> <cstring> <filesystem> <fstream>
+  <functional> <map> <memory> <sstream> <string> <vector>)
+
 # bws_add_test(NAME [SERIAL] SOURCES... LIBS ...): one gtest binary registered
 # with ctest. SERIAL: its tests run alone (ctest RUN_SERIAL), for tests whose
 # real-time sessions would starve, or be starved by, tests running beside them.
@@ -8,6 +27,8 @@ function(bws_add_test name)
   cmake_parse_arguments(T "SERIAL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${BWS_TEST_COMPILE_OPTIONS})
+  target_precompile_headers(${name} REUSE_FROM bws_test_pch)
   # tests/support/: helpers shared by test binaries (e.g. the counting allocator).
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   set(serial FALSE)
