@@ -143,6 +143,7 @@ ProtocolResult run_protocol(const ProtocolRun& p) {
     co.protocol = p.protocol;
     co.clinic = p.clinic;
     co.sandbox = so.sandbox;
+    co.own_thread = p.realtime;  // as the protocol script: a real-time loop never waits for a command
     co.on_listening = [](const std::string& path) {
       std::printf("console: %s (bws console %s)\n", path.c_str(), path.c_str());
       std::fflush(stdout);

@@ -215,6 +215,7 @@ int cmd_simulate(const std::vector<std::string>& argv) {
     if (!o.realtime)
       std::fprintf(stderr, "bws simulate: warning: --console without --realtime: the session runs faster than the "
                            "wall clock, and the console's heartbeat is watched in session time (docs/console.md)\n");
+    co.own_thread = o.realtime;  // a real-time loop never waits for a command
     con = std::make_unique<console::ConsoleDriver>(co);
     o.driver = con.get();
   }

@@ -3,6 +3,8 @@
 #include "bws/console_event_t.hpp"
 #include "core/error.hpp"
 #include "session/console/wire.hpp"
+#include "session/protocol/gated_host.hpp"
+#include "session/protocol/script_thread.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -31,13 +33,56 @@ constexpr double kRatioReached = 1e-3;    // r and beta in effect "equal" the re
 
 }  // namespace
 
+// The own-thread evaluator (ConsoleOptions::own_thread): everything its
+// thread touches. The thread may outlive the driver (a command stuck in a
+// library call when the session ends), so it shares this; `done` is touched
+// only under the session gate, by the thread to add and by the session
+// thread to take.
+struct ConsoleDriver::Worker {
+  Worker(lua::ScriptHost& host, control::SessionGate& gate, const lua::SandboxOptions& sb)
+      : gated(host, gate, session::prepare_model_file), evaluator(gated, sb) {}
+  session::GatedHost gated;
+  ConsoleEvaluator evaluator;
+  std::string pending;  // lines of an unfinished chunk ("more"), of connection pending_client
+  uint64_t pending_client = 0;
+  std::vector<Evaluated> done;
+
+  // On the worker thread; never throws (ScriptThread's contract).
+  void run(const session::ScriptJob& job) {
+    if (job.client != pending_client) {  // a new connection starts afresh
+      pending.clear();
+      pending_client = job.client;
+    }
+    Evaluated e;
+    e.client = job.client;
+    const std::string chunk = pending.empty() ? job.text : pending + "\n" + job.text;
+    try {
+      e.result = evaluator.eval(chunk);
+    } catch (const std::exception& ex) {
+      e.result = {ConsoleEvaluator::Result::Status::Error, std::string("console: ") + ex.what()};
+    }
+    if (e.result.status == ConsoleEvaluator::Result::Status::Incomplete) {
+      pending = chunk;
+    } else {
+      pending.clear();
+      e.chunk = chunk;
+    }
+    gated.with_gate([&] { done.push_back(std::move(e)); });  // dropped once the session has ended
+  }
+};
+
 ConsoleDriver::ConsoleDriver(ConsoleOptions options) : options_(std::move(options)), host_(host_options(options_)) {
   if (!(options_.motion_min_s >= 0.0 && options_.motion_max_s >= options_.motion_min_s))
     throw Error("console: motion_min_s (" + seconds_text(options_.motion_min_s) + ") must be >= 0 and <= motion_max_s (" +
                 seconds_text(options_.motion_max_s) + ")");
 }
 
-ConsoleDriver::~ConsoleDriver() = default;
+ConsoleDriver::~ConsoleDriver() {
+  // A session cut short by an exception did not end() this driver: its
+  // command thread must not reach the host any more.
+  if (worker_) worker_->gated.close("the session has ended");
+  thread_.reset();
+}
 
 const std::string& ConsoleDriver::socket_path() const {
   static const std::string none;
@@ -57,7 +102,12 @@ void ConsoleDriver::start(session::SessionControl& s) {
   server_ = std::make_unique<ConsoleServer>(path);
   lua::SandboxOptions sb = options_.sandbox;
   sb.seed = s.seed();
-  evaluator_ = std::make_unique<ConsoleEvaluator>(host_, sb);
+  if (options_.own_thread) {
+    worker_ = std::make_shared<Worker>(host_, s.gate(), sb);
+    thread_ = std::make_unique<session::ScriptThread>([w = worker_](const session::ScriptJob& job) { w->run(job); });
+  } else {
+    evaluator_ = std::make_unique<ConsoleEvaluator>(host_, sb);
+  }
   host_.set_request_observer([this](const std::string& what) {
     // A request that moves something: the console-commanded motion (re)starts now.
     motion_active_ = true;
@@ -74,6 +124,7 @@ void ConsoleDriver::on_sample(session::SessionControl& s) {
   events_.clear();
   server_->poll(events_);
   for (const ConsoleServer::Event& e : events_) handle(s, e);
+  collect(s);
   server_->flush();
   watch_motion(s);
   if (session::LiftSession* l = s.lift()) l->console_link(server_->connected(), heartbeat_us_, motion_active_);
@@ -88,6 +139,20 @@ void ConsoleDriver::on_safety(session::SessionControl& s, const safety_state_t&)
 
 void ConsoleDriver::end(session::SessionControl& s, const std::string& outcome) {
   host_.set_session(s);
+  if (thread_) {
+    bool stopped = true;
+    {
+      // The command in progress may be waiting for the gate: let go while it finishes.
+      control::SessionGate::Released waiting(s.gate());
+      stopped = thread_->stop(session::ScriptThread::kStopWaitS);
+    }
+    collect(s);  // its reply is logged with the rest
+    worker_->gated.close("the session has ended");
+    if (!stopped)
+      s.console_event(console_event_t::KIND_ERROR,
+                      "a console command was still inside a library call when the session ended; it is left to "
+                      "finish on its own and can no longer reach the session");
+  }
   if (server_ && server_->connected()) {
     s.console_event(console_event_t::KIND_DISCONNECT, "the session ended (" + outcome + ")");
     server_->close_client("the session ended (" + outcome + ")");
@@ -100,6 +165,7 @@ void ConsoleDriver::handle(session::SessionControl& s, const ConsoleServer::Even
   switch (e.kind) {
     case Kind::Connected:
       heartbeat_us_ = s.now_us();
+      ++client_;
       pending_chunk_.clear();
       s.console_event(console_event_t::KIND_CONNECT, "client connected on " + server_->path());
       server_->send("hello", "bws-console 1 " + s.session_dir());
@@ -138,24 +204,50 @@ void ConsoleDriver::handle(session::SessionControl& s, const ConsoleServer::Even
 }
 
 void ConsoleDriver::evaluate(session::SessionControl& s, const std::string& line) {
+  if (thread_) {
+    session::ScriptJob job;
+    job.kind = session::ScriptJob::Kind::Console;
+    job.posted_us = s.now_us();
+    job.text = line;
+    job.client = client_;
+    if (!thread_->post(job))
+      server_->send("error", "console: busy: " + std::to_string(session::ScriptThread::kDefaultSlots) +
+                                 " commands are waiting; this one was dropped");
+    return;  // the reply follows when the command has run (collect)
+  }
+  Evaluated e;
+  e.client = client_;
   const std::string chunk = pending_chunk_.empty() ? line : pending_chunk_ + "\n" + line;
-  const ConsoleEvaluator::Result r = evaluator_->eval(chunk);
-  if (r.status == ConsoleEvaluator::Result::Status::Incomplete) {
+  e.result = evaluator_->eval(chunk);
+  if (e.result.status == ConsoleEvaluator::Result::Status::Incomplete) {
     pending_chunk_ = chunk;
-    server_->send("more");
+  } else {
+    pending_chunk_.clear();
+    e.chunk = chunk;
+  }
+  report(s, e);
+}
+
+void ConsoleDriver::collect(session::SessionControl& s) {
+  if (!worker_ || worker_->done.empty()) return;
+  std::vector<Evaluated> done;
+  done.swap(worker_->done);  // the session thread holds the gate here
+  for (const Evaluated& e : done) report(s, e);
+}
+
+void ConsoleDriver::report(session::SessionControl& s, const Evaluated& e) {
+  // A reply for a connection that has gone is logged, not sent to the next one.
+  const bool to_client = e.client == client_ && server_ && server_->connected();
+  if (e.result.status == ConsoleEvaluator::Result::Status::Incomplete) {
+    if (to_client) server_->send("more");
     return;
   }
-  pending_chunk_.clear();
-  // Logged after the evaluation so both share the session time of the
-  // command; the COMMAND event comes first in the log.
-  s.console_event(console_event_t::KIND_COMMAND, chunk);
-  if (r.status == ConsoleEvaluator::Result::Status::Error) {
-    s.console_event(console_event_t::KIND_ERROR, r.text);
-    server_->send("error", r.text);
-  } else {
-    s.console_event(console_event_t::KIND_REPLY, r.text);
-    server_->send("ok", r.text);
-  }
+  // Logged once the command has run, so both share the session time at which
+  // its effects were in place; the COMMAND event comes first in the log.
+  s.console_event(console_event_t::KIND_COMMAND, e.chunk);
+  const bool error = e.result.status == ConsoleEvaluator::Result::Status::Error;
+  s.console_event(error ? console_event_t::KIND_ERROR : console_event_t::KIND_REPLY, e.result.text);
+  if (to_client) server_->send(error ? "error" : "ok", e.result.text);
 }
 
 bool ConsoleDriver::request_reached(session::SessionControl& s) const {

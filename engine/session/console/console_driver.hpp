@@ -32,6 +32,10 @@
 #include <string>
 #include <vector>
 
+namespace bws::session {
+class ScriptThread;
+}
+
 namespace bws::console {
 
 struct ConsoleOptions {
@@ -44,6 +48,15 @@ struct ConsoleOptions {
   double motion_max_s = 60.0;   // and at most this long when its request is never reached
   // Told the socket path once it listens (the CLI prints it).
   std::function<void(const std::string& path)> on_listening;
+  // Evaluate commands on a thread of their own (real-time sessions). On the
+  // session thread a command runs between two ticks, and one that runs to its
+  // instruction budget (tens of ms) or reads a model file (~3 ms) delays the
+  // ticks after it; on its own thread it holds up only itself, and reaches
+  // the session through the session gate like a real-time protocol script
+  // (session/protocol/gated_host.hpp), a model swap reading its file first.
+  // Batch sessions keep the session thread: they do not run in wall time,
+  // and a session thread that never sleeps would keep the gate from it.
+  bool own_thread = false;
 };
 
 class ConsoleDriver final : public session::SessionDriver {
@@ -68,8 +81,16 @@ class ConsoleDriver final : public session::SessionDriver {
   int links_lost() const { return links_lost_; }
 
  private:
+  struct Worker;  // the own-thread evaluator (console_driver.cpp)
+  struct Evaluated {
+    uint64_t client = 0;  // the connection the line came from
+    std::string chunk;    // the whole chunk (empty while Incomplete)
+    ConsoleEvaluator::Result result;
+  };
   void handle(session::SessionControl& s, const ConsoleServer::Event& e);
-  void evaluate(session::SessionControl& s, const std::string& chunk);
+  void evaluate(session::SessionControl& s, const std::string& line);
+  void report(session::SessionControl& s, const Evaluated& e);
+  void collect(session::SessionControl& s);
   void watch_motion(session::SessionControl& s);
   void lose_link(session::SessionControl& s, const std::string& why);
   bool request_reached(session::SessionControl& s) const;
@@ -77,9 +98,12 @@ class ConsoleDriver final : public session::SessionDriver {
   ConsoleOptions options_;
   session::SessionHost host_;
   std::unique_ptr<ConsoleServer> server_;
-  std::unique_ptr<ConsoleEvaluator> evaluator_;
+  std::unique_ptr<ConsoleEvaluator> evaluator_;  // on the session thread (own_thread false)
+  std::shared_ptr<Worker> worker_;                // own_thread: shared with its thread
+  std::unique_ptr<session::ScriptThread> thread_; // after worker_: it ends first
+  uint64_t client_ = 0;                           // counts connections
   std::vector<ConsoleServer::Event> events_;
-  std::string pending_chunk_;  // lines of an unfinished chunk ("more")
+  std::string pending_chunk_;  // lines of an unfinished chunk ("more"), session-thread evaluation
   int64_t heartbeat_us_ = -1;
   bool motion_active_ = false;
   bool link_lost_ = false;     // reported for the current motion

@@ -105,6 +105,7 @@ void ScriptSession::run_job(Core& core, const ScriptJob& job) {
       case ScriptJob::Kind::Step: core.runner->step(job.now_s); break;
       case ScriptJob::Kind::Cycle: core.runner->deliver_cycle(job.cycle); break;
       case ScriptJob::Kind::Safety: core.runner->deliver_safety(job.state, job.cause); break;
+      case ScriptJob::Kind::Console: break;  // the console's own thread runs these, never posted here
     }
   } catch (const std::exception& e) {
     thrown = core.path + ": " + e.what();  // the runner keeps script failures itself

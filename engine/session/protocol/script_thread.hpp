@@ -1,7 +1,9 @@
 #pragma once
-// ScriptThread: the protocol script's own thread (DESIGN.md §7). The session
-// thread posts the script's work (load, step, a gait-cycle callback, a
-// safety callback) and the script thread runs it in order. The instruction
+// ScriptThread: the protocol script's own thread (DESIGN.md §7), and in a
+// real-time run the console's (session/console/console_driver.hpp). The
+// session thread posts the script's work (load, step, a gait-cycle callback,
+// a safety callback, a console command) and the script thread runs it in
+// order. The instruction
 // hook cannot interrupt a long C function (a pathological string pattern, a
 // sort of a huge table); on its own thread such a call holds up only the
 // script, and the session sees it as a script that has stopped answering.
@@ -32,12 +34,14 @@
 namespace bws::session {
 
 struct ScriptJob {
-  enum class Kind { Load, Step, Cycle, Safety };
+  enum class Kind { Load, Step, Cycle, Safety, Console };
   Kind kind = Kind::Step;
   int64_t posted_us = 0;  // session time when posted
   double now_s = 0.0;     // Step: the step clock
   lua::CycleEvent cycle;  // Cycle
   std::string state, cause;  // Safety
+  std::string text;          // Console: one line from the client
+  uint64_t client = 0;       // Console: which connection it came from
 };
 
 class ScriptThread {

@@ -84,9 +84,12 @@ struct SessionRun {
 };
 
 // A healthy subject, constant BWS at r = 0.2, walking from 3 s; `duration_s` of session time.
-SessionRun run_session(const test::TempDir& dir, Steer& steer, double duration_s, const std::string& socket = "") {
+// realtime: on the wall clock, with the console on its own thread (as `bws run --realtime`).
+SessionRun run_session(const test::TempDir& dir, Steer& steer, double duration_s, const std::string& socket = "",
+                       bool realtime = false) {
   session::SimulateOptions o;
   o.duration_s = duration_s;
+  o.realtime = realtime;
   o.seed = 3;
   o.out_dir = (dir.path() / "sessions").string();
   session::LiftSessionOptions lift;
@@ -98,6 +101,7 @@ SessionRun run_session(const test::TempDir& dir, Steer& steer, double duration_s
   co.socket_path = socket;
   co.subject.mass_kg = o.walker.body.mass_kg;
   co.subject.height_m = o.walker.body.height_m;
+  co.own_thread = realtime;
   ConsoleDriver console(co);
   CompositeDriver both(console, steer);  // the console polls first, then the client acts
   o.driver = &both;
@@ -106,7 +110,9 @@ SessionRun run_session(const test::TempDir& dir, Steer& steer, double duration_s
     if (inner) inner(s);
     r.final_state = supervisor::safe_state_name(s.lift()->safety_state());
   };
-  SimClock clock;
+  SimClock sim_clock;
+  SteadyClock wall_clock;
+  Clock& clock = realtime ? static_cast<Clock&>(wall_clock) : static_cast<Clock&>(sim_clock);
   r.session_dir = session::run_simulation(o, clock, 1700000000).session_dir;
   capture::LogReader log(r.session_dir + "/events.lcmlog");
   capture::RawEvent ev;
@@ -302,6 +308,46 @@ TEST(ConsoleSession, DisconnectWithoutConsoleMotionDoesNotHold) {
   EXPECT_EQ(first_console_hold(r), nullptr);
   EXPECT_EQ(find_event(r, console_event_t::KIND_LINK_LOST, ""), nullptr);
   ASSERT_NE(find_event(r, console_event_t::KIND_DISCONNECT, "the client closed the connection"), nullptr);
+  EXPECT_EQ(r.final_state, "normal");
+}
+
+// In real time the console evaluates on its own thread: the session ticks on
+// while a command runs (its own reading of the session clock moves), a
+// command that runs to its instruction budget holds up no tick, and replies
+// still come in order, continuation lines included. Checked in session time
+// and in the log; the wall clock only paces the run.
+TEST(ConsoleSession, OnItsOwnThreadACommandRunsWhileTheSessionTicks) {
+  test::TempDir dir("bws-console-thread");
+  Steer steer;
+  steer.actions = {
+      {0.5, [](Steer& c, session::SessionControl& s) { c.connect(default_socket(s)); }},
+      {1.0,
+       [](Steer& c, session::SessionControl&) {
+         c.eval("t0 = bws.clock.now() for i = 1, 3000000 do end return bws.clock.now() - t0");
+         c.eval("y = 41 +");
+         c.eval("1");
+         c.eval("while true do end");
+         c.eval("= y");
+       }},
+      {2.5, [](Steer& c, session::SessionControl&) {
+         c.client->send("quit");
+         c.pinging = false;
+       }},
+  };
+  const SessionRun r = run_session(dir, steer, 3.5, "", true);
+
+  ASSERT_EQ(steer.replies.size(), 6u) << ::testing::PrintToString(steer.replies);
+  ASSERT_EQ(steer.replies[0].rfind("ok ", 0), 0u) << steer.replies[0];
+  // On the session thread this is exactly 0: nothing ticks inside a command.
+  EXPECT_GT(std::stod(steer.replies[0].substr(3)), 0.0) << steer.replies[0];
+  EXPECT_EQ(steer.replies[1], "more");
+  EXPECT_EQ(steer.replies[2], "ok ");
+  EXPECT_EQ(steer.replies[3], "error console:1: instruction budget of 4000000 exceeded");
+  EXPECT_EQ(steer.replies[4], "ok 42");
+  const console_event_t* loop = find_event(r, console_event_t::KIND_COMMAND, "while true do end");
+  ASSERT_NE(loop, nullptr);
+  EXPECT_NE(find_event(r, console_event_t::KIND_COMMAND, "y = 41 +\n1"), nullptr);
+  EXPECT_NE(find_event(r, console_event_t::KIND_ERROR, "instruction budget of 4000000 exceeded"), nullptr);
   EXPECT_EQ(r.final_state, "normal");
 }
 
