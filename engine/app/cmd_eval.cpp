@@ -101,7 +101,7 @@ int cmd_eval(const std::vector<std::string>& argv) {
   if (args.has("linear-baseline"))
     baselines.push_back(
         linear_predictions(linear_baseline_for(args.str("linear-baseline"), prov, args.positional(0), d.pairs), d.pairs));
-  const AccuracyText report = accuracy_report(d.pairs, lstm, baselines, eo, scope);
+  const AccuracyText report = accuracy_report(d.pairs, lstm, baselines, eo, scope, model_label(model));
   std::fputs(report.text.c_str(), stdout);
   if (args.has("json")) {
     std::ofstream f(args.str("json"));

@@ -144,7 +144,8 @@ int cmd_train(const std::vector<std::string>& argv) {
     if (train_pairs.size() > static_cast<size_t>(estimation::LinearBaseline::kFeatures))
       baselines.push_back(linear_predictions(estimation::LinearBaseline::fit(train_pairs), test_pairs));
     const AccuracyText report =
-        accuracy_report(test_pairs, predict_pairs(r.model, test_pairs), baselines, {}, "held-out test subjects");
+        accuracy_report(test_pairs, predict_pairs(r.model, test_pairs), baselines, {}, "held-out test subjects",
+                        model_label(r.model));
     std::fputs(report.text.c_str(), stdout);
     prov["test_metrics"] = report.json;
   }

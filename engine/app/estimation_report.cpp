@@ -44,22 +44,25 @@ BaselinePredictions linear_predictions(const estimation::LinearBaseline& b,
   return {"linear", "linear (ridge) baseline", b.predict(pairs)};
 }
 
+std::string model_label(const estimation::LstmModel& m) { return m.skip.present() ? "LSTM + linear skip" : "LSTM"; }
+
 AccuracyText accuracy_report(const std::vector<estimation::CyclePair>& pairs, const std::vector<Curve>& lstm,
                              const std::vector<BaselinePredictions>& baselines,
-                             const estimation::ErrorOptions& options, const std::string& title) {
+                             const estimation::ErrorOptions& options, const std::string& title,
+                             const std::string& label) {
   AccuracyText r;
   const auto lstm_errors = estimation::pair_errors(pairs, lstm, options);
   const auto lstm_summary = estimation::summarise(lstm_errors);
-  r.text = estimation::format_report(lstm_summary, title + " — LSTM");
+  r.text = estimation::format_report(lstm_summary, title + " — " + label);
   r.json["lstm"] = nlohmann::json::parse(estimation::report_json(lstm_summary));
   for (const BaselinePredictions& b : baselines) {
     const auto errors = estimation::pair_errors(pairs, b.curves, options);
     const auto summary = estimation::summarise(errors);
     r.text += "\n" + estimation::format_report(summary, title + " — " + b.title);
     const auto cmp = estimation::compare_paired(lstm_errors, errors);
-    r.text += "\n" + estimation::format_comparison(cmp, "LSTM", b.key);
+    r.text += "\n" + estimation::format_comparison(cmp, label, b.key);
     r.json[b.key] = nlohmann::json::parse(estimation::report_json(summary));
-    r.json["lstm_vs_" + b.key] = nlohmann::json::parse(estimation::comparison_json(cmp, "LSTM", b.key));
+    r.json["lstm_vs_" + b.key] = nlohmann::json::parse(estimation::comparison_json(cmp, label, b.key));
   }
   return r;
 }

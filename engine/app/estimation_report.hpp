@@ -37,11 +37,16 @@ BaselinePredictions template_predictions(const estimation::TemplateBaseline& t,
                                          const std::vector<estimation::CyclePair>& pairs);
 BaselinePredictions linear_predictions(const estimation::LinearBaseline& b,
                                        const std::vector<estimation::CyclePair>& pairs);
-// The LSTM per speed, subject and profile; then for each baseline its tables
-// and the paired per-cycle comparison LSTM vs it (JSON: KEY, "lstm_vs_KEY").
+// What the reports call a model: "LSTM", or "LSTM + linear skip" for one
+// with a skip path (the shipped model), so a reader knows which was scored.
+std::string model_label(const estimation::LstmModel& m);
+// The model per speed, subject and profile; then for each baseline its tables
+// and the paired per-cycle comparison model vs it. JSON keys stay "lstm" and
+// "lstm_vs_KEY" whatever the label (scripts read them).
 AccuracyText accuracy_report(const std::vector<estimation::CyclePair>& pairs,
                              const std::vector<estimation::Curve>& lstm,
                              const std::vector<BaselinePredictions>& baselines,
-                             const estimation::ErrorOptions& options, const std::string& title);
+                             const estimation::ErrorOptions& options, const std::string& title,
+                             const std::string& label = "LSTM");
 
 }  // namespace bws::app

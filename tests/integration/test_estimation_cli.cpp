@@ -151,7 +151,11 @@ TEST_F(EstimationCli, AdaptWritesARecordedAdaptationAndRefusesBadInput) {
   EXPECT_NE(bytes.find("\"adaptations\""), std::string::npos);
   EXPECT_NE(bytes.find("\"base_model_sha256\""), std::string::npos);
   EXPECT_NE(bytes.find("\"dataset_sha256\""), std::string::npos);
-  EXPECT_EQ(run("eval " + out + " " + d).code, 0);
+  // The reports name a model with a skip path for what it is.
+  const CliResult e = run("eval " + out + " " + d);
+  EXPECT_EQ(e.code, 0) << e.err;
+  EXPECT_NE(e.out.find("held-out test subjects of the training dataset — LSTM + linear skip"), std::string::npos) << e.out;
+  EXPECT_NE(e.out.find("paired per cycle, LSTM + linear skip vs template"), std::string::npos) << e.out;
 
   r = run("adapt " + m + " " + d + " --mode shift --out " + out);
   EXPECT_EQ(r.code, 2);
