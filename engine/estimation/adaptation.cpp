@@ -14,22 +14,23 @@ namespace {
 
 constexpr size_t S = kCyclePoints;
 
-// The model's prediction for every pair, pairs x S (normalised units).
-std::vector<float> predictions(const LstmModel& m, const std::vector<CyclePair>& pairs) {
+// The model's prediction for every pair (normalised units).
+std::vector<Curve> predictions(const LstmModel& m, const std::vector<CyclePair>& pairs) {
   LstmPredictor p(m);
-  std::vector<float> x(S * kInputFeatures), out(pairs.size() * S);
+  std::vector<float> x(S * kInputFeatures);
+  std::vector<Curve> out(pairs.size());
   for (size_t k = 0; k < pairs.size(); ++k) {
     pair_features(pairs[k], k, x.data());
-    p.predict(x.data(), &out[k * S]);
+    p.predict(x.data(), out[k].data());
   }
   return out;
 }
 
-double rmse_mm(const std::vector<CyclePair>& pairs, const std::vector<float>& pred) {
+double rmse_mm(const std::vector<CyclePair>& pairs, const std::vector<Curve>& pred) {
   double se = 0;
   for (size_t k = 0; k < pairs.size(); ++k)
     for (size_t t = 0; t < S; ++t) {
-      const double e = (double(pred[k * S + t]) - pairs[k].com_next[t]) * pairs[k].height_m * 1e3;
+      const double e = (double(pred[k][t]) - pairs[k].com_next[t]) * pairs[k].height_m * 1e3;
       se += e * e;
     }
   return std::sqrt(se / double(pairs.size() * S));
@@ -38,6 +39,17 @@ double rmse_mm(const std::vector<CyclePair>& pairs, const std::vector<float>& pr
 }  // namespace
 
 const char* adapt_mode_name(AdaptMode m) { return m == AdaptMode::Offset ? "offset" : "curve"; }
+
+std::vector<double> mean_residual(const std::vector<CyclePair>& pairs, const std::vector<Curve>& predicted) {
+  if (pairs.size() != predicted.size() || pairs.empty())
+    throw Error("mean_residual: " + std::to_string(pairs.size()) + " pairs and " + std::to_string(predicted.size()) +
+                " predicted curves (need the same number, at least one)");
+  std::vector<double> curve(S, 0.0);
+  for (size_t k = 0; k < pairs.size(); ++k)
+    for (size_t t = 0; t < S; ++t) curve[t] += double(pairs[k].com_next[t]) - predicted[k][t];
+  for (double& c : curve) c /= double(pairs.size());
+  return curve;
+}
 
 Adaptation adapt(const LstmModel& m, const std::vector<CyclePair>& pairs, AdaptMode mode, const std::string& source) {
   if (pairs.empty()) throw Error(source + ": no cycle pairs to adapt on");
@@ -52,14 +64,10 @@ Adaptation adapt(const LstmModel& m, const std::vector<CyclePair>& pairs, AdaptM
     throw Error(source + ": " + e.what());
   }
 
-  const std::vector<float> before = predictions(m, pairs);
-  std::vector<double> curve(S, 0.0);  // mean residual per point
+  const std::vector<Curve> before = predictions(m, pairs);
+  const std::vector<double> curve = mean_residual(pairs, before);
   double height = 0;
-  for (size_t k = 0; k < pairs.size(); ++k) {
-    height += pairs[k].height_m;
-    for (size_t t = 0; t < S; ++t) curve[t] += double(pairs[k].com_next[t]) - before[k * S + t];
-  }
-  for (double& c : curve) c /= double(pairs.size());
+  for (const CyclePair& p : pairs) height += p.height_m;
   height /= double(pairs.size());
   double offset = 0;
   for (double c : curve) offset += c;

@@ -36,6 +36,11 @@ struct Adaptation {
   size_t pairs = 0;
 };
 
+// The mean of com_next - predicted at each of the 100 points over the pairs
+// (body heights): what an adaptation adds, for any predictor's curves (the
+// offset mode adds its mean over the points). Sizes must agree.
+std::vector<double> mean_residual(const std::vector<CyclePair>& pairs, const std::vector<Curve>& predicted);
+
 // Throws bws::Error for no pairs or a pair with a non-finite value (both
 // starting with `source` and naming the pair), or a model whose shape is not
 // that of cycle pairs. source: what the pairs came from (a file name), also

@@ -66,12 +66,13 @@ int main(int argc, char** argv) {
       const std::vector<Curve>& t = predictors[0].second;
       std::vector<Curve> shifted = t;
       for (size_t i = 0; i < real.pairs.size(); ++i) {
-        double r = 0;
-        for (size_t j = 0; j < real.pairs.size(); ++j)
-          if (j != i)
-            for (size_t k = 0; k < kCyclePoints; ++k) r += double(real.pairs[j].com_next[k]) - t[j][k];
-        r /= double((real.pairs.size() - 1) * kCyclePoints);
-        for (float& v : shifted[i]) v = static_cast<float>(v + r);
+        std::vector<CyclePair> others = real.pairs;
+        std::vector<Curve> their_template = t;
+        others.erase(others.begin() + static_cast<long>(i));
+        their_template.erase(their_template.begin() + static_cast<long>(i));
+        double offset = 0;
+        for (double r : mean_residual(others, their_template)) offset += r / kCyclePoints;
+        for (float& v : shifted[i]) v = static_cast<float>(v + offset);
       }
       predictors.emplace_back("template adapted (offset, leave-one-pair-out)", shifted);
     }
