@@ -39,9 +39,7 @@ void save_checkpoint(const TrainState& s, const std::string& path) {
   j["history"] = h;
   std::vector<float> payload;
   for (const auto* v : {&s.model.params, &s.opt_m, &s.opt_v, &s.best_params}) payload.insert(payload.end(), v->begin(), v->end());
-  const LinearSkip& k = s.model.skip;
-  for (const auto* v : {&k.feature_mean, &k.feature_sd, &k.weights, &k.intercept})
-    payload.insert(payload.end(), v->begin(), v->end());
+  append_skip(s.model.skip, payload);  // empty without a skip path
   write_container(path, kCheckpointMagic, j.dump(), payload);
 }
 
@@ -103,8 +101,7 @@ TrainState load_checkpoint(const std::string& path) {
     throw Error("checkpoint " + path + ": bad header: " + e.what());
   }
   const size_t n = param_layout(s.options.arch).total;
-  const size_t F = static_cast<size_t>(kSkipFeatures), S = static_cast<size_t>(s.options.arch.steps);
-  const size_t skip_floats = s.options.linear_skip ? 2 * F + F * S + S : 0;
+  const size_t skip_floats = s.options.linear_skip ? skip_payload_floats(s.options.arch.steps) : 0;
   if (c.payload.size() != 4 * n + skip_floats)
     throw Error("checkpoint " + path + ": payload has " + std::to_string(c.payload.size()) + " floats, expected " +
                 std::to_string(4 * n + skip_floats));
@@ -118,12 +115,7 @@ TrainState load_checkpoint(const std::string& path) {
   s.opt_m = take(n);
   s.opt_v = take(n);
   s.best_params = take(n);
-  if (s.options.linear_skip) {
-    s.model.skip.feature_mean = take(F);
-    s.model.skip.feature_sd = take(F);
-    s.model.skip.weights = take(F * S);
-    s.model.skip.intercept = take(S);
-  }
+  if (s.options.linear_skip) s.model.skip = read_skip(c.payload, at, s.options.arch.steps);
   s.model.validate("checkpoint " + path);
   return s;
 }

@@ -69,7 +69,6 @@ struct LinearSkip {
   std::vector<float> weights;                   // kSkipFeatures x steps, row-major (one row per feature)
   std::vector<float> intercept;                 // steps
   bool present() const { return !weights.empty(); }
-  size_t floats() const { return feature_mean.size() + feature_sd.size() + weights.size() + intercept.size(); }
 };
 
 struct LstmModel {

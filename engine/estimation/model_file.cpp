@@ -97,6 +97,31 @@ Container read_container(const std::string& path, const char* magic, const char*
   return c;
 }
 
+size_t skip_payload_floats(int steps) {
+  const auto F = static_cast<size_t>(kSkipFeatures), S = static_cast<size_t>(steps);
+  return 2 * F + F * S + S;
+}
+
+void append_skip(const LinearSkip& skip, std::vector<float>& payload) {
+  for (const auto* v : {&skip.feature_mean, &skip.feature_sd, &skip.weights, &skip.intercept})
+    payload.insert(payload.end(), v->begin(), v->end());
+}
+
+LinearSkip read_skip(const std::vector<float>& payload, size_t at, int steps) {
+  const auto F = static_cast<size_t>(kSkipFeatures), S = static_cast<size_t>(steps);
+  auto take = [&](size_t k) {
+    std::vector<float> v(payload.begin() + static_cast<long>(at), payload.begin() + static_cast<long>(at + k));
+    at += k;
+    return v;
+  };
+  LinearSkip k;
+  k.feature_mean = take(F);
+  k.feature_sd = take(F);
+  k.weights = take(F * S);
+  k.intercept = take(S);
+  return k;
+}
+
 void save_model(const LstmModel& m, const std::string& path) {
   m.validate("save_model " + path);
   nlohmann::json j;
@@ -116,12 +141,11 @@ void save_model(const LstmModel& m, const std::string& path) {
         {"features", {"leg_ratio", "speed_mps", "speed_mps^2", "hip_flexion_deg at points 0,10,..,90",
                       "knee_flexion_deg at points 0,10,..,90"}},
         {"feature_count", kSkipFeatures},
-        {"floats", m.skip.floats()},
+        {"floats", skip_payload_floats(m.arch.steps)},
         {"payload_order", "after the LSTM parameters: feature_mean, feature_sd, weights (features x steps, "
                           "row-major), intercept (steps)"},
         {"output", "added to out_mean + out_sd * y_n"}};
-    for (const auto* v : {&m.skip.feature_mean, &m.skip.feature_sd, &m.skip.weights, &m.skip.intercept})
-      payload.insert(payload.end(), v->begin(), v->end());
+    append_skip(m.skip, payload);
   }
   write_container(path, kModelMagic, j.dump(1), payload, m.skip.present() ? 2 : 1);
 }
@@ -159,21 +183,11 @@ LstmModel load_model(const std::string& path, int required_inputs) {
     throw Error(name + ": version " + std::to_string(c.version) + " file declares a linear skip path (needs version 2)");
   const size_t n_params = param_layout(m.arch).total;
   if (has_skip) {
-    const size_t F = static_cast<size_t>(kSkipFeatures), S = static_cast<size_t>(m.arch.steps);
-    const size_t need = n_params + 2 * F + F * S + S;
+    const size_t need = n_params + skip_payload_floats(m.arch.steps);
     if (c.payload.size() != need)
       throw Error(name + ": payload has " + std::to_string(c.payload.size()) + " floats, the architecture and its " +
                   "linear skip path need " + std::to_string(need));
-    auto take = [&](size_t& at, size_t k) {
-      std::vector<float> v(c.payload.begin() + static_cast<long>(at), c.payload.begin() + static_cast<long>(at + k));
-      at += k;
-      return v;
-    };
-    size_t at = n_params;
-    m.skip.feature_mean = take(at, F);
-    m.skip.feature_sd = take(at, F);
-    m.skip.weights = take(at, F * S);
-    m.skip.intercept = take(at, S);
+    m.skip = read_skip(c.payload, n_params, m.arch.steps);
     c.payload.resize(n_params);
   }
   m.params = std::move(c.payload);

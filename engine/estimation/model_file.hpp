@@ -38,6 +38,13 @@ void write_container(const std::string& path, const char* magic, const std::stri
                      const std::vector<float>& payload, uint32_t version = kModelFileVersion);
 Container read_container(const std::string& path, const char* magic, const char* what);
 
+// The linear skip path in a payload (models and checkpoints alike):
+// feature_mean, feature_sd, weights, intercept, in that order.
+size_t skip_payload_floats(int steps);  // the block's size for a model of `steps` points
+void append_skip(const LinearSkip& skip, std::vector<float>& payload);
+// Reads the block at payload[at..]; the caller has checked the size.
+LinearSkip read_skip(const std::vector<float>& payload, size_t at, int steps);
+
 // Writes the model; refuses (bws::Error) a model that does not validate.
 void save_model(const LstmModel& m, const std::string& path);
 // Reads and checks a model. required_inputs > 0: refuse a model whose input
