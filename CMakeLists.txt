@@ -22,6 +22,14 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow=local -Wno-deprecated-copy
 if(BWS_WERROR)
   add_compile_options(-Werror)
 endif()
+# Unity builds (-DCMAKE_UNITY_BUILD=ON, what tools/test uses: docs/testing.md)
+# compile each batch of a target's sources as one file, so GCC sees the .cpp
+# files after the first as headers, and warns about a class there that uses a
+# type from that file's anonymous namespace (a gtest TEST_F on a fixture in
+# one): meaningful for real headers only, which the non-unity build checks.
+if(CMAKE_UNITY_BUILD)
+  add_compile_options(-Wno-subobject-linkage)
+endif()
 if(BWS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

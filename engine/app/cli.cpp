@@ -125,6 +125,22 @@ long Args::integer(const std::string& name) const {
   return x;
 }
 
+size_t count_positionals(const std::vector<std::string>& argv, const std::vector<std::string>& value_options) {
+  size_t n = 0;
+  for (size_t i = 0; i < argv.size(); ++i) {
+    const std::string& a = argv[i];
+    if (a.rfind("-", 0) != 0) {
+      ++n;
+      continue;
+    }
+    const std::string name = a.rfind("--", 0) == 0 ? a.substr(2) : std::string();
+    if (!name.empty() && name.find('=') == std::string::npos &&
+        std::find(value_options.begin(), value_options.end(), name) != value_options.end())
+      ++i;  // its value
+  }
+  return n;
+}
+
 void print_table(const std::vector<std::vector<std::string>>& rows) {
   std::vector<size_t> width;
   for (const auto& r : rows)

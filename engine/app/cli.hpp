@@ -54,6 +54,12 @@ class Args {
   bool help_ = false;
 };
 
+// How many arguments are positional, for a command whose positional count
+// varies (SESSION...): Args takes a fixed number of positional names, so they
+// are sized to this. An argument starting with "-" is an option; the one
+// after "--NAME" is its value when NAME is in value_options.
+size_t count_positionals(const std::vector<std::string>& argv, const std::vector<std::string>& value_options = {});
+
 // Prints rows as columns padded to the widest cell (+2 spaces), one line per
 // row; widths count bytes, so a multi-byte sign ("±") must appear in every row
 // of its column to keep them aligned.

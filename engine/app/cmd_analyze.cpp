@@ -26,23 +26,6 @@ using namespace bws::analysis;
 
 const std::vector<std::string> kValueOptions = {"by", "out", "csv"};
 
-// Args takes a fixed number of positionals; SESSION... is variable, so the
-// names are sized to the arguments that are neither options nor their values.
-size_t count_positionals(const std::vector<std::string>& argv) {
-  size_t n = 0;
-  for (size_t i = 0; i < argv.size(); ++i) {
-    const std::string& a = argv[i];
-    if (a.rfind("--", 0) != 0) {
-      ++n;
-      continue;
-    }
-    const std::string name = a.substr(2);
-    if (name.find('=') == std::string::npos &&
-        std::find(kValueOptions.begin(), kValueOptions.end(), name) != kValueOptions.end())
-      ++i;  // its value
-  }
-  return n;
-}
 
 // A session folder, or a folder whose sub-folders are sessions (sorted).
 std::vector<std::string> expand(const std::string& arg) {
@@ -195,7 +178,7 @@ std::string comparison_csv(const Comparison& c) {
 }  // namespace
 
 int cmd_analyze(const std::vector<std::string>& argv) {
-  const size_t n = count_positionals(argv);
+  const size_t n = count_positionals(argv, kValueOptions);
   const Args args("analyze",
                   "Gait analysis of each SESSION per condition (its capture segments): hip and knee range of\n"
                   "motion, stance/swing % per side from the kinematic gait events and the insoles, stance\n"

@@ -56,7 +56,7 @@ lua::SubjectInfo script_subject(const SubjectFile& s) {
   i.height_m = s.height_m;
   i.leg_length_m = s.leg_length_m;
   i.mass_kg = s.mass_kg;
-  i.paretic_side = !s.paretic_side ? "none" : *s.paretic_side == Side::Right ? "right" : "left";
+  i.paretic_side = !s.paretic_side ? "none" : side_word(*s.paretic_side);
   i.lovett = s.paretic_side ? lovett_roman(s.lovett) : "";
   return i;
 }

@@ -23,13 +23,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Args takes a fixed number of positionals; list and verify take a variable
-// number, so their names are sized to what was given. Neither has an option
-// that takes a value, so every argument not starting with "-" is positional.
-size_t count_positionals(const std::vector<std::string>& argv) {
-  return static_cast<size_t>(
-      std::count_if(argv.begin(), argv.end(), [](const std::string& a) { return a.rfind("-", 0) != 0; }));
-}
+// list and verify take a variable number of positionals (count_positionals);
+// neither has an option that takes a value.
 
 int list(const std::vector<std::string>& argv) {
   const bool given = count_positionals(argv) > 0;

@@ -4,9 +4,13 @@
 // batch simulation, replay and tests. Engine code takes a Clock& and never asks
 // the system for the time itself, so the same code runs in all three modes.
 
+#include <cmath>
 #include <cstdint>
 
 namespace bws {
+
+// Seconds to the integer microseconds of message stamps (utime), rounded to nearest.
+inline int64_t seconds_to_us(double t_s) { return static_cast<int64_t>(std::llround(t_s * 1e6)); }
 
 class Clock {
  public:

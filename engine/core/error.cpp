@@ -1,5 +1,6 @@
 #include "core/error.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -8,6 +9,13 @@ namespace bws {
 std::string where(const std::string& file, long line, const std::string& message) {
   if (line > 0) return file + ":" + std::to_string(line) + ": " + message;
   return file + ": " + message;
+}
+
+void require_positive_finite(double value, const std::string& context, const std::string& field) {
+  if (value > 0.0 && std::isfinite(value)) return;
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  throw Error(context + ": " + field + " (" + text + ") must be positive and finite");
 }
 
 void demand_failed(const char* condition, const char* file, int line) {

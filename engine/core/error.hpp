@@ -16,6 +16,10 @@ class Error : public std::runtime_error {
 // "file:line: message", the shape editors and humans both read.
 std::string where(const std::string& file, long line, const std::string& message);
 
+// Throws "<context>: <field> (<value>) must be positive and finite" unless
+// value > 0 and finite (NaN included); the value in %g form.
+void require_positive_finite(double value, const std::string& context, const std::string& field);
+
 [[noreturn]] void demand_failed(const char* condition, const char* file, int line);
 
 }  // namespace bws

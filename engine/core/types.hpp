@@ -19,10 +19,15 @@ enum class Side : uint8_t { Right = 0, Left = 1 };
 inline constexpr std::array<Side, 2> kSides{Side::Right, Side::Left};
 inline constexpr int index(Side s) { return static_cast<int>(s); }
 inline constexpr char side_letter(Side s) { return s == Side::Right ? 'r' : 'l'; }
+// The same as text: "r" / "l" in file columns and keys, "right" / "left" in manifests and messages.
+inline constexpr const char* side_code(Side s) { return s == Side::Right ? "r" : "l"; }
+inline constexpr const char* side_word(Side s) { return s == Side::Right ? "right" : "left"; }
 
 // The five body segments carrying an IMU in the VCHA method (paper §II-A).
 enum class Segment : uint8_t { Pelvis = 0, ThighR = 1, ShankR = 2, ThighL = 3, ShankL = 4 };
 inline constexpr int kNumSegments = 5;
+inline constexpr std::array<Segment, kNumSegments> kSegments{Segment::Pelvis, Segment::ThighR, Segment::ShankR,
+                                                             Segment::ThighL, Segment::ShankL};
 inline constexpr int index(Segment s) { return static_cast<int>(s); }
 inline constexpr Segment thigh(Side s) { return s == Side::Right ? Segment::ThighR : Segment::ThighL; }
 inline constexpr Segment shank(Side s) { return s == Side::Right ? Segment::ShankR : Segment::ShankL; }

@@ -38,8 +38,6 @@ constexpr uint64_t kWalkStream = 0x77u;
 
 json dist_json(const NormalDist& d) { return {{"mean", d.mean}, {"sd", d.sd}, {"lo", d.lo}, {"hi", d.hi}}; }
 
-const char* side_name(Side s) { return s == Side::Right ? "r" : "l"; }
-
 json options_json(const CohortOptions& o) {
   return {{"healthy", o.healthy},
           {"lovett_iii", o.lovett_iii},
@@ -67,8 +65,8 @@ json subject_json(const CohortSubject& s) {
           {"height_m", s.body.height_m},
           {"leg_ratio", s.body.leg_ratio},
           {"mass_kg", s.body.mass_kg},
-          {"paretic_side", s.profile == SubjectProfile::Healthy ? "none" : side_name(s.paretic_side)},
-          {"source_side", side_name(s.source_side)},
+          {"paretic_side", s.profile == SubjectProfile::Healthy ? "none" : side_code(s.paretic_side)},
+          {"source_side", side_code(s.source_side)},
           {"standing_hip_flexion_deg", s.standing_hip_flexion_deg},
           {"standing_knee_flexion_deg", s.standing_knee_flexion_deg}};
 }

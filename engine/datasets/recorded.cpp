@@ -25,8 +25,6 @@ using nlohmann::json;
 // height proportions, 0.245 + 0.246 + 0.039 = 0.530).
 constexpr double kWinterLegRatio = 0.530;
 
-const char* side_name(Side s) { return s == Side::Right ? "r" : "l"; }
-
 double median(std::vector<double> v) {
   BWS_DEMAND(!v.empty());
   const size_t m = v.size() / 2;
@@ -87,7 +85,7 @@ Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::st
                                     const RecordedSubject& subject) {
   subject.validate();
   const CsvTable a = read_csv(angles_csv);
-  const std::string sd = side_name(subject.side);
+  const std::string sd = side_code(subject.side);
   const std::vector<double> t = a.numbers("time_s");
   require_increasing(a, "time_s", t);
   const SideAngles sa = side_angles(a.numbers("hip_flexion_" + sd + "_deg", true),
@@ -178,7 +176,7 @@ Dataset dataset_from_session(const std::string& dir, const SessionOptions& opt) 
                        {"software", {{"version", kVersion}}},
                        {"session", dir},
                        {"session_id", m.value("session_id", "")},
-                       {"side", side_name(side)},
+                       {"side", side_code(side)},
                        {"subject", opt.subject},
                        {"parameters", m["parameters"]}}
                       .dump();
@@ -225,7 +223,7 @@ Dataset dataset_from_gaittoolbox(const std::string& dir, Side side, int32_t subj
       if (pelv.t[i] >= c.t_start_s && pelv.t[i] < c.t_end_s) mx = std::max(mx, hjc[i]);
     peaks.push_back(mx);
   }
-  if (n_side < 2) throw Error(vicon + ": fewer than 2 gait cycles detected on side " + side_name(side));
+  if (n_side < 2) throw Error(vicon + ": fewer than 2 gait cycles detected on side " + side_code(side));
   const double leg = median(peaks);
   const double height = leg / kWinterLegRatio;
 
@@ -257,7 +255,7 @@ Dataset dataset_from_gaittoolbox(const std::string& dir, Side side, int32_t subj
   d.header_json = json{{"generator", "gaittoolbox S02 Vicon (angles from segment orientations, reference PELV_3)"},
                        {"software", {{"version", kVersion}}},
                        {"source", dir},
-                       {"side", side_name(side)},
+                       {"side", side_code(side)},
                        {"subject", subject},
                        {"estimates",
                         {{"leg_length_m", inf.leg_length_m},

@@ -10,13 +10,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-void require_positive(const char* key, double v) {
-  if (!(std::isfinite(v) && v > 0.0)) {
-    std::ostringstream os;
-    os << "design_gains: " << key << " (" << v << ") must be positive and finite";
-    throw Error(os.str());
-  }
-}
+void require_positive(const char* key, double v) { require_positive_finite(v, "design_gains", key); }
 
 // Phase margin of L = K k G e^{-s tau}/s at w [deg]; the gain cancels in the phase.
 double phase_margin_deg(const LiftModel& lift, double w) {

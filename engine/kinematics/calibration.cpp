@@ -17,9 +17,6 @@ std::string fmt(const char* f, double a, double b = 0, double c = 0) {
   return buf;
 }
 
-constexpr std::array<Segment, kNumSegments> kAll{Segment::Pelvis, Segment::ThighR, Segment::ShankR,
-                                                  Segment::ThighL, Segment::ShankL};
-
 Eigen::Quaterniond standing_frame(double heading) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()));
 }
@@ -60,7 +57,7 @@ std::optional<TimeWindow> find_still_window(const std::vector<ImuFrame>& frames,
   size_t start = 0;
   for (size_t i = 0; i < frames.size(); ++i) {
     bool still = true;
-    for (Segment s : kAll) {
+    for (Segment s : kSegments) {
       const int k = index(s);
       if (!frames[i].valid[k]) {
         still = false;
@@ -160,7 +157,7 @@ Calibration calibrate_static(const std::vector<ImuFrame>& frames, const TimeWind
   Calibration cal;
   cal.window = window;
   std::array<Eigen::Quaterniond, kNumSegments> mean{};
-  for (Segment s : kAll) {
+  for (Segment s : kSegments) {
     const int k = index(s);
     std::vector<Eigen::Quaterniond> qs;
     std::vector<double> ts;
@@ -194,7 +191,7 @@ Calibration calibrate_static(const std::vector<ImuFrame>& frames, const TimeWind
   }
   cal.heading_rad = heading_rad ? *heading_rad : heading_from_pelvis(mean[index(Segment::Pelvis)], nominal);
   const Eigen::Quaterniond q_wh = standing_frame(cal.heading_rad);
-  for (Segment s : kAll) {
+  for (Segment s : kSegments) {
     const int k = index(s);
     cal.q_sb[k] = (mean[k].conjugate() * q_wh).normalized();
     const double off = deg(angle_between(cal.q_sb[k], nominal.sensor[k].q_sb));

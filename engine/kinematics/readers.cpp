@@ -100,9 +100,6 @@ void require_cells(const Table& t, const Row& r) {
 
 void finish(ImuRecording& rec) { check_timing(rec); }
 
-constexpr std::array<Segment, kNumSegments> kAll{Segment::Pelvis, Segment::ThighR, Segment::ShankR,
-                                                  Segment::ThighL, Segment::ShankL};
-
 }  // namespace
 
 ImuRecording read_sto(const std::string& path) {
@@ -111,14 +108,14 @@ ImuRecording read_sto(const std::string& path) {
   const std::array<const char*, kNumSegments> names{"pelvis_imu", "femur_r_imu", "tibia_r_imu",
                                                      "femur_l_imu", "tibia_l_imu"};
   std::array<int, kNumSegments> col{};
-  for (Segment s : kAll) col[index(s)] = column(t, names[index(s)]);
+  for (Segment s : kSegments) col[index(s)] = column(t, names[index(s)]);
   ImuRecording rec;
   rec.source = path;
   for (const Row& r : t.rows) {
     require_cells(t, r);
     ImuFrame f;
     f.t_s = number(r.cells[tc], path, r.line, "time");
-    for (Segment s : kAll) {
+    for (Segment s : kSegments) {
       const std::string& cell = r.cells[col[index(s)]];
       const std::vector<std::string> parts = split(cell, ',');
       if (parts.size() != 4)
@@ -144,7 +141,7 @@ ImuRecording read_imu_csv(const std::string& path) {
   const Table t = read_table(path, ',', "#", "");
   const int tc = column(t, "time_s");
   std::array<std::array<int, 4>, kNumSegments> col{};
-  for (Segment s : kAll)
+  for (Segment s : kSegments)
     for (int k = 0; k < 4; ++k) col[index(s)][k] = column(t, std::string(segment_name(s)) + "_" + kComp[k]);
   ImuRecording rec;
   rec.source = path;
@@ -152,7 +149,7 @@ ImuRecording read_imu_csv(const std::string& path) {
     require_cells(t, r);
     ImuFrame f;
     f.t_s = number(r.cells[tc], path, r.line, "time_s");
-    for (Segment s : kAll) {
+    for (Segment s : kSegments) {
       double v[4];
       for (int k = 0; k < 4; ++k) v[k] = number(r.cells[col[index(s)][k]], path, r.line, t.header[col[index(s)][k]]);
       f.q_ws[index(s)] = quat_wxyz(v[0], v[1], v[2], v[3]);
@@ -169,12 +166,12 @@ void write_imu_csv(const std::string& path, const ImuRecording& rec) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) throw Error(where(path, 0, "cannot open for writing"));
   std::fputs("time_s", f);
-  for (Segment s : kAll)
+  for (Segment s : kSegments)
     for (int k = 0; k < 4; ++k) std::fprintf(f, ",%s_%s", segment_name(s), kComp[k]);
   std::fputc('\n', f);
   for (const ImuFrame& fr : rec.frames) {
     std::fprintf(f, "%.17g", fr.t_s);
-    for (Segment s : kAll) {
+    for (Segment s : kSegments) {
       const Eigen::Quaterniond& q = fr.q_ws[index(s)];
       // An invalid sample is written as NaN so that reading it back flags it
       // again instead of turning it into a plausible orientation.
@@ -200,9 +197,9 @@ ImuRecording read_gaittoolbox_files(const std::array<std::string, kNumSegments>&
                                     const std::array<std::string, 4>& qcols, bool packet_time,
                                     const std::string& source) {
   std::array<Table, kNumSegments> tables;
-  for (Segment s : kAll) tables[index(s)] = read_table(files[index(s)], ',', "//", "");
+  for (Segment s : kSegments) tables[index(s)] = read_table(files[index(s)], ',', "//", "");
   const size_t n = tables[0].rows.size();
-  for (Segment s : kAll) {
+  for (Segment s : kSegments) {
     if (tables[index(s)].rows.size() != n)
       throw Error(where(files[index(s)], 0, "has " + std::to_string(tables[index(s)].rows.size()) +
                                                 " rows, " + files[0] + " has " + std::to_string(n)));
@@ -211,7 +208,7 @@ ImuRecording read_gaittoolbox_files(const std::array<std::string, kNumSegments>&
   rec.source = source;
   std::array<std::array<int, 4>, kNumSegments> col{};
   std::array<int, kNumSegments> pc{};
-  for (Segment s : kAll) {
+  for (Segment s : kSegments) {
     for (int k = 0; k < 4; ++k) col[index(s)][k] = column(tables[index(s)], qcols[k]);
     if (packet_time) pc[index(s)] = column(tables[index(s)], "PacketCounter");
   }
@@ -222,7 +219,7 @@ ImuRecording read_gaittoolbox_files(const std::array<std::string, kNumSegments>&
   for (size_t i = 0; i < n; ++i) {
     ImuFrame f;
     long pelvis_rel = 0;
-    for (Segment s : kAll) {
+    for (Segment s : kSegments) {
       const Table& t = tables[index(s)];
       const Row& r = t.rows[i];
       require_cells(t, r);
@@ -260,7 +257,7 @@ ImuRecording read_gaittoolbox_raw(const std::string& dir, GaittoolboxShank shank
   const std::array<const char*, kNumSegments> ids{"00B40B91", "00B40C3C", second ? "00B40C35" : "00B40C47",
                                                    "00B40C45", second ? "00B40BA5" : "00B40C44"};
   std::array<std::string, kNumSegments> files;
-  for (Segment s : kAll) files[index(s)] = dir + "/rawimu/S02-Trial-Walk-1-000_" + ids[index(s)] + ".txt";
+  for (Segment s : kSegments) files[index(s)] = dir + "/rawimu/S02-Trial-Walk-1-000_" + ids[index(s)] + ".txt";
   return read_gaittoolbox_files(files, {"Quat_q0", "Quat_q1", "Quat_q2", "Quat_q3"}, true, dir + "/rawimu");
 }
 
@@ -269,7 +266,7 @@ ImuRecording read_gaittoolbox_clip(const std::string& dir, GaittoolboxShank shan
   const std::array<const char*, kNumSegments> names{"Pelvis", "R_UpLeg", second ? "R_LowLeg2" : "R_LowLeg", "L_UpLeg",
                                                      second ? "L_LowLeg2" : "L_LowLeg"};
   std::array<std::string, kNumSegments> files;
-  for (Segment s : kAll) files[index(s)] = dir + "/imu/S02-Trial-Walk-1-" + names[index(s)] + ".csv";
+  for (Segment s : kSegments) files[index(s)] = dir + "/imu/S02-Trial-Walk-1-" + names[index(s)] + ".csv";
   return read_gaittoolbox_files(files, {"ori_1", "ori_2", "ori_3", "ori_4"}, false, dir + "/imu");
 }
 
@@ -278,7 +275,7 @@ ImuRecording read_gaittoolbox_vicon(const std::string& dir) {
   const Table t = read_table(path, ',', "//", "");
   const std::array<const char*, kNumSegments> names{"qRPV", "qRTH", "qRSK", "qLTH", "qLSK"};
   std::array<std::array<int, 4>, kNumSegments> col{};
-  for (Segment s : kAll)
+  for (Segment s : kSegments)
     for (int k = 0; k < 4; ++k) col[index(s)][k] = column(t, std::string(names[index(s)]) + "_" + std::to_string(k + 1));
   const Eigen::Quaterniond vicon_to_bws(Eigen::AngleAxisd(-kPi / 2, Eigen::Vector3d::UnitZ()));
   ImuRecording rec;
@@ -288,7 +285,7 @@ ImuRecording read_gaittoolbox_vicon(const std::string& dir) {
     require_cells(t, r);
     ImuFrame f;
     f.t_s = static_cast<double>(i++) / 100.0;
-    for (Segment s : kAll) {
+    for (Segment s : kSegments) {
       double v[4];
       for (int k = 0; k < 4; ++k) v[k] = number(r.cells[col[index(s)][k]], path, r.line, names[index(s)]);
       Eigen::Quaterniond q = quat_wxyz(v[0], v[1], v[2], v[3]);

@@ -10,10 +10,7 @@ namespace bws::motion {
 
 namespace {
 
-void require_positive(double v, const char* field) {
-  if (!(std::isfinite(v) && v > 0.0))
-    throw Error(std::string("controller gains: ") + field + " (" + std::to_string(v) + ") must be positive and finite");
-}
+void require_gain(double v, const char* field) { require_positive_finite(v, "controller gains", field); }
 
 double slew(double value, double target, double max_step) {
   return value + std::clamp(target - value, -max_step, max_step);
@@ -43,20 +40,20 @@ const char* lift_mode_name(LiftMode mode) {
 }
 
 void validate(const ControllerGains& g) {
-  require_positive(g.harness_stiffness_npm, "harness_stiffness_npm");
-  require_positive(g.admittance_mass_kg, "admittance_mass_kg");
-  require_positive(g.admittance_damping_nspm, "admittance_damping_nspm");
-  require_positive(g.force_filter_hz, "force_filter_hz");
-  require_positive(g.tracking_gain, "tracking_gain");
-  require_positive(g.back_calculation_gain, "back_calculation_gain");
-  require_positive(g.beta_rate_per_s, "beta_rate_per_s");
-  require_positive(g.ratio_rate_per_s, "ratio_rate_per_s");
-  require_positive(g.hold_accel_mps2, "hold_accel_mps2");
-  require_positive(g.hold_jerk_mps3, "hold_jerk_mps3");
+  require_gain(g.harness_stiffness_npm, "harness_stiffness_npm");
+  require_gain(g.admittance_mass_kg, "admittance_mass_kg");
+  require_gain(g.admittance_damping_nspm, "admittance_damping_nspm");
+  require_gain(g.force_filter_hz, "force_filter_hz");
+  require_gain(g.tracking_gain, "tracking_gain");
+  require_gain(g.back_calculation_gain, "back_calculation_gain");
+  require_gain(g.beta_rate_per_s, "beta_rate_per_s");
+  require_gain(g.ratio_rate_per_s, "ratio_rate_per_s");
+  require_gain(g.hold_accel_mps2, "hold_accel_mps2");
+  require_gain(g.hold_jerk_mps3, "hold_jerk_mps3");
   if (!(std::isfinite(g.slack_guard_n) && g.slack_guard_n >= 0.0))
     throw Error("controller gains: slack_guard_n must be >= 0, got " + std::to_string(g.slack_guard_n));
-  require_positive(g.body_mass_kg, "body_mass_kg");
-  require_positive(g.gravity_mps2, "gravity_mps2");
+  require_gain(g.body_mass_kg, "body_mass_kg");
+  require_gain(g.gravity_mps2, "gravity_mps2");
   if (!(std::isfinite(g.prediction_feedforward) && g.prediction_feedforward >= 0.0 && g.prediction_feedforward <= 1.0))
     throw Error("controller gains: prediction_feedforward (" + std::to_string(g.prediction_feedforward) +
                 ") must be in [0, 1]");
@@ -66,9 +63,9 @@ void validate(const ControllerGains& g) {
 }
 
 ControllerGains admittance_for(double k, double bandwidth_rad_s, double damping_ratio, const ControllerGains& base) {
-  require_positive(k, "harness_stiffness_npm");
-  require_positive(bandwidth_rad_s, "admittance bandwidth_rad_s");
-  require_positive(damping_ratio, "admittance damping_ratio");
+  require_gain(k, "harness_stiffness_npm");
+  require_gain(bandwidth_rad_s, "admittance bandwidth_rad_s");
+  require_gain(damping_ratio, "admittance damping_ratio");
   ControllerGains g = base;
   g.harness_stiffness_npm = k;
   g.admittance_mass_kg = k / (bandwidth_rad_s * bandwidth_rad_s);

@@ -24,10 +24,7 @@ constexpr double kSlack = 1e-12;
 // Below this velocity extent [m/s] a braked state counts as at rest.
 constexpr double kAtRest = 1e-9;
 
-void require_positive(double value, const char* field) {
-  if (!(value > 0.0) || !std::isfinite(value))
-    throw Error(std::string("safety envelope: ") + field + " (" + std::to_string(value) + ") must be positive and finite");
-}
+void require_envelope(double value, const char* field) { require_positive_finite(value, "safety envelope", field); }
 
 // How far the velocity extent of a direction frozen by the force band may
 // reach next tick: no further than now while still braking (the slack covers
@@ -56,13 +53,13 @@ SafetyEnvelope::SafetyEnvelope(const DeviceConfig& config, double period_s, cons
       tracking_(tracking),
       dt_(period_s) {
   validate(config);
-  require_positive(period_s, "period_s");
-  require_positive(tracking.position_gain, "tracking.position_gain");
-  require_positive(tracking.velocity_gain, "tracking.velocity_gain");
-  require_positive(tracking.acceleration_gain, "tracking.acceleration_gain");
-  require_positive(tracking.approach_fraction, "tracking.approach_fraction");
-  require_positive(tracking.position_margin_m, "tracking.position_margin_m");
-  require_positive(tracking.speed_margin_mps, "tracking.speed_margin_mps");
+  require_envelope(period_s, "period_s");
+  require_envelope(tracking.position_gain, "tracking.position_gain");
+  require_envelope(tracking.velocity_gain, "tracking.velocity_gain");
+  require_envelope(tracking.acceleration_gain, "tracking.acceleration_gain");
+  require_envelope(tracking.approach_fraction, "tracking.approach_fraction");
+  require_envelope(tracking.position_margin_m, "tracking.position_margin_m");
+  require_envelope(tracking.speed_margin_mps, "tracking.speed_margin_mps");
   if (2.0 * tracking.position_margin_m >= lift_.position_max_m - lift_.position_min_m)
     throw Error("safety envelope: tracking.position_margin_m leaves no position range");
   if (tracking.speed_margin_mps >= lift_.speed_max_mps)
@@ -86,9 +83,9 @@ void SafetyEnvelope::restrict_limits(const OperatingLimits& limits) {
   require_within(limits.speed_max_mps, d.speed_max_mps, "speed_max_mps", true);
   require_within(limits.treadmill_speed_max_mps, device_belt_.speed_max_mps, "treadmill_speed_max_mps", true);
   require_within(limits.treadmill_accel_max_mps2, device_belt_.accel_max_mps2, "treadmill_accel_max_mps2", true);
-  require_positive(limits.speed_max_mps - tracking_.speed_margin_mps, "speed_max_mps less the speed margin");
-  require_positive(limits.treadmill_speed_max_mps, "treadmill_speed_max_mps");
-  require_positive(limits.treadmill_accel_max_mps2, "treadmill_accel_max_mps2");
+  require_envelope(limits.speed_max_mps - tracking_.speed_margin_mps, "speed_max_mps less the speed margin");
+  require_envelope(limits.treadmill_speed_max_mps, "treadmill_speed_max_mps");
+  require_envelope(limits.treadmill_accel_max_mps2, "treadmill_accel_max_mps2");
   if (!(limits.position_max_m - limits.position_min_m > 4.0 * tracking_.position_margin_m))
     throw Error("safety envelope restriction: position_max_m (" + std::to_string(limits.position_max_m) +
                 ") must be above position_min_m (" + std::to_string(limits.position_min_m) + ") by more than the margins");

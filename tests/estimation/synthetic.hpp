@@ -7,6 +7,9 @@
 #include "estimation/linear_baseline.hpp"
 #include "estimation/model.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
 
 namespace bws::estimation::test {
@@ -63,8 +66,14 @@ inline LstmModel with_skip(LstmModel m, const Dataset& d) {
   return m;
 }
 
+// A file name in the temp directory that no other test (ctest runs them in
+// parallel, each in its own process) uses: the running test's name and the
+// process id are part of it.
 inline std::string temp_path(const std::string& name) {
-  return std::string(::testing::TempDir()) + "bws_est_" + name;
+  const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string test_name = t ? std::string(t->test_suite_name()) + "." + t->name() : "no_test";
+  std::replace(test_name.begin(), test_name.end(), '/', '_');  // parameterised tests: Suite/Name/0
+  return std::string(::testing::TempDir()) + "bws_est_" + test_name + "_" + std::to_string(::getpid()) + "_" + name;
 }
 
 }  // namespace bws::estimation::test

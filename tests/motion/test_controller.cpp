@@ -2,6 +2,7 @@
 // constant BWS regulates r m g, VCHA tracks the trajectory, blend / ratio /
 // mode changes are bumpless, anti-windup at β = 1, hold and quick stop.
 #include "motion/bws_controller.hpp"
+#include "motion_constants.hpp"
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
@@ -62,7 +63,7 @@ class LiftPlant {
 namespace {
 
 using ::testing::HasSubstr;
-constexpr double kDt = 0.001;
+using test::kDt;
 constexpr double kG = 9.81;
 
 // One closed loop: trajectory -> controller -> envelope -> plant.

@@ -1,6 +1,7 @@
 // Safety envelope: tracking inside the limits, each limit acting and being
 // reported, the harness-force band, NaN refusal, the treadmill.
 #include "motion/safety_envelope.hpp"
+#include "motion_constants.hpp"
 
 #include "bws/lift_command_t.hpp"
 #include "core/error.hpp"
@@ -17,8 +18,8 @@ namespace bws::motion {
 namespace {
 
 using ::testing::HasSubstr;
-constexpr double kDt = 0.001;
-constexpr double kPi = 3.14159265358979323846;
+using test::kDt;
+using test::kPi;
 
 SafetyEnvelope make_envelope(double z0 = 1.1) {
   SafetyEnvelope env(DeviceConfig{}, kDt);

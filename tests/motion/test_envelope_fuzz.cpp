@@ -6,6 +6,7 @@
 // integral of its jerk.
 #include "envelope_checker.hpp"
 #include "motion/safety_envelope.hpp"
+#include "motion_constants.hpp"
 
 #include "core/rng.hpp"
 
@@ -18,8 +19,8 @@
 namespace bws::motion {
 namespace {
 
-constexpr double kDt = 0.001;
-constexpr double kPi = 3.14159265358979323846;
+using test::kDt;
+using test::kPi;
 
 struct RequestGenerator {
   explicit RequestGenerator(Rng& r, const LiftLimits& l) : rng(r), lim(l) {}

@@ -8,6 +8,7 @@
 #include "envelope_checker.hpp"
 #include "motion/bws_controller.hpp"
 #include "prediction_fixture.hpp"
+#include "motion_constants.hpp"
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
@@ -22,7 +23,7 @@
 namespace bws::motion {
 namespace {
 
-constexpr double kDt = 0.001;
+using test::kDt;
 
 TEST(PipelineFuzz, MillionTicksOfModeBetaRatioChangesZeroViolations) {
   const DeviceConfig cfg;

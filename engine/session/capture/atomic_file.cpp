@@ -17,7 +17,8 @@ namespace {
   throw Error(what + " " + path + ": " + std::strerror(err));
 }
 
-// Writes all of [data, data+n) to fd, retrying short writes and EINTR.
+}  // namespace
+
 bool write_all(int fd, const char* data, size_t n) {
   while (n > 0) {
     const ssize_t w = ::write(fd, data, n);
@@ -30,7 +31,6 @@ bool write_all(int fd, const char* data, size_t n) {
   }
   return true;
 }
-}  // namespace
 
 void write_file_atomic(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".tmp";

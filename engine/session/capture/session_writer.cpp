@@ -38,19 +38,6 @@ std::string sys_error(const std::string& what, const std::string& path, int err)
   return what + " " + path + ": " + std::strerror(err);
 }
 
-bool write_all(int fd, const char* data, size_t n) {
-  while (n > 0) {
-    const ssize_t w = ::write(fd, data, n);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      return false;
-    }
-    data += w;
-    n -= static_cast<size_t>(w);
-  }
-  return true;
-}
-
 bool reserved_key(const std::string& key) {
   for (const char* k : {"format", "session_id", "kind", "seed", "software", "parameters",
                         "start_utc", "end_utc", "outcome", "files", "channels", "events",

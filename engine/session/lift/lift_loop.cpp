@@ -3,6 +3,7 @@
 #include "bws/harness_force_t.hpp"
 #include "bws/lift_state_t.hpp"
 #include "bws/treadmill_t.hpp"
+#include "core/clock.hpp"
 #include "motion/prediction_check.hpp"
 #include "session/control/publisher.hpp"
 
@@ -14,8 +15,6 @@ namespace {
 
 using motion::LiftMode;
 using supervisor::SafeState;
-
-int64_t to_us(double s) { return static_cast<int64_t>(std::llround(s * 1e6)); }
 
 }  // namespace
 
@@ -53,7 +52,7 @@ LiftLoop::LiftLoop(const LiftLoopConfig& config, devices::LiftDrive& lift, devic
       envelope_(config.device, 1.0 / config.device.control.rate_hz),
       trajectory_(motion::trajectory_config(config.device, config.gains.harness_stiffness_npm)),
       safety_schedule_(config.safety_report_hz),
-      publish_period_us_(to_us(1.0 / config.publish_rate_hz)),
+      publish_period_us_(seconds_to_us(1.0 / config.publish_rate_hz)),
       period_s_(1.0 / config.device.control.rate_hz) {
   if (!(config.publish_rate_hz > 0.0 && config.publish_rate_hz <= config.device.control.rate_hz))
     throw Error("lift loop: publish rate " + std::to_string(config.publish_rate_hz) +

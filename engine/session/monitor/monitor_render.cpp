@@ -12,13 +12,6 @@ namespace {
 
 using nlohmann::json;
 
-std::string num(double x, const char* fmt) {
-  if (!std::isfinite(x)) return "-";
-  char b[64];
-  std::snprintf(b, sizeof b, fmt, x);
-  return b;
-}
-
 // A number from the view, formatted; "-" for null, missing or non-finite.
 std::string f(const json& j, const char* key, const char* fmt = "%.2f") {
   if (!j.is_object() || !j.contains(key) || !j[key].is_number()) return "-";

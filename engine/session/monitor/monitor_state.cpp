@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <iterator>
 #include <limits>
@@ -47,15 +48,6 @@ std::string join(const std::vector<std::string>& v, const char* sep, const char*
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : sep) + x;
   return s;
-}
-
-// printf into a std::string; a non-finite value prints as "-" so that a NaN
-// from a sensor shows as missing instead of as "nan" or garbage widths.
-std::string num(double x, const char* fmt = "%.2f") {
-  if (!std::isfinite(x)) return "-";
-  char b[64];
-  std::snprintf(b, sizeof b, fmt, x);
-  return b;
 }
 
 std::string clock_text(double s) {
@@ -102,6 +94,13 @@ double silent_after_s(const std::string& channel) {
   };
   const auto it = kTimeouts.find(channel);
   return it == kTimeouts.end() ? kInf : it->second;
+}
+
+std::string num(double x, const char* fmt) {
+  if (!std::isfinite(x)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, fmt, x);
+  return b;
 }
 
 std::string safety_state_name(int state) {

@@ -66,6 +66,9 @@ std::string protocol_kind_name(int kind);  // "phase_start", "mark", ...
 std::vector<std::string> imu_status_names(int32_t status);    // {"dropped", "nan", ...}; empty = good
 std::vector<std::string> force_status_names(int32_t status);  // {"over_range", ...}
 std::vector<std::string> limit_names(int32_t limited);        // {"position", "speed", ...}
+// printf of one number into a string; a non-finite value prints as "-" so
+// that a NaN from a sensor shows as missing instead of as "nan" or garbage widths.
+std::string num(double x, const char* fmt = "%.2f");
 
 // The operator's table, drawn from a to_json() object (so the text and the
 // JSON never disagree); monitor_render.cpp.

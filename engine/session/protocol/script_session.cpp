@@ -13,14 +13,6 @@
 namespace bws::session {
 namespace {
 
-std::string number_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
-
-const char* side_word(Side s) { return s == Side::Right ? "right" : "left"; }
-
 SessionHostOptions host_options(const ScriptSessionOptions& o) {
   SessionHostOptions h;
   h.source = "protocol";

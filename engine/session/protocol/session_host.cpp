@@ -18,12 +18,6 @@ constexpr double kGravity = 9.81;
 // adjustment range in `bws simulate --height-offset` (±0.2 m).
 constexpr double kHeightOffsetMaxM = 0.2;
 
-std::string number_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
-
 lua::Granted grant(double requested, double lo, double hi, const std::string& lo_why, const std::string& hi_why) {
   lua::Granted g;
   g.requested = requested;
@@ -35,6 +29,12 @@ lua::Granted grant(double requested, double lo, double hi, const std::string& lo
 }
 
 }  // namespace
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
 
 const std::vector<GainBound>& live_gain_bounds() {
   // Around the defaults (55 rad/s, 0.8, 20 /s, 0.5 /s, 0.2 /s, 1; motion/bws_controller.hpp):

@@ -1,5 +1,6 @@
 #include "session/replay/log_source.hpp"
 
+#include "core/clock.hpp"
 #include "core/error.hpp"
 #include "core/rotation.hpp"
 
@@ -7,8 +8,6 @@
 
 namespace bws::replay {
 namespace {
-
-int64_t to_us(double t_s) { return static_cast<int64_t>(std::llround(t_s * 1e6)); }
 
 constexpr int32_t kUnusable = imu_sample_t::STATUS_DROPPED | imu_sample_t::STATUS_NON_UNIT |
                               imu_sample_t::STATUS_NAN | imu_sample_t::STATUS_STALE;
@@ -28,12 +27,12 @@ LogSampleSource::LogSampleSource(RecordedLog& log, double rate_hz, double stand_
       stand_s_(stand_s),
       standing_pelvis_m_(standing_pelvis_m),
       speed_mps_(speed_mps),
-      half_period_us_(to_us(0.5 / rate_hz)) {
+      half_period_us_(seconds_to_us(0.5 / rate_hz)) {
   if (!(rate_hz > 0.0)) throw Error("replay: sample rate must be positive, got " + std::to_string(rate_hz));
 }
 
 bool LogSampleSource::next(double t_s, session::SourceSample& out) {
-  const int64_t t_us = to_us(t_s);
+  const int64_t t_us = seconds_to_us(t_s);
   const int64_t until = t_us + half_period_us_ - 1;  // [t - T/2, t + T/2)
   log_.fill_until(until);
   auto& q = log_.imu;

@@ -1,5 +1,6 @@
 #include "session/replay/recorded_plant.hpp"
 
+#include "core/clock.hpp"
 #include "core/error.hpp"
 
 #include <cmath>
@@ -7,8 +8,6 @@
 
 namespace bws::replay {
 namespace {
-
-int64_t to_us(double t_s) { return static_cast<int64_t>(std::llround(t_s * 1e6)); }
 
 // Device lifecycle of a recording: configure/activate always succeed (the
 // recorded devices were up), deactivate is the end of the replay.
@@ -135,7 +134,7 @@ RecordedPlant::RecordedPlant(RecordedLog& log)
 RecordedPlant::~RecordedPlant() = default;
 
 void RecordedPlant::advance(double dt_s) {
-  now_us_ += to_us(dt_s);
+  now_us_ += seconds_to_us(dt_s);
   log_.fill_until(now_us_);
 }
 

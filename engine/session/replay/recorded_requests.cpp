@@ -1,13 +1,12 @@
 #include "session/replay/recorded_requests.hpp"
 
+#include "core/clock.hpp"
 #include "core/error.hpp"
 
 #include <cmath>
 
 namespace bws::replay {
 namespace {
-
-int64_t to_us(double t_s) { return static_cast<int64_t>(std::llround(t_s * 1e6)); }
 
 bool starts_with(const std::string& s, const char* prefix, std::string* rest) {
   const std::string p(prefix);
@@ -25,7 +24,7 @@ RecordedRequests::RecordedRequests(RecordedLog& log, const nlohmann::json& recor
     if (!s.is_object() || !s.contains("name") || !s["name"].is_string() || !s.contains("start_s") ||
         !s["start_s"].is_number() || !s.contains("end_s") || !s["end_s"].is_number())
       throw Error("replay: manifest segments: each entry needs name, start_s and end_s, got " + s.dump());
-    segments_.push_back({s["name"].get<std::string>(), to_us(s["start_s"].get<double>()), to_us(s["end_s"].get<double>())});
+    segments_.push_back({s["name"].get<std::string>(), seconds_to_us(s["start_s"].get<double>()), seconds_to_us(s["end_s"].get<double>())});
   }
 }
 

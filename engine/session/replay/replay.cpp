@@ -52,7 +52,7 @@ void body_from_subject(const SubjectFile& s, Recorded& rec) {
   rec.walker.body.mass_kg = s.mass_kg;
   rec.walker.profile = s.paretic_side ? subject::Profile::Hemiplegic : subject::Profile::Healthy;
   if (s.paretic_side) rec.walker.paretic_side = *s.paretic_side;
-  const char* side = !s.paretic_side ? "none" : *s.paretic_side == Side::Right ? "right" : "left";
+  const char* side = !s.paretic_side ? "none" : side_word(*s.paretic_side);
   rec.subject = {{"pseudonym", s.pseudonym}, {"height_m", s.height_m}, {"leg_length_m", s.leg_length_m},
                  {"mass_kg", s.mass_kg}, {"paretic_side", side},
                  {"lovett", s.paretic_side ? lovett_roman(s.lovett) : ""}};

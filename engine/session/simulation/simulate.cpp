@@ -9,6 +9,7 @@
 #include "bws/protocol_event_t.hpp"
 #include "bws/treadmill_t.hpp"
 #include "bws/truth_t.hpp"
+#include "core/clock.hpp"
 #include "core/error.hpp"
 #include "core/rotation.hpp"
 #include "kinematics/angles.hpp"
@@ -49,7 +50,6 @@ std::string fmt_seconds(double s) {
   return buf;
 }
 
-int64_t to_us(double t_s) { return static_cast<int64_t>(std::llround(t_s * 1e6)); }
 
 const char* profile_name(subject::Profile p) { return p == subject::Profile::Healthy ? "healthy" : "hemiplegic"; }
 const char* lovett_name(subject::Lovett l) { return l == subject::Lovett::III ? "III" : "IV"; }
@@ -302,7 +302,7 @@ class SimulationRun final : public SessionControl {
     const subject::WalkerSample& s = *in.walker;
     const subject::ImuSimulator::Output& m = sensors_as_delivered(*in.imu);
     has_truth_ = in.has_truth;
-    const int64_t utime = to_us(s.t_s);
+    const int64_t utime = seconds_to_us(s.t_s);
     update_imu_health(m, utime);
     publish_imu(m, utime);
     if (in.has_truth) publish_truth(s, utime);
@@ -558,7 +558,7 @@ class SimulationRun final : public SessionControl {
     for (int k = 0; k < kNumSegments; ++k) {
       imu_sample_t x{};
       x.utime = utime;
-      x.device_time_us = to_us(m.device_time_s[k]);
+      x.device_time_us = seconds_to_us(m.device_time_s[k]);
       x.receive_time_us = utime;
       x.sequence = static_cast<int32_t>(n_);
       x.sensor_id = static_cast<int8_t>(k);

@@ -1,14 +1,13 @@
 #include "session/supervisor/supervisor.hpp"
 
 #include "bws/harness_force_t.hpp"
+#include "core/clock.hpp"
 
 #include <cmath>
 #include <cstdlib>
 
 namespace bws::supervisor {
 namespace {
-
-int64_t to_us(double s) { return std::llround(s * 1e6); }
 
 // Validated before any member is derived from it (throws bws::Error).
 const DeviceConfig& validated(const DeviceConfig& c) {
@@ -27,9 +26,9 @@ SafeState higher(SafeState a, SafeState b) { return static_cast<int8_t>(a) >= st
 Supervisor::Supervisor(const DeviceConfig& config)
     : config_(config), watched_(static_cast<int64_t>(std::llround(1e6 / validated(config_).control.rate_hz))) {
   const WatchdogConfig& w = config_.watchdogs;
-  limits_ = Limits{to_us(w.imu_stale_s),     to_us(w.heartbeat_timeout_s), to_us(w.prediction_timeout_s),
-                   to_us(w.script_timeout_s), to_us(w.console_timeout_s),   to_us(w.force_stale_s),
-                   to_us(config_.load_cell.stuck_window_s)};
+  limits_ = Limits{seconds_to_us(w.imu_stale_s),     seconds_to_us(w.heartbeat_timeout_s), seconds_to_us(w.prediction_timeout_s),
+                   seconds_to_us(w.script_timeout_s), seconds_to_us(w.console_timeout_s),   seconds_to_us(w.force_stale_s),
+                   seconds_to_us(config_.load_cell.stuck_window_s)};
 }
 
 // Age of a time stamp in watched time (watched_time.hpp: the loop's own

@@ -17,11 +17,11 @@ using devices::DriveState;
 using devices::Lifecycle;
 using ::testing::HasSubstr;
 
-constexpr double kZ0 = 1.45;
+constexpr double kLiftStartM = 1.45;  // the lift's height when each rig starts [m]
 
 struct Rig {
   DeviceConfig config;
-  Plant plant{PlantParameters::reference(), config, kZ0};
+  Plant plant{PlantParameters::reference(), config, kLiftStartM};
   SimLiftDrive lift{plant, config};
   SimTreadmillDrive treadmill{plant, config};
   SimLoadCell load_cell{plant, config};
@@ -48,7 +48,7 @@ TEST(SimLiftDrive, LifecycleAndDriveStates) {
   EXPECT_EQ(fb.statusword & 0x006F, 0x0027);  // CiA 402 operation enabled
   EXPECT_TRUE(fb.fresh);
   EXPECT_TRUE(fb.homed);
-  EXPECT_NEAR(fb.position_m, kZ0, 1e-6);
+  EXPECT_NEAR(fb.position_m, kLiftStartM, 1e-6);
   r.lift.deactivate();
   EXPECT_EQ(r.lift.lifecycle(), Lifecycle::Configured);
   EXPECT_EQ(r.lift.read().state, DriveState::SwitchOnDisabled);
@@ -60,18 +60,18 @@ TEST(SimLiftDrive, TracksSetpointsClampedToTheConfiguredRange) {
   r.lift.configure();
   r.lift.activate();
   for (int i = 0; i < 500; ++i) {
-    r.lift.write({kZ0 + 0.01, 0.0, 0.0});
+    r.lift.write({kLiftStartM + 0.01, 0.0, 0.0});
     r.tick();
   }
-  EXPECT_NEAR(r.lift.read().position_m, kZ0 + 0.01, 1e-4);
+  EXPECT_NEAR(r.lift.read().position_m, kLiftStartM + 0.01, 1e-4);
   // The drive's software limit: a target above position_max_m is held at the limit.
   DeviceConfig low = r.config;
-  low.lift.position_max_m = kZ0 + 0.015;
+  low.lift.position_max_m = kLiftStartM + 0.015;
   SimLiftDrive limited(r.plant, low);
   limited.configure();
   limited.activate();
   for (int i = 0; i < 500; ++i) {
-    limited.write({kZ0 + 0.019, 0.0, 0.0});
+    limited.write({kLiftStartM + 0.019, 0.0, 0.0});
     r.tick();
   }
   EXPECT_NEAR(limited.read().position_m, low.lift.position_max_m, 1e-4);
@@ -85,7 +85,7 @@ TEST(SimLiftDrive, QuickStopDeceleratesAtTheDocumentedRateAndHolds) {
   r.lift.configure();
   r.lift.activate();
   // Ramp up at 0.2 m/s.
-  double u = kZ0;
+  double u = kLiftStartM;
   for (int i = 0; i < 300; ++i) {
     u += 0.2e-3;
     r.lift.write({u, 0.2, 0.0});
