@@ -1,17 +1,18 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Test sources compile at -O1 in every build type, with one precompiled header
+# Test sources compile at -O0 in every build type, with one precompiled header
 # shared by every test binary. Why: test sources are half of a cold build's
-# compile time (CI builds twice) and are glue around the engine, whose
-# libraries keep the build type's flags; -O1 and the PCH took a typical test
-# source from 10.1 to 5.1 s (docs/testing.md "Build time"). A PCH that GCC
+# compile time (CI builds twice; more than half under the sanitizers) and are
+# glue around the engine, whose libraries keep the build type's flags; -O1
+# and the PCH took a typical test source from 10.1 to 5.1 s, -O0 halved a
+# sanitized one again (docs/testing.md "Build time"). A PCH that GCC
 # finds incompatible with a target's flags is not an error: the listed
 # headers are then parsed as usual.
 # The PCH is only used by a compile whose macro-defining flags match its own:
 # every test source gets the same -pthread and -fno-strict-aliasing (both
 # come from some of the engine's libraries: Threads, bws_msgs' LCM decoding).
-set(BWS_TEST_COMPILE_OPTIONS -O1 -pthread -fno-strict-aliasing)
+set(BWS_TEST_COMPILE_OPTIONS -O0 -pthread -fno-strict-aliasing)
 add_library(bws_test_pch OBJECT support/pch_anchor.cpp)
 target_link_libraries(bws_test_pch PRIVATE GTest::gtest)
 target_compile_options(bws_test_pch PRIVATE ${BWS_TEST_COMPILE_OPTIONS})
