@@ -1,5 +1,6 @@
 #include "hardware/simcan/udp_rig.hpp"
 
+#include "core/clock.hpp"
 #include "core/error.hpp"
 #include "hardware/simcan/drive_side.hpp"
 
@@ -120,7 +121,7 @@ void UdpRig::exchange(uint16_t plant_advance_us) {
 
 void UdpRig::on_walker_sample(double t_s, double com_height_m) {
   PelvisSample p;
-  p.t_us = static_cast<uint32_t>(static_cast<uint64_t>(std::llround(t_s * 1e6)));
+  p.t_us = static_cast<uint32_t>(static_cast<uint64_t>(seconds_to_us(t_s)));
   p.height_um = to_um(com_height_m);
   send_outside(encode(p), "PELVIS");
 }
@@ -128,7 +129,7 @@ void UdpRig::on_walker_sample(double t_s, double com_height_m) {
 void UdpRig::advance(double dt_s) {
   if (!(dt_s > 0.0 && dt_s <= 1e-3))
     throw Error("UDP rig: advance(" + std::to_string(dt_s) + " s) needs 0 < dt <= 1 ms");
-  const auto dt_us = static_cast<uint16_t>(std::llround(dt_s * 1e6));
+  const auto dt_us = static_cast<uint16_t>(seconds_to_us(dt_s));
   master_->drain_rig_port();
   exchange(dt_us);
   clock_.advance(static_cast<int64_t>(dt_us) * 1000);

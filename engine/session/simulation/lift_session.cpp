@@ -2,6 +2,7 @@
 
 #include "session/simulation/parked_lift.hpp"
 
+#include "core/clock.hpp"
 #include "core/error.hpp"
 #include "motion/planning/escape_path.hpp"
 #include "motion/planning/plan_message.hpp"
@@ -388,7 +389,7 @@ bool LiftSession::change_request(const std::function<void()>& mutate, const std:
 void LiftSession::on_walker_sample(double t_s, double com_height_m) {
   plant_->on_walker_sample(t_s, com_height_m);  // the simulated world only; the engine never reads it
   // Messages made here carry the sample's time: the session log is in time order.
-  stamp_us_ = std::max(now_us_, static_cast<int64_t>(std::llround(t_s * 1e6)));
+  stamp_us_ = std::max(now_us_, seconds_to_us(t_s));
   if (loop_->ticks() > 0) {
     const devices::ForceReading& f = loop_->force();
     if (f.status == 0) pelvis_.add_tracking(now_s(), loop_->lift_feedback().position_m, f.force_n);
