@@ -12,6 +12,7 @@
 #include "core/device_config.hpp"
 #include "core/error.hpp"
 #include "core/subject_file.hpp"
+#include "core/thread_role.hpp"
 #include "hardware/can/bus_spec.hpp"
 #include "hardware/live/live_rig.hpp"
 #include "hardware/sim/sim_rig.hpp"
@@ -30,6 +31,8 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <pthread.h>
+#include <sched.h>
 
 namespace bws::app {
 namespace {
@@ -75,6 +78,7 @@ struct ProtocolRun {
   std::string console_path;   // "" = SESSION_DIR/console.sock
   // --hw: the live rig on this bus (device_path is then the --hw device config).
   std::optional<can::BusSpec> hw_bus;
+  std::string scheduling;  // a real-time session's control thread, for the manifest
 };
 
 struct ProtocolResult {
@@ -120,6 +124,7 @@ ProtocolResult run_protocol(const ProtocolRun& p) {
   if (!p.device_path.empty())
     o.manifest_extra["device_config_sha256"] = file_sha256_hex(p.device_path);
   if (p.hw_bus) o.manifest_extra["hardware"] = {{"bus", can::to_string(*p.hw_bus)}};
+  if (!p.scheduling.empty()) o.manifest_extra["scheduling"] = p.scheduling;
 
   session::ScriptSessionOptions so;
   so.protocol_path = p.protocol;
@@ -186,6 +191,24 @@ void fill_common(const Args& args, ProtocolRun& p) {
   p.stall_limit_s = args.number_in("script-stall-limit", 0.1, 3600.0);
 }
 
+// --rt-priority (cmd_run's help): the SCHED_FIFO priority to enter, 0 for none.
+int real_time_priority(const Args& args, bool realtime, bool hw) {
+  constexpr int kRigPriority = 80;  // docs/faults.md "Loop" measures this set-up
+  if (!args.has("rt-priority")) {
+    if (!hw) return 0;
+    int policy = SCHED_OTHER;
+    sched_param param{};
+    pthread_getschedparam(pthread_self(), &policy, &param);
+    return policy == SCHED_FIFO || policy == SCHED_RR ? 0 : kRigPriority;  // started real time: as started
+  }
+  const long n = args.integer("rt-priority");
+  if (n < 0 || n > 98) throw UsageError("run: --rt-priority must be 0 (as started) or 1-98, got " + args.str("rt-priority"));
+  if (n > 0 && !realtime)
+    throw UsageError("run: --rt-priority " + args.str("rt-priority") +
+                     " goes with --hw or --realtime: a batch session runs as fast as possible, not on deadlines");
+  return static_cast<int>(n);
+}
+
 void print_phases(const nlohmann::json& report) {
   for (const auto& ph : report["phases"])
     std::printf("  phase %-24s start %8.1f s  %7.1f s  %4d cycles\n", ph["name"].get<std::string>().c_str(),
@@ -212,6 +235,9 @@ int cmd_run(const std::vector<std::string>& argv) {
       {"recalibrate-every", "MIN", "prompt an IMU recalibration (BWS_PROTOCOL) after this many minutes of walking "
                                    "since the last (the paper: 30)", "30"},
       {"realtime", "", "pace the session on the wall clock (default: as fast as possible)", ""},
+      {"rt-priority", "N", "with --hw or --realtime: run the control thread SCHED_FIFO at N (1-98) with memory "
+                           "locked; 0 keeps the scheduling it was started with. Default with --hw: 80, unless "
+                           "started real time (chrt); otherwise 0 (docs/hardware.md)", ""},
       {"console", "PATH", "also take commands from `bws console` on this owner-only socket; a bare --console "
                           "means SESSION_DIR/console.sock (docs/console.md)", ""},
   };
@@ -252,6 +278,7 @@ int cmd_run(const std::vector<std::string>& argv) {
   if (p.console && !p.realtime)
     std::fprintf(stderr, "bws run: warning: --console without --realtime: the session runs faster than the wall "
                          "clock, and the console's heartbeat is watched in session time (docs/console.md)\n");
+  const int rt_priority = real_time_priority(args, p.realtime, p.hw_bus.has_value());
   if (p.clinic) {
     const fs::path root = approval::find_repo_root(p.protocol);
     const approval::ClinicCheck c = approval::check_for_clinic(root, p.protocol, p.model_path, p.device_path);
@@ -263,6 +290,17 @@ int cmd_run(const std::vector<std::string>& argv) {
     p.verifier = [modules](const std::string& name, const std::string&, const std::string& bytes) {
       approval::check_module_bytes(modules, name, bytes);
     };
+  }
+  // Before any of the session's threads start: they inherit it.
+  if (rt_priority > 0) {
+    const RealTimeOutcome rt = enter_real_time(rt_priority);
+    if (!rt.fifo || !rt.memory_locked)
+      std::fprintf(stderr, "bws run: warning: the control thread runs %s; the loop's timing (docs/faults.md "
+                           "\"Loop\") needs SCHED_FIFO with memory locked\n", rt.description.c_str());
+  }
+  if (p.realtime) {
+    p.scheduling = describe_scheduling();
+    std::printf("scheduling: %s\n", p.scheduling.c_str());
   }
   supervisor::install_shutdown_handlers();  // SIGINT/SIGTERM: hold, then end the session cleanly
   const ProtocolResult r = run_protocol(p);

@@ -10,6 +10,7 @@
 #include "core/device_config.hpp"
 #include "core/error.hpp"
 #include "core/subject_file.hpp"
+#include "core/thread_role.hpp"
 #include "hardware/can/bus_spec.hpp"
 #include "hardware/simcan/free_rig.hpp"
 #include "session/supervisor/shutdown.hpp"
@@ -18,7 +19,6 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <pthread.h>
 #include <sched.h>
 #include <string>
@@ -27,16 +27,10 @@
 namespace bws::app {
 namespace {
 
-constexpr int kDeviceLoopPriority = 60;  // below a real-time engine's control thread (docs/faults.md: 80)
-
-// Moves this thread to SCHED_FIFO; says what it got.
-std::string real_time_or_why(int priority) {
-  sched_param p{};
-  p.sched_priority = priority;
-  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
-  if (rc == 0) return "SCHED_FIFO " + std::to_string(priority);
-  return std::string("SCHED_OTHER (SCHED_FIFO refused: ") + std::strerror(rc) + ")";
-}
+// Above a real-time engine's control thread (`bws run --hw`: SCHED_FIFO 80):
+// the simulated devices stand for hardware with processors of its own, which
+// an engine on the same two cores must not be able to delay.
+constexpr int kDeviceLoopPriority = 85;
 
 }  // namespace
 
@@ -82,7 +76,7 @@ int cmd_sim_rig(const std::vector<std::string>& argv) {
   // The devices of a real rig never pause; this loop should not either: a
   // late step is a gap in the load cell's readings, which the engine's 20 ms
   // watchdog takes for a fault. Real-time scheduling where the machine allows it.
-  const std::string scheduling = real_time_or_why(kDeviceLoopPriority);
+  const std::string scheduling = enter_real_time(kDeviceLoopPriority).description;
   std::printf("sim-rig on %s: device %s, subject %s; device loop %s; the walker stands until the belt moves\n",
               bus->name().c_str(), o.device.name.c_str(), subject.pseudonym.c_str(), scheduling.c_str());
   std::fflush(stdout);

@@ -17,7 +17,31 @@
 //     (per thread on Linux).
 // Never fails a session: a refused change leaves the thread as it was.
 
+#include <string>
+
 namespace bws {
+
+// The control thread of a session on the wall clock (`bws run --hw`,
+// bench_loop --fifo): SCHED_FIFO at `priority` for the calling thread, which
+// the threads it starts afterwards inherit (and then lower themselves with
+// yield_to_control), and the process's memory locked so that no page of the
+// loop is paged out. Call it before the session's threads start.
+//   - The lock is taken only where it cannot fail later: with MCL_FUTURE a
+//     process over RLIMIT_MEMLOCK would see its later allocations fail, so
+//     without CAP_IPC_LOCK (root) and an unlimited RLIMIT_MEMLOCK the memory
+//     stays unlocked and the description says why.
+//   - Under AddressSanitizer the lock is MCL_ONFAULT: its terabytes of
+//     reserved shadow memory cannot be faulted in up front.
+// Never throws: a refusal leaves the scheduling as it was and says so.
+struct RealTimeOutcome {
+  bool fifo = false;           // the thread now runs SCHED_FIFO at `priority`
+  bool memory_locked = false;  // mlockall took
+  std::string description;     // "SCHED_FIFO 80, memory locked", or what was refused and why
+};
+RealTimeOutcome enter_real_time(int priority);
+
+// The calling thread's scheduling in words: "SCHED_FIFO 80", "SCHED_OTHER nice 0".
+std::string describe_scheduling();
 
 struct WorkerPriority {
   int levels_below;    // real-time priority levels under the control thread

@@ -10,6 +10,7 @@
 #include <string>
 #include <sys/resource.h>
 #include <sys/syscall.h>
+#include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
 
@@ -58,6 +59,64 @@ TEST(ThreadRole, UnderSchedFifoAWorkerSitsBelowTheControlThread) {
   EXPECT_EQ(cap, "SCHED_FIFO 70");
   EXPECT_EQ(policy, SCHED_FIFO);
   EXPECT_EQ(got.sched_priority, 70);
+}
+
+// In a child process: the scheduling and the memory lock stay with whoever
+// took them, and this test binary goes on as it was.
+template <typename Body>
+int in_child(Body body) {
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) _exit(body());
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+bool fifo_permitted() {
+  return in_child([] {
+           sched_param p{};
+           p.sched_priority = 10;
+           return pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0 ? 0 : 1;
+         }) == 0;
+}
+
+TEST(ThreadRole, DescribesTheSchedulingOfTheCallingThread) {
+  EXPECT_EQ(describe_scheduling(), "SCHED_OTHER nice " + std::to_string(own_nice()));
+}
+
+TEST(ThreadRole, EnteringRealTimeSetsFifoAndLocksMemoryAndThreadsStartedLaterInheritIt) {
+  if (!fifo_permitted()) GTEST_SKIP() << "SCHED_FIFO not permitted here; the real-time entry is not exercised";
+  const int code = in_child([] {
+    const RealTimeOutcome rt = enter_real_time(42);
+    if (!rt.fifo) return 10;
+    // Root, or an unlimited RLIMIT_MEMLOCK: the lock must take.
+    rlimit limit{};
+    getrlimit(RLIMIT_MEMLOCK, &limit);
+    const bool may_lock = geteuid() == 0 || limit.rlim_cur == RLIM_INFINITY;
+    if (may_lock && (!rt.memory_locked || rt.description != "SCHED_FIFO 42, memory locked")) return 11;
+    if (!may_lock && rt.description.find("memory not locked (RLIMIT_MEMLOCK") == std::string::npos) return 12;
+    if (describe_scheduling() != "SCHED_FIFO 42") return 13;
+    std::string worker;
+    std::thread t([&] { worker = describe_scheduling(); });
+    t.join();
+    return worker == "SCHED_FIFO 42" ? 0 : 14;
+  });
+  EXPECT_EQ(code, 0) << "10: not FIFO, 11: memory not locked as root, 12: the reason missing, 13: the thread's "
+                        "policy, 14: a later thread did not inherit it";
+}
+
+TEST(ThreadRole, ARefusedPriorityLeavesTheSchedulingAndSaysWhy) {
+  const int code = in_child([] {
+    const std::string before = describe_scheduling();
+    const RealTimeOutcome rt = enter_real_time(1000);  // no such SCHED_FIFO priority
+    if (rt.fifo || rt.memory_locked) return 10;
+    if (rt.description != before + " (SCHED_FIFO 1000 refused: Invalid argument; grant CAP_SYS_NICE or an rtprio "
+                                     "limit, or start it under chrt)")
+      return 11;
+    return describe_scheduling() == before ? 0 : 12;
+  });
+  EXPECT_EQ(code, 0) << "10: it claims success, 11: the description, 12: the scheduling changed";
 }
 
 }  // namespace

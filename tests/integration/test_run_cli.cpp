@@ -233,6 +233,30 @@ TEST(RunCli, BadSubjectFilesAndOptionsAreRefusedWithTheirReason) {
   EXPECT_THAT(r.err, HasSubstr(grade_two.string() + ": lovett II: the virtual walker models Lovett III and IV"));
 }
 
+TEST(RunCli, ARealTimePriorityIsCheckedBeforeTheSession) {
+  const fs::path dir = fresh_dir("run_rt_priority");
+  const fs::path p = write(dir / "p.lua", "bws.wait.seconds(1)\n");
+  const std::string subject = (fs::path(std::getenv("BWS_SOURCE_DIR")) / "protocols/subjects/sim-hemi-01.json").string();
+  const std::string head = "run " + p.string() + " --sim --subject " + subject + " --out " + dir.string();
+  CliResult r = run(head + " --realtime --rt-priority 99");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("run: --rt-priority must be 0 (as started) or 1-98, got 99"));
+  r = run(head + " --rt-priority 20");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("run: --rt-priority 20 goes with --hw or --realtime"));
+  r = run(head + " --realtime --rt-priority high");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("run: --rt-priority expects an integer, got 'high'"));
+  size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 1u) << "no session folder: every refusal came before the session";
+  // 0 in a batch run is "as started", which a batch run is anyway.
+  r = run(head + " --rt-priority 0");
+  EXPECT_EQ(r.code, 0) << r.err;
+  const nlohmann::json manifest = nlohmann::json::parse(slurp(fs::path(last_line(r.out)) / "manifest.json"));
+  EXPECT_FALSE(manifest.contains("scheduling")) << "a batch run has no deadlines to record the scheduling of";
+}
+
 TEST(RunCli, TheShippedProtocolsVerify) {
   for (const char* f : {"protocols/vcha_study.lua", "protocols/examples/blend_study.lua"}) {
     const CliResult r = run("protocol verify " + (source_dir() / f).string());

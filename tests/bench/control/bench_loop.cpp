@@ -21,6 +21,7 @@
 //     --sim-rig    the devices straight on the plant instead of over CAN
 #include "core/clock.hpp"
 #include "core/error.hpp"
+#include "core/thread_role.hpp"
 #include "hardware/sim/sim_rig.hpp"
 #include "hardware/simcan/can_rig.hpp"
 #include "session/control/lateness.hpp"
@@ -29,7 +30,6 @@
 
 #include <sched.h>
 #include <signal.h>
-#include <sys/mman.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -146,16 +146,11 @@ class CpuLoad {
   std::vector<pid_t> pids_;
 };
 
+// The engine's own way in (core/thread_role.hpp), as `bws run --hw` takes it.
 bool enter_fifo() {
-  sched_param p{};
-  p.sched_priority = kFifoPriority;
-  if (sched_setscheduler(0, SCHED_FIFO, &p) != 0) {
-    std::fprintf(stderr, "bench_loop: SCHED_FIFO refused (%s); running SCHED_OTHER\n", std::strerror(errno));
-    return false;
-  }
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-    std::fprintf(stderr, "bench_loop: mlockall failed (%s); memory not locked\n", std::strerror(errno));
-  return true;
+  const bws::RealTimeOutcome rt = bws::enter_real_time(kFifoPriority);
+  std::fprintf(stderr, "bench_loop: %s\n", rt.description.c_str());
+  return rt.fifo;
 }
 
 void print_row(const char* loop, const char* load, const LoopResult& r) {
