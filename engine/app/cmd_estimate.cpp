@@ -46,8 +46,8 @@ AngleSeries read_angles(const std::string& path, Side side) {
   }
   a.t = table.numbers("time_s");
   datasets::require_increasing(table, "time_s", a.t);
-  a.hip_deg = table.numbers(a.hip_column, true);
-  a.knee_deg = table.numbers(a.knee_column, true);
+  a.hip_deg = table.joint_angles_deg(a.hip_column);
+  a.knee_deg = table.joint_angles_deg(a.knee_column);
   if (a.t.size() < 2) throw Error(path + ": needs at least two samples");
   return a;
 }

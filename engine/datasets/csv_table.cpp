@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 
@@ -56,6 +57,10 @@ double CsvTable::number(size_t row, size_t col, bool allow_empty) const {
   const double v = std::strtod(cell.c_str(), &end);
   if (end == cell.c_str() || *end != '\0' || errno == ERANGE)
     throw Error(where(path, line[row], "column '" + header[col] + "': '" + cell + "' is not a number"));
+  // No quantity these tables carry is infinite; an "inf" is damage, and
+  // downstream it would pass every ordering and range check (inf > t).
+  if (std::isinf(v))
+    throw Error(where(path, line[row], "column '" + header[col] + "': '" + cell + "' is not a finite number"));
   return v;
 }
 
@@ -100,6 +105,18 @@ void require_increasing(const CsvTable& t, const std::string& name, const std::v
     if (!(v[i] > v[i - 1]))
       throw Error(where(t.path, t.line[i], "column '" + name + "' is not increasing (" + std::to_string(v[i - 1]) +
                                                " then " + std::to_string(v[i]) + ")"));
+}
+
+std::vector<double> CsvTable::joint_angles_deg(const std::string& name) const {
+  std::vector<double> deg = numbers(name, true);
+  for (size_t i = 0; i < deg.size(); ++i)
+    if (std::abs(deg[i]) > 180.0) {  // NaN (an unusable sample) passes
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "column '%s': %g is not a joint angle in degrees (outside -180..180)",
+                    name.c_str(), deg[i]);
+      throw Error(where(path, line[i], buf));
+    }
+  return deg;
 }
 
 }  // namespace bws::datasets

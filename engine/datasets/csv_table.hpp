@@ -21,10 +21,15 @@ struct CsvTable {
   size_t column(const std::string& name) const;
   bool has_column(const std::string& name) const;
   // The cell as a number; an empty cell is NaN when allow_empty, else an
-  // error. Throws "path:line: column 'name': 'cell' is not a number".
+  // error. Throws "path:line: column 'name': 'cell' is not a number", and
+  // "... is not a finite number" for an infinity.
   double number(size_t row, size_t col, bool allow_empty = false) const;
   // A whole numeric column.
   std::vector<double> numbers(const std::string& name, bool allow_empty = false) const;
+  // A column of joint angles in degrees, empty cells NaN (unusable samples).
+  // Throws "path:line: column 'name': X is not a joint angle in degrees
+  // (outside -180..180)" for a value no Euler angle can take.
+  std::vector<double> joint_angles_deg(const std::string& name) const;
 };
 
 // Lines starting with comment_prefix (and blank lines) are skipped; the first

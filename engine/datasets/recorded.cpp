@@ -88,8 +88,8 @@ Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::st
   const std::string sd = side_code(subject.side);
   const std::vector<double> t = a.numbers("time_s");
   require_increasing(a, "time_s", t);
-  const SideAngles sa = side_angles(a.numbers("hip_flexion_" + sd + "_deg", true),
-                                    a.numbers("knee_flexion_" + sd + "_deg", true), subject.side);
+  const SideAngles sa = side_angles(a.joint_angles_deg("hip_flexion_" + sd + "_deg"),
+                                    a.joint_angles_deg("knee_flexion_" + sd + "_deg"), subject.side);
   const CsvTable r = read_csv(reference_csv);
   const Series com = reference_series(r, "time_s", 1.0, "com_height_m");
 

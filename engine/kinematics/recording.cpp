@@ -32,6 +32,14 @@ void check_timing(ImuRecording& rec) {
   const size_t n = rec.frames.size();
   if (n == 0) throw Error(where(rec.source, 0, "no data rows (empty or header-only file)"));
   if (n < 2) throw Error(where(rec.source, rec.line[0], "only one data row; need at least two"));
+  // A NaN time passes every ordering test (NaN < t is false) and an infinite
+  // one turns the gap count into an overflow: refuse both where they are.
+  for (size_t i = 0; i < n; ++i)
+    if (!std::isfinite(rec.frames[i].t_s)) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "time %g is not a finite number of seconds", rec.frames[i].t_s);
+      throw Error(where(rec.source, rec.line[i], buf));
+    }
   std::vector<double> dts;
   dts.reserve(n - 1);
   for (size_t i = 1; i < n; ++i) {

@@ -14,6 +14,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 
 namespace bws::datasets {
 namespace {
@@ -184,6 +186,28 @@ TEST(Recorded, KinematicsCsvPlusReference) {
   std::fclose(fb);
   EXPECT_EQ(message([&] { dataset_from_kinematics_csv(a, r, subj); }),
             r + ":4: column 'time_s' is not increasing (0.020000 then 0.010000)");
+  // An infinite time (it would pass the ordering check) and an angle no
+  // Euler angle can be.
+  fb = std::fopen(r.c_str(), "w");
+  std::fputs("time_s,com_height_m\n0,0.9\n0.01,0.9\ninf,0.9\n", fb);
+  std::fclose(fb);
+  EXPECT_EQ(message([&] { dataset_from_kinematics_csv(a, r, subj); }),
+            r + ":4: column 'time_s': 'inf' is not a finite number");
+  {
+    std::ifstream in(a);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string s = text.str();
+    const size_t row2 = s.find('\n', s.find('\n') + 1) + 1;  // the second data row, file line 3
+    const size_t cell = s.find(',', row2) + 1;                 // its hip_flexion_r_deg
+    s.replace(cell, s.find(',', cell) - cell, "3625.5");
+    std::ofstream(a) << s;
+  }
+  fb = std::fopen(r.c_str(), "w");
+  std::fputs("time_s,com_height_m\n0,0.9\n0.01,0.9\n", fb);
+  std::fclose(fb);
+  EXPECT_EQ(message([&] { dataset_from_kinematics_csv(a, r, subj); }),
+            a + ":3: column 'hip_flexion_r_deg': 3625.5 is not a joint angle in degrees (outside -180..180)");
   subj.speed_mps = 4;
   EXPECT_EQ(message([&] { dataset_from_kinematics_csv(a, r, subj); }),
             "recorded subject: speed_mps = 4.000000 is outside 0.100000 .. 3.000000");

@@ -60,6 +60,18 @@ TEST(Readers, StoTimeGoingBackwardsNamesTheLine) {
   expect_error([&] { read_sto(p); }, {p + ":9: time goes backwards"});
 }
 
+TEST(Readers, ATimeThatIsNotFiniteNamesTheLine) {
+  // NaN passes every ordering test and inf overflowed the dropped-sample
+  // count; both were read as data (angles shifted by a calibration window
+  // that ended at inf).
+  const std::string nan_t = write_temp("nan_t.sto", kStoHeader + sto_row(0) + sto_row(0.01) + "nan" +
+                                                        sto_row(0.02).substr(sto_row(0.02).find('\t')));
+  expect_error([&] { read_sto(nan_t); }, {nan_t + ":9: time nan is not a finite number of seconds"});
+  const std::string inf_t = write_temp("inf_t.sto", kStoHeader + sto_row(0) + sto_row(0.01) + "inf" +
+                                                        sto_row(0.02).substr(sto_row(0.02).find('\t')));
+  expect_error([&] { read_sto(inf_t); }, {inf_t + ":9: time inf is not a finite number of seconds"});
+}
+
 TEST(Readers, DroppedAndDuplicatedSamplesAreReported) {
   const std::string p =
       write_temp("gaps.sto", kStoHeader + sto_row(0) + sto_row(0.01) + sto_row(0.02) + sto_row(0.02) + sto_row(0.05) + sto_row(0.06));

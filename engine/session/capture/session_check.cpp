@@ -133,17 +133,32 @@ struct LogCounts {
   int64_t known_events = 0;
 };
 
-LogCounts read_log(LogReader& log, VerifyResult& r) {
+// session_clock: the log is a bws session's, whose events carry their
+// message's utime as timestamp (a bare log may be lcm-logger's: wall time).
+LogCounts read_log(LogReader& log, VerifyResult& r, bool session_clock) {
   LogCounts lc;
   AllMessages msgs;
   RawEvent ev;
+  // A bws session records every message at its own utime (SessionWriter);
+  // a payload clock that differs is damage the framing cannot show, and a
+  // replay would follow it (RecordedLog drops such events).
+  int64_t clock_mismatches = 0;
+  std::string first_mismatch;
   while (log.next(ev)) {
     if (ev.channel_index < 0) continue;
-    log.visit(ev, msgs, [](const auto&) {});
+    log.visit(ev, msgs, [&](const auto& m) {
+      if (session_clock && m.utime != ev.timestamp && clock_mismatches++ == 0)
+        first_mismatch = std::string(ev.channel) + " event " + std::to_string(ev.eventnum) + " at byte offset " +
+                         std::to_string(ev.offset) + ": utime " + std::to_string(m.utime) + " us, log timestamp " +
+                         std::to_string(ev.timestamp) + " us";
+    });
     if (lc.known_events++ == 0) lc.first_utime = ev.timestamp;
     lc.last_utime = ev.timestamp;
   }
   for (const auto& i : log.issues()) r.failures.push_back(i.text);
+  if (clock_mismatches > 0)
+    r.failures.push_back(log.path() + ": " + std::to_string(clock_mismatches) +
+                         " event(s) whose message utime is not their log timestamp (first: " + first_mismatch + ")");
   r.notes = log.notes();
   r.events = log.events();
   r.channels = static_cast<int>(log.unknown().size());
@@ -245,7 +260,7 @@ VerifyResult verify_session(const std::string& path) {
   try {
     if (fs::is_regular_file(p)) {
       LogReader log(path);
-      read_log(log, r);
+      read_log(log, r, false);
       return r;
     }
     if (!fs::is_directory(p)) {
@@ -261,7 +276,7 @@ VerifyResult verify_session(const std::string& path) {
     std::string log_name = "events.lcmlog";
     if (const auto f = m.find("files"); f != m.end() && f->is_object()) log_name = str_or(*f, "log", log_name);
     LogReader log((p / log_name).string());
-    const LogCounts lc = read_log(log, r);
+    const LogCounts lc = read_log(log, r, !m.is_null());
     if (m.is_null()) return r;
     if (str_or(m, "format") != kFormat)
       r.failures.push_back("manifest format is '" + str_or(m, "format") + "', expected " + kFormat);

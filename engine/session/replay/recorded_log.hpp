@@ -12,7 +12,10 @@
 // Errors : the file cannot be opened -> bws::Error naming it. Damage inside
 //          the log becomes issues() (byte offsets), and replay goes on with
 //          the events that survive; messages whose utime goes backwards on
-//          their channel are dropped and counted (a merged or damaged log).
+//          their channel are dropped and counted (a merged or damaged log),
+//          and so are messages whose utime is out of step with their event's
+//          log timestamp (below: a damaged payload clock, which would
+//          otherwise carry the replayed session to that time).
 
 #include "bws/controller_gains_t.hpp"
 #include "bws/foot_contact_t.hpp"
@@ -80,15 +83,30 @@ class RecordedLog {
   double fraction_read() const {
     return reader_.size() ? static_cast<double>(last_offset_) / static_cast<double>(reader_.size()) : 1.0;
   }
-  // Damage found so far (LogReader issues) and messages dropped for going back in time.
+  // Damage found so far (LogReader issues) and messages dropped for going
+  // back in time or for a clock out of step with their log timestamps.
   std::vector<std::string> issues() const;
   int64_t out_of_order() const { return out_of_order_; }
+  int64_t out_of_step() const { return out_of_step_; }
+
+  // A message's utime keeps step with its event's log timestamp: a bws log
+  // records each message at its own utime (offset 0), and lcm-logger stamps
+  // it with the wall time it arrived, which follows the session (a real-time
+  // one, or lcm-logplayer's pace) closely from one event to the next. An
+  // event whose offset (timestamp - utime) moved by more than this from the
+  // last accepted event's is damage; the events around it keep theirs.
+  static constexpr int64_t kMaxClockStepUs = 2'000'000;
+  // This many out-of-step events in a row that agree among themselves mean
+  // the log's clock itself moved (or its first event was the damaged one):
+  // the next event in step with them is accepted and followed.
+  static constexpr int kRebaseAfter = 8;
   // Events of channels replay does not use (kept for the record, not replayed).
   int64_t ignored_events() const { return ignored_; }
 
  private:
   template <class Msg>
-  void queue(std::deque<Msg>& q, const Msg& m, int64_t& last_utime);
+  void queue(std::deque<Msg>& q, const Msg& m, int64_t& last_utime, const capture::RawEvent& ev);
+  bool in_step(const capture::RawEvent& ev, int64_t utime);
 
   capture::LogReader reader_;
   Streams streams_;
@@ -98,6 +116,14 @@ class RecordedLog {
   int64_t last_offset_ = 0;  // the largest utime read so far
   int64_t out_of_order_ = 0;
   int64_t ignored_ = 0;
+  // in_step: the accepted clock offset, and the run of rejected ones.
+  bool anchored_ = false;
+  int64_t anchor_us_ = 0;
+  int64_t rejected_offset_us_ = 0;
+  int rejected_run_ = 0;
+  int64_t out_of_step_ = 0;
+  int64_t rebased_ = 0;
+  std::string first_out_of_step_;
   std::array<int64_t, 10> last_utime_{{-1, -1, -1, -1, -1, -1, -1, -1, -1, -1}};
 };
 

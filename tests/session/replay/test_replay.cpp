@@ -5,6 +5,7 @@
 #include "hardware/sim/sim_rig.hpp"
 #include "session/capture/log_export.hpp"
 #include "session/capture/log_reader.hpp"
+#include "session/capture/session_check.hpp"
 #include "session/replay/replay.hpp"
 #include "session/simulation/simulate.hpp"
 #include "support/schedule_driver.hpp"
@@ -274,6 +275,53 @@ TEST(Replay, ADamagedLogIsReplayedAroundTheDamageOnTheRecordedClock) {
   EXPECT_EQ(res.source.samples, 1200);    // the clock did not slip
   const auto m = nlohmann::json::parse(slurp(fs::path(res.summary.session_dir) / "manifest.json"));
   EXPECT_THAT(m["replay_stats"]["source_issues"][0].get<std::string>(), HasSubstr("corrupt data at byte offset"));
+}
+
+// One BWS_IMU message whose payload utime was damaged (a bit error in the
+// clock, not in the framing: the event still decodes) would carry the replay
+// to that time, the recorded clock then sitting ~31 years ahead.
+TEST(Replay, AMessageWhoseClockIsDamagedIsDroppedAndNamedAndTheReplayEndsWithTheRecording) {
+  TempDir tmp("bws-replay");
+  const std::string recorded = record(tmp.path() / "rec", session::Strategy::ConstantBws);
+  std::string bytes = slurp(fs::path(recorded) / "events.lcmlog");
+  int64_t damaged_offset = -1, damaged_eventnum = -1, damaged_timestamp = -1;
+  {
+    capture::LogReader reader(fs::path(recorded) / "events.lcmlog");
+    capture::RawEvent ev;
+    int imu = 0;
+    while (reader.next(ev))
+      if (ev.channel_index == channel_of<imu_sample_t>::index && ++imu == 2000) {
+        damaged_offset = ev.offset;
+        damaged_eventnum = ev.eventnum;
+        damaged_timestamp = ev.timestamp;
+        // Payload: the 8-byte type fingerprint, then utime (big-endian int64).
+        const size_t utime_at = static_cast<size_t>(ev.offset) + capture::LogReader::kHeaderSize + ev.channel.size() + 8;
+        const uint64_t bogus = 1'000'000'000'000'000ull;
+        for (int b = 0; b < 8; ++b) bytes[utime_at + static_cast<size_t>(b)] = static_cast<char>(bogus >> (56 - 8 * b));
+        break;
+      }
+  }
+  ASSERT_GE(damaged_offset, 0);
+  const fs::path bad = tmp.path() / "bad";
+  fs::create_directories(bad);
+  std::ofstream(bad / "events.lcmlog", std::ios::binary) << bytes;
+  fs::copy_file(fs::path(recorded) / "manifest.json", bad / "manifest.json");
+  const std::string where = "BWS_IMU event " + std::to_string(damaged_eventnum) + " at byte offset " +
+                            std::to_string(damaged_offset) + ": utime 1000000000000000 us, log timestamp " +
+                            std::to_string(damaged_timestamp) + " us";
+
+  // `bws sessions verify` says which event, where.
+  const capture::VerifyResult v = capture::verify_session(bad.string());
+  ASSERT_FALSE(v.ok());
+  EXPECT_THAT(v.failures[0], HasSubstr("1 event(s) whose message utime is not their log timestamp (first: " + where));
+
+  const replay::ReplayResult res = replay::run_replay(request_for(bad.string(), tmp.path() / "out"));
+  ASSERT_EQ(res.issues.size(), 1u);
+  EXPECT_THAT(res.issues[0], HasSubstr("1 messages whose utime was out of step with their log timestamp were dropped "
+                                       "as damaged (first: " + where + ")"));
+  EXPECT_EQ(res.summary.outcome, "completed");
+  EXPECT_NEAR(res.summary.duration_s, 12.0, 0.05) << "the replay ends with the recording";
+  EXPECT_EQ(res.source.samples, 1200);
 }
 
 TEST(Replay, ALogWithoutAManifestNeedsTheSubject) {
