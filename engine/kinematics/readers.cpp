@@ -3,10 +3,14 @@
 #include "core/error.hpp"
 #include "core/rotation.hpp"
 
+#include <algorithm>
 #include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -24,6 +28,7 @@ struct Table {
   std::vector<std::string> header;
   long header_line = 0;
   std::vector<Row> rows;
+  std::vector<std::string> comments;  // the comment lines before the header, prefix removed
 };
 
 std::vector<std::string> split(const std::string& s, char delim) {
@@ -39,10 +44,23 @@ void strip_cr(std::string& s) {
   while (!s.empty() && (s.back() == '\r' || s.back() == ' ')) s.pop_back();
 }
 
+// The header line's separator: a tab, else a semicolon in a line without
+// commas (European exports), else a comma.
+char detect_delimiter(const std::string& header) {
+  if (header.find('\t') != std::string::npos) return '\t';
+  if (header.find(';') != std::string::npos && header.find(',') == std::string::npos) return ';';
+  return ',';
+}
+
 // Reads a delimited table. Lines before the header are skipped while they
 // start with comment_prefix, or (for .sto) up to and including `end_marker`.
+// delim 0: detected from the header line.
 Table read_table(const std::string& path, char delim, const std::string& comment_prefix,
                  const std::string& end_marker) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(path + ": is a folder, not a recording (per-sensor files: bws kinematics --pelvis F --thigh-r F "
+                       "--shank-r F --thigh-l F --shank-l F)");
   std::ifstream in(path);
   if (!in) throw Error(where(path, 0, "cannot open file"));
   Table t;
@@ -59,9 +77,13 @@ Table read_table(const std::string& path, char delim, const std::string& comment
       if (s == end_marker) in_header = false;
       continue;
     }
-    if (!comment_prefix.empty() && s.compare(0, comment_prefix.size(), comment_prefix) == 0) continue;
+    if (!comment_prefix.empty() && s.compare(0, comment_prefix.size(), comment_prefix) == 0) {
+      if (t.header.empty()) t.comments.push_back(s.substr(comment_prefix.size()));
+      continue;
+    }
     if (s.empty()) continue;
     if (t.header.empty()) {
+      if (delim == 0) delim = detect_delimiter(s);
       t.header = split(s, delim);
       t.header_line = line;
       continue;
@@ -192,65 +214,223 @@ ImuRecording read_imu_file(const std::string& path) {
 
 namespace {
 
-// One gaittoolbox quaternion file per segment, columns named prefix1..prefix4.
-ImuRecording read_gaittoolbox_files(const std::array<std::string, kNumSegments>& files,
-                                    const std::array<std::string, 4>& qcols, bool packet_time,
-                                    const std::string& source) {
-  std::array<Table, kNumSegments> tables;
-  for (Segment s : kSegments) tables[index(s)] = read_table(files[index(s)], ',', "//", "");
-  const size_t n = tables[0].rows.size();
-  for (Segment s : kSegments) {
-    if (tables[index(s)].rows.size() != n)
-      throw Error(where(files[index(s)], 0, "has " + std::to_string(tables[index(s)].rows.size()) +
-                                                " rows, " + files[0] + " has " + std::to_string(n)));
-  }
-  ImuRecording rec;
-  rec.source = source;
-  std::array<std::array<int, 4>, kNumSegments> col{};
-  std::array<int, kNumSegments> pc{};
-  for (Segment s : kSegments) {
-    for (int k = 0; k < 4; ++k) col[index(s)][k] = column(tables[index(s)], qcols[k]);
-    if (packet_time) pc[index(s)] = column(tables[index(s)], "PacketCounter");
-  }
-  // Xsens packet counters are 16 bit and wrap; each sensor's counter, taken
-  // relative to its first row, must advance in step with the pelvis sensor's.
-  std::array<long, kNumSegments> first{};
-  long wraps = 0, prev = 0;
-  for (size_t i = 0; i < n; ++i) {
-    ImuFrame f;
-    long pelvis_rel = 0;
-    for (Segment s : kSegments) {
-      const Table& t = tables[index(s)];
-      const Row& r = t.rows[i];
-      require_cells(t, r);
-      if (packet_time) {
-        const long c = std::lround(number(r.cells[pc[index(s)]], t.path, r.line, "PacketCounter"));
-        if (i == 0) first[index(s)] = c;
-        const long rel = ((c - first[index(s)]) % 65536 + 65536) % 65536;
-        if (s == Segment::Pelvis) {
-          if (rel < prev) wraps += 65536;
-          prev = rel;
-          pelvis_rel = rel;
-          f.t_s = static_cast<double>(rel + wraps) / 100.0;
-        } else if (rel != pelvis_rel) {
-          throw Error(where(t.path, r.line, "PacketCounter out of step with the pelvis sensor's row"));
-        }
-      } else if (s == Segment::Pelvis) {
-        f.t_s = static_cast<double>(i) / 100.0;
-      }
-      double v[4];
-      for (int k = 0; k < 4; ++k) v[k] = number(r.cells[col[index(s)][k]], t.path, r.line, qcols[k]);
-      f.q_ws[index(s)] = quat_wxyz(v[0], v[1], v[2], v[3]);
-      f.valid[index(s)] = accept_quaternion(f.q_ws[index(s)], t.path, r.line, s, rec.warnings);
+// One per-sensor file as read_sensor_files takes it.
+struct SensorTable {
+  Table table;
+  std::array<int, 4> q{};  // w, x, y, z columns
+  int time_col = -1;       // time_s
+  int counter_col = -1;    // PacketCounter
+  double rate_hz = 0;      // from the file's comments; 0 = none given
+};
+
+// The quaternion columns of an export, scalar first.
+constexpr std::array<std::array<const char*, 4>, 4> kQuaternionColumns{{
+    {"Quat_q0", "Quat_q1", "Quat_q2", "Quat_q3"},  // Xsens MT Manager
+    {"Quat_W", "Quat_X", "Quat_Y", "Quat_Z"},      // Xsens DOT
+    {"ori_1", "ori_2", "ori_3", "ori_4"},          // gaittoolbox
+    {"qw", "qx", "qy", "qz"},
+}};
+
+int find_column(const Table& t, const char* name) {
+  for (size_t i = 0; i < t.header.size(); ++i)
+    if (t.header[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+// "Update Rate: 100.0Hz" (Xsens) or "fs=100" (gaittoolbox) in a comment line.
+double rate_from_comments(const std::vector<std::string>& comments) {
+  for (const std::string& c : comments)
+    for (const char* key : {"Update Rate:", "fs="}) {
+      const size_t at = c.find(key);
+      if (at == std::string::npos) continue;
+      const char* b = c.c_str() + at + std::strlen(key);
+      char* e = nullptr;
+      const double v = std::strtod(b, &e);
+      if (e != b && std::isfinite(v) && v > 0) return v;
     }
-    rec.frames.push_back(f);
-    rec.line.push_back(tables[0].rows[i].line);
+  return 0;
+}
+
+SensorTable read_sensor_table(const std::string& path, Segment segment) {
+  SensorTable st;
+  st.table = read_table(path, 0, "//", "");
+  const Table& t = st.table;
+  bool found = false;
+  for (const auto& names : kQuaternionColumns) {
+    std::array<int, 4> c{};
+    for (int k = 0; k < 4; ++k) c[k] = find_column(t, names[k]);
+    if (c[0] >= 0 && c[1] >= 0 && c[2] >= 0 && c[3] >= 0) {
+      st.q = c;
+      found = true;
+      break;
+    }
   }
-  finish(rec);
-  return rec;
+  if (!found)
+    throw Error(where(path, t.header_line, std::string("sensor ") + segment_name(segment) +
+                                               ": no quaternion columns (Quat_q0..Quat_q3, Quat_W..Quat_Z, "
+                                               "ori_1..ori_4 or qw,qx,qy,qz)"));
+  if (t.rows.empty()) throw Error(where(path, t.header_line, "no data rows"));
+  st.time_col = find_column(t, "time_s");
+  st.counter_col = find_column(t, "PacketCounter");
+  st.rate_hz = rate_from_comments(t.comments);
+  return st;
+}
+
+// A 16-bit Xsens packet counter, unwrapped: each row's counter relative to
+// the file's first, plus 65536 per wrap. A counter that repeats or goes back
+// by less than half the range is a duplicated or late packet (-1).
+struct Counters {
+  long first_raw = 0;     // the first row's counter as written
+  std::vector<long> rel;  // per row: packets since the first, or -1
+};
+Counters unwrap_counters(const SensorTable& st, std::vector<std::string>& warnings) {
+  const Table& t = st.table;
+  Counters out;
+  out.rel.assign(t.rows.size(), -1);
+  long previous_raw = -1, wraps = 0, last = -1;
+  for (size_t i = 0; i < t.rows.size(); ++i) {
+    const Row& r = t.rows[i];
+    require_cells(t, r);
+    const double c = number(r.cells[st.counter_col], t.path, r.line, "PacketCounter");
+    if (!(c >= 0 && c < 65536 && c == std::floor(c)))
+      throw Error(where(t.path, r.line, "PacketCounter: '" + r.cells[st.counter_col] + "' is not a 16-bit counter"));
+    const long raw = static_cast<long>(c);
+    if (previous_raw < 0) out.first_raw = raw;
+    else if (raw < previous_raw && previous_raw - raw > 32768) wraps += 65536;
+    previous_raw = raw;
+    const long rel = raw - out.first_raw + wraps;
+    if (rel <= last) {
+      warnings.push_back(where(t.path, r.line, "PacketCounter " + r.cells[st.counter_col] +
+                                                   " repeats or goes back; row skipped"));
+      continue;
+    }
+    out.rel[i] = last = rel;
+  }
+  return out;
 }
 
 }  // namespace
+
+ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& files, double rate_hz) {
+  std::array<SensorTable, kNumSegments> st;
+  for (Segment s : kSegments) st[index(s)] = read_sensor_table(files[index(s)], s);
+  const SensorTable& pelvis = st[index(Segment::Pelvis)];
+  // One way of telling time for all five files.
+  const bool by_time = pelvis.time_col >= 0, by_counter = !by_time && pelvis.counter_col >= 0;
+  for (Segment s : kSegments) {
+    const SensorTable& o = st[index(s)];
+    if ((o.time_col >= 0) != by_time || (!by_time && (o.counter_col >= 0) != by_counter))
+      throw Error(files[index(s)] + ": tells time differently from " + files[0] +
+                  " (time_s, PacketCounter or neither): give files of one kind");
+  }
+  if (!by_time && rate_hz <= 0) {
+    auto hz = [](double v) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%g Hz", v);
+      return std::string(b);
+    };
+    for (Segment s : kSegments)
+      if (st[index(s)].rate_hz <= 0)
+        throw Error(files[index(s)] + ": sampling rate not given (an Xsens 'Update Rate:' or 'fs=' comment line); "
+                                      "give --rate HZ");
+    rate_hz = pelvis.rate_hz;
+    for (Segment s : kSegments)
+      if (st[index(s)].rate_hz != rate_hz)
+        throw Error(files[index(s)] + ": sampling rate " + hz(st[index(s)].rate_hz) + ", " + files[0] + " says " +
+                    hz(rate_hz) + "; give --rate HZ");
+  }
+  ImuRecording rec;
+  rec.source = files[0];
+  // Where each output frame's sample of each sensor is: a row index, or -1.
+  std::vector<std::array<long, kNumSegments>> rows;
+  if (by_counter) {
+    // Sensors of one Xsens recording share the counter; files may start at
+    // different packets. Each file's first counter relative to the pelvis
+    // file's (mod 2^16) places it; frames run over the packets all five cover.
+    std::array<Counters, kNumSegments> counters;
+    for (Segment s : kSegments) counters[index(s)] = unwrap_counters(st[index(s)], rec.warnings);
+    const long pelvis_first = counters[index(Segment::Pelvis)].first_raw;
+    std::array<long, kNumSegments> shift{};
+    long from = LONG_MIN, to = LONG_MAX;
+    for (Segment s : kSegments) {
+      const Counters& c = counters[index(s)];
+      shift[index(s)] = ((c.first_raw - pelvis_first) % 65536 + 65536 + 32768) % 65536 - 32768;
+      const long last = *std::max_element(c.rel.begin(), c.rel.end());
+      from = std::max(from, shift[index(s)]);
+      to = std::min(to, shift[index(s)] + last);
+    }
+    if (to < from) throw Error(files[0] + ": the five files share no packet (PacketCounter ranges do not overlap)");
+    rows.assign(static_cast<size_t>(to - from + 1), {-1, -1, -1, -1, -1});
+    for (Segment s : kSegments) {
+      const std::vector<long>& rel = counters[index(s)].rel;
+      for (size_t i = 0; i < rel.size(); ++i) {
+        const long at = rel[i] + shift[index(s)] - from;
+        if (rel[i] >= 0 && at >= 0 && at < static_cast<long>(rows.size())) rows[static_cast<size_t>(at)][index(s)] = static_cast<long>(i);
+      }
+    }
+    for (size_t i = 0; i < rows.size(); ++i) {
+      ImuFrame f;
+      f.t_s = static_cast<double>(i) / rate_hz;
+      rec.frames.push_back(f);
+    }
+  } else {
+    // Row for row: the files must have as many rows (and, with time_s, the same times).
+    const size_t n = pelvis.table.rows.size();
+    for (Segment s : kSegments)
+      if (st[index(s)].table.rows.size() != n)
+        throw Error(where(files[index(s)], 0, "has " + std::to_string(st[index(s)].table.rows.size()) + " rows, " +
+                                                  files[0] + " has " + std::to_string(n)));
+    rows.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      ImuFrame f;
+      for (Segment s : kSegments) rows[i][index(s)] = static_cast<long>(i);
+      if (by_time) {
+        const Row& r = pelvis.table.rows[i];
+        require_cells(pelvis.table, r);
+        f.t_s = number(r.cells[pelvis.time_col], pelvis.table.path, r.line, "time_s");
+        for (Segment s : kSegments) {
+          const Table& t = st[index(s)].table;
+          require_cells(t, t.rows[i]);
+          const double ts = number(t.rows[i].cells[st[index(s)].time_col], t.path, t.rows[i].line, "time_s");
+          if (!(std::abs(ts - f.t_s) <= 1e-6))
+            throw Error(where(t.path, t.rows[i].line, "time_s " + t.rows[i].cells[st[index(s)].time_col] +
+                                                          " is not the pelvis file's " + r.cells[pelvis.time_col] +
+                                                          " of the same row"));
+        }
+      } else {
+        f.t_s = static_cast<double>(i) / rate_hz;
+      }
+      rec.frames.push_back(f);
+    }
+  }
+  long missing = 0;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    ImuFrame& f = rec.frames[i];
+    long line = 0;
+    for (Segment s : kSegments) {
+      const long at = rows[i][index(s)];
+      if (at < 0) {
+        f.valid[index(s)] = false;
+        ++missing;
+        continue;
+      }
+      const Table& t = st[index(s)].table;
+      const Row& r = t.rows[static_cast<size_t>(at)];
+      require_cells(t, r);
+      if (s == Segment::Pelvis || line == 0) line = r.line;
+      double v[4];
+      for (int k = 0; k < 4; ++k) v[k] = number(r.cells[st[index(s)].q[k]], t.path, r.line, t.header[st[index(s)].q[k]]);
+      f.q_ws[index(s)] = quat_wxyz(v[0], v[1], v[2], v[3]);
+      f.valid[index(s)] = accept_quaternion(f.q_ws[index(s)], t.path, r.line, s, rec.warnings);
+    }
+    rec.line.push_back(line);
+  }
+  if (missing > 0)
+    rec.warnings.push_back(files[0] + " and the other sensors' files: " + std::to_string(missing) +
+                           " sensor sample(s) missing from their file (PacketCounter gaps); flagged");
+  finish(rec);
+  return rec;
+}
 
 ImuRecording read_gaittoolbox_raw(const std::string& dir, GaittoolboxShank shank) {
   const bool second = shank == GaittoolboxShank::LowLeg2;
@@ -258,7 +438,7 @@ ImuRecording read_gaittoolbox_raw(const std::string& dir, GaittoolboxShank shank
                                                    "00B40C45", second ? "00B40BA5" : "00B40C44"};
   std::array<std::string, kNumSegments> files;
   for (Segment s : kSegments) files[index(s)] = dir + "/rawimu/S02-Trial-Walk-1-000_" + ids[index(s)] + ".txt";
-  return read_gaittoolbox_files(files, {"Quat_q0", "Quat_q1", "Quat_q2", "Quat_q3"}, true, dir + "/rawimu");
+  return read_sensor_files(files, 100.0);
 }
 
 ImuRecording read_gaittoolbox_clip(const std::string& dir, GaittoolboxShank shank) {
@@ -267,7 +447,7 @@ ImuRecording read_gaittoolbox_clip(const std::string& dir, GaittoolboxShank shan
                                                      second ? "L_LowLeg2" : "L_LowLeg"};
   std::array<std::string, kNumSegments> files;
   for (Segment s : kSegments) files[index(s)] = dir + "/imu/S02-Trial-Walk-1-" + names[index(s)] + ".csv";
-  return read_gaittoolbox_files(files, {"ori_1", "ori_2", "ori_3", "ori_4"}, false, dir + "/imu");
+  return read_sensor_files(files, 100.0);
 }
 
 ImuRecording read_gaittoolbox_vicon(const std::string& dir) {

@@ -23,6 +23,7 @@
 #include "kinematics/marker_events.hpp"
 #include "kinematics/recording.hpp"
 
+#include <array>
 #include <string>
 
 namespace bws::kinematics {
@@ -33,7 +34,25 @@ void write_imu_csv(const std::string& path, const ImuRecording& rec);
 // Dispatches on the extension: .sto -> read_sto, otherwise read_imu_csv.
 ImuRecording read_imu_file(const std::string& path);
 
-// gaittoolbox S02. dir is the gaittoolbox-S02 folder.
+// One file per sensor, as Xsens MT Manager and Xsens DOT export them and the
+// gaittoolbox keeps them: `//` comment lines, then a header row and rows
+// separated by commas, tabs or semicolons (detected from the header). The
+// quaternion (sensor to world, scalar first) is the first complete set of
+// Quat_q0..Quat_q3, Quat_W..Quat_Z, ori_1..ori_4 or qw,qx,qy,qz. Time, the
+// same way in all five files:
+//   - a time_s column [s]: the files go row for row, at the same times;
+//   - a PacketCounter column (16-bit, wraps): the sensors of one recording
+//     share it, so samples are matched by packet, files may start at
+//     different packets, frames cover the packets all five files span, and a
+//     packet missing from one file flags that sensor's sample;
+//   - neither: row for row, t = row / rate.
+// The rate (not needed with time_s): rate_hz, or 0 to take it from an
+// "Update Rate: 100.0Hz" (Xsens) or "fs=100" (gaittoolbox) comment line,
+// which all five files must then agree on. Errors name the file and line.
+ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& files, double rate_hz = 0);
+
+// gaittoolbox S02. dir is the gaittoolbox-S02 folder (read_sensor_files of
+// the five files named below, 100 Hz).
 inline constexpr long kGaittoolboxClipFirstRawRow = 1119;  // clip row 0 = raw data row 1119
 inline constexpr long kGaittoolboxClipRows = 955;
 // S02 wears two shank sensors per side: LowLeg (raw ids R 00B40C47, L 00B40C44)

@@ -2,6 +2,8 @@
 // --help on every subcommand, and byte-identical sessions for one seed.
 #include "cli_runner.hpp"
 
+#include <gmock/gmock.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -75,4 +77,69 @@ TEST(Cli, SimulateWritesASessionAndIsByteIdenticalForOneSeed) {
   fs::remove_all(a);
   fs::remove_all(b);
   fs::remove_all(c);
+}
+
+// A recording given as one file per sensor, as Xsens software exports it,
+// gives the same joint angles and cycles as the same recording in one file.
+TEST(Cli, KinematicsOfPerSensorFilesMatchesTheSameRecordingInOneFile) {
+  const fs::path dir = fresh_dir("per_sensor");
+  const fs::path imu = dir / "imu.csv";
+  ASSERT_EQ(run("simulate --duration 12 --seed 3 --imu-csv " + imu.string() + " --out " + (dir / "s").string()).code, 0);
+  const auto table = rows(imu);  // header skipped; time_s, then w,x,y,z per segment: pelvis, thigh_r, ..., shank_l
+  ASSERT_EQ(table.size(), 1200u);
+  const char* names[] = {"pelvis", "thigh_r", "shank_r", "thigh_l", "shank_l"};
+  const char* options[] = {"--pelvis", "--thigh-r", "--shank-r", "--thigh-l", "--shank-l"};
+  std::string by_time, by_packet;
+  for (int k = 0; k < 5; ++k) {
+    // With time: a DOT-like CSV. With packets: an MT Manager export whose
+    // counter wraps mid-walk (the file's rows start at packet 65000).
+    std::ofstream t(dir / (std::string(names[k]) + ".csv")), p(dir / (std::string(names[k]) + ".txt"));
+    t << "time_s,Quat_W,Quat_X,Quat_Y,Quat_Z\n";
+    p << "// Update Rate: 100.0Hz\nPacketCounter\tSampleTimeFine\tQuat_q0\tQuat_q1\tQuat_q2\tQuat_q3\n";
+    for (size_t i = 0; i < table.size(); ++i) {
+      const auto& row = table[i];
+      t << row[0];
+      p << (65000 + i) % 65536 << '\t';  // then an empty SampleTimeFine
+      for (int c = 0; c < 4; ++c) {
+        t << ',' << row[1 + 4 * k + c];
+        p << '\t' << row[1 + 4 * k + c];
+      }
+      t << '\n';
+      p << '\n';
+    }
+    by_time += std::string(" ") + options[k] + " " + (dir / (std::string(names[k]) + ".csv")).string();
+    by_packet += std::string(" ") + options[k] + " " + (dir / (std::string(names[k]) + ".txt")).string();
+  }
+  const CliResult one = run("kinematics " + imu.string() + " --out " + (dir / "one.csv").string());
+  const CliResult split = run("kinematics" + by_time + " --out " + (dir / "split.csv").string());
+  const CliResult xsens = run("kinematics" + by_packet + " --out " + (dir / "xsens.csv").string());
+  ASSERT_EQ(one.code, 0) << one.err;
+  ASSERT_EQ(split.code, 0) << split.err;
+  ASSERT_EQ(xsens.code, 0) << xsens.err;
+  EXPECT_EQ(slurp(dir / "split.csv"), slurp(dir / "one.csv")) << "same times, same quaternions: the same bytes";
+  // By packet the times are packet / 100 Hz, so the angles are compared.
+  const auto a = rows(dir / "one.csv"), b = rows(dir / "xsens.csv");
+  ASSERT_EQ(a.size(), 1200u);
+  ASSERT_EQ(b.size(), 1200u);
+  for (size_t i = 0; i < a.size(); i += 37) {
+    EXPECT_NEAR(std::stod(b[i][0]), std::stod(a[i][0]), 1e-9);
+    for (size_t c = 1; c < 7; ++c) {  // flexion angles and cycle numbers
+      if (a[i][c].empty()) {
+        EXPECT_TRUE(b[i][c].empty()) << "row " << i << " column " << c;
+        continue;
+      }
+      EXPECT_NEAR(std::stod(b[i][c]), std::stod(a[i][c]), 1e-6) << "row " << i << " column " << c;
+    }
+  }
+  // Bad combinations are usage errors.
+  CliResult r = run("kinematics --pelvis " + (dir / "pelvis.txt").string() + " --out " + (dir / "x.csv").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("kinematics: missing FILE, or --thigh-r (per-sensor files: all five"));
+  r = run("kinematics " + imu.string() + by_time + " --out " + (dir / "x.csv").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("give FILE or the five per-sensor files (--pelvis ...), not both"));
+  r = run("kinematics " + dir.string() + " --out " + (dir / "x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr(dir.string() + ": is a folder, not a recording"));
+  fs::remove_all(dir);
 }

@@ -185,3 +185,102 @@ TEST(Readers, GaittoolboxRawMissingSensorFile) {
 
 }  // namespace
 }  // namespace bws::kinematics
+
+namespace bws::kinematics {
+namespace {
+
+// An Xsens MT Manager export of one sensor: counters as given (16-bit),
+// every quaternion the identity.
+std::string xsens_file(const std::string& name, const std::vector<long>& counters, const char* rate_line) {
+  std::string text = "// Start Time: Unknown\n";
+  if (rate_line) text += std::string("// ") + rate_line + "\n";
+  text += "PacketCounter\tSampleTimeFine\tQuat_q0\tQuat_q1\tQuat_q2\tQuat_q3\n";
+  for (long c : counters) text += std::to_string(c) + "\t\t1\t0\t0\t0\n";
+  return test::write_temp(name, text);
+}
+
+std::vector<long> packets(long first, int n, long skip = -1) {
+  std::vector<long> out;
+  for (int i = 0; i < n; ++i) {
+    const long c = (first + i) % 65536;
+    if (c != skip) out.push_back(c);
+  }
+  return out;
+}
+
+TEST(SensorFiles, XsensExportsAreMatchedByPacketAcrossTheCounterWrap) {
+  // pelvis 65530 .. 3 (wraps), the right thigh joins two packets later, the
+  // right shank lost packet 1, the left shank stops at packet 2.
+  const std::array<std::string, kNumSegments> files{
+      xsens_file("p.txt", packets(65530, 10), "Update Rate: 100.0Hz"),
+      xsens_file("tr.txt", packets(65532, 8), "Update Rate: 100.0Hz"),
+      xsens_file("sr.txt", packets(65530, 10, 1), "Update Rate: 100.0Hz"),
+      xsens_file("tl.txt", packets(65530, 10), "Update Rate: 100.0Hz"),
+      xsens_file("sl.txt", packets(65530, 9), "Update Rate: 100.0Hz")};
+  const ImuRecording r = read_sensor_files(files);
+  ASSERT_EQ(r.frames.size(), 7u) << "packets 65532 .. 2, the ones all five cover";
+  EXPECT_DOUBLE_EQ(r.frames[6].t_s, 0.06);
+  EXPECT_EQ(r.line[0], 6) << "the pelvis file's line of packet 65532";
+  for (size_t i = 0; i < r.frames.size(); ++i)
+    EXPECT_EQ(r.frames[i].valid[index(Segment::ShankR)], i != 5) << "packet 1 is frame 5";
+  EXPECT_TRUE(any_contains(r.warnings, "1 sensor sample(s) missing from their file (PacketCounter gaps); flagged"));
+}
+
+TEST(SensorFiles, TheRateComesFromTheFilesOrIsAskedFor) {
+  std::array<std::string, kNumSegments> files;
+  for (int k = 0; k < kNumSegments; ++k) files[k] = xsens_file("n" + std::to_string(k) + ".txt", packets(7, 5), nullptr);
+  expect_error([&] { read_sensor_files(files); },
+               {files[0] + ": sampling rate not given (an Xsens 'Update Rate:' or 'fs=' comment line); give --rate HZ"});
+  const ImuRecording r = read_sensor_files(files, 60.0);
+  ASSERT_EQ(r.frames.size(), 5u);
+  EXPECT_DOUBLE_EQ(r.frames[3].t_s, 3.0 / 60.0);
+  for (int k = 0; k < kNumSegments; ++k)
+    files[k] = xsens_file("h" + std::to_string(k) + ".txt", packets(7, 5), "Update Rate: 100.0Hz");
+  files[2] = xsens_file("r2.txt", packets(7, 5), "fs=50");
+  expect_error([&] { read_sensor_files(files); },
+               {files[2] + ": sampling rate 50 Hz, " + files[0] + " says 100 Hz; give --rate HZ"});
+  EXPECT_EQ(read_sensor_files(files, 50.0).frames.size(), 5u) << "a given rate overrides the files'";
+}
+
+TEST(SensorFiles, DotExportsWithTimeGoRowForRowAndMustAgree) {
+  auto dot = [](const std::string& name, const std::vector<std::string>& times) {
+    std::string text = "time_s,Quat_W,Quat_X,Quat_Y,Quat_Z\n";
+    for (const auto& t : times) text += t + ",0.7071067811865476,0.7071067811865476,0,0\n";
+    return test::write_temp(name, text);
+  };
+  std::array<std::string, kNumSegments> files;
+  for (int k = 0; k < kNumSegments; ++k) files[k] = dot("d" + std::to_string(k) + ".csv", {"0", "0.02", "0.04"});
+  const ImuRecording r = read_sensor_files(files);
+  ASSERT_EQ(r.frames.size(), 3u);
+  EXPECT_DOUBLE_EQ(r.frames[2].t_s, 0.04);
+  EXPECT_NEAR(r.frames[1].q_ws[index(Segment::ThighL)].w(), 0.7071067811865476, 1e-15);
+  files[3] = dot("late.csv", {"0", "0.03", "0.04"});
+  expect_error([&] { read_sensor_files(files); }, {files[3] + ":3: time_s 0.03 is not the pelvis file's 0.02 of the same row"});
+  files[3] = dot("short.csv", {"0", "0.02"});
+  expect_error([&] { read_sensor_files(files); }, {files[3] + ": has 2 rows, " + files[0] + " has 3"});
+  files[3] = xsens_file("mixed.txt", packets(0, 3), "Update Rate: 100.0Hz");
+  expect_error([&] { read_sensor_files(files); }, {files[3] + ": tells time differently from " + files[0]});
+}
+
+TEST(SensorFiles, BadCountersAndMissingColumnsNameFileAndLine) {
+  std::array<std::string, kNumSegments> files;
+  for (int k = 0; k < kNumSegments; ++k)
+    files[k] = xsens_file("c" + std::to_string(k) + ".txt", packets(100, 5), "Update Rate: 100.0Hz");
+  files[1] = xsens_file("dup.txt", {100, 101, 101, 102, 103, 104}, "Update Rate: 100.0Hz");
+  const ImuRecording r = read_sensor_files(files);
+  EXPECT_EQ(r.frames.size(), 5u);
+  EXPECT_TRUE(any_contains(r.warnings, files[1] + ":6: PacketCounter 101 repeats or goes back; row skipped"));
+  files[1] = xsens_file("big.txt", {100, 70000}, "Update Rate: 100.0Hz");
+  expect_error([&] { read_sensor_files(files); }, {files[1] + ":5: PacketCounter: '70000' is not a 16-bit counter"});
+  files[1] = test::write_temp("noq.txt", "PacketCounter,Acc_X\n1,0\n");
+  expect_error([&] { read_sensor_files(files); },
+               {files[1] + ":1: sensor thigh_r: no quaternion columns (Quat_q0..Quat_q3, Quat_W..Quat_Z, ori_1..ori_4 "
+                           "or qw,qx,qy,qz)"});
+  files[1] = test::write_temp("empty_rows.txt", "// Update Rate: 100.0Hz\nPacketCounter,Quat_q0,Quat_q1,Quat_q2,Quat_q3\n");
+  expect_error([&] { read_sensor_files(files); }, {files[1] + ":2: no data rows"});
+  expect_error([&] { read_sensor_files({::testing::TempDir(), files[1], files[2], files[3], files[4]}); },
+               {": is a folder, not a recording"});
+}
+
+}  // namespace
+}  // namespace bws::kinematics
