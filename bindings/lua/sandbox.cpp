@@ -1,4 +1,5 @@
 #include "lua/sandbox.hpp"
+#include "core/input_file.hpp"
 
 #include <cctype>
 #include <cmath>
@@ -431,6 +432,7 @@ void LuaSandbox::load_chunk(lua_State* L, const char* bytes, std::size_t size, c
 }
 
 std::string LuaSandbox::read_file(const std::string& path) {
+  require_regular_file(path, path + ": script file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open script file");
   std::ostringstream ss;

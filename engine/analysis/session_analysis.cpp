@@ -2,6 +2,7 @@
 // segments); the log gives the data. Definitions of every metric:
 // docs/analysis.md.
 #include "analysis/session_analysis.hpp"
+#include "core/input_file.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -72,6 +73,7 @@ class Manifest {
 Manifest load_manifest(const fs::path& dir) {
   const fs::path file = dir / "manifest.json";
   if (!fs::is_directory(dir)) throw Error(dir.string() + ": no such session folder");
+  require_regular_file(file.string(), file.string());
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error(file.string() + ": cannot open the session manifest (not a session folder?)");
   std::stringstream ss;

@@ -5,6 +5,7 @@
 // Writes one self-contained HTML file (default SESSION/report.html, or the
 // JSON file's name with .html next to it) and prints its path.
 #include "app/cli.hpp"
+#include "core/input_file.hpp"
 #include "app/commands.hpp"
 #include "core/error.hpp"
 
@@ -71,6 +72,7 @@ int cmd_report(const std::vector<std::string>& argv) {
     const analysis::SessionAnalysis a = analysis::analyze_session(input.string());
     html = report::render_session(a, report::read_session_context(a));
   } else {
+    require_regular_file(input.string(), input.string());
     std::ifstream in(input);
     if (!in) throw Error(input.string() + ": cannot open");
     nlohmann::json j;

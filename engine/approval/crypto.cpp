@@ -1,4 +1,5 @@
 #include "approval/crypto.hpp"
+#include "core/input_file.hpp"
 
 #include "core/error.hpp"
 
@@ -40,6 +41,7 @@ void write_file(const std::filesystem::path& path, const std::string& text, mode
 }  // namespace
 
 std::string read_bytes(const std::filesystem::path& path, const std::string& what) {
+  require_regular_file(path.string(), path.string() + ": " + what);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path.string() + ": cannot read " + what);
   std::ostringstream text;

@@ -4,6 +4,7 @@
 // refused, and only JSON numbers count as numbers. A limit that silently fell
 // back to a default because of a typo would be a limit nobody chose.
 #include "core/device_config.hpp"
+#include "core/input_file.hpp"
 
 #include "core/error.hpp"
 #include "core/strict_json.hpp"
@@ -110,6 +111,7 @@ std::string json_text(const json& v) { return strict_json::value_text(v); }
 // ---- parsing ------------------------------------------------------------------
 
 json parse_file(const std::string& path) {
+  require_regular_file(path, path + ": device config");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open device config");
   std::ostringstream text;

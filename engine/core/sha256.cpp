@@ -1,4 +1,5 @@
 #include "core/sha256.hpp"
+#include "core/input_file.hpp"
 
 #include "core/error.hpp"
 
@@ -59,6 +60,7 @@ std::string sha256_hex(std::string_view bytes) {
 }
 
 std::string file_sha256_hex(const std::string& path) {
+  require_regular_file(path, "file " + path);
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw Error("file " + path + ": cannot open (" + std::strerror(errno) + ")");
   const Context c = new_context();

@@ -1,6 +1,7 @@
 // Subject file loader. Strict for the same reason as the device config: a
 // typo that silently fell back to a default would be a subject nobody measured.
 #include "core/subject_file.hpp"
+#include "core/input_file.hpp"
 
 #include "core/error.hpp"
 #include "core/strict_json.hpp"
@@ -120,6 +121,7 @@ SubjectFile parse_subject_file(const std::string& text, const std::string& file)
 }
 
 SubjectFile load_subject_file(const std::string& path) {
+  require_regular_file(path, path + ": subject file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open subject file");
   std::ostringstream text;

@@ -1,4 +1,5 @@
 #include "datasets/csv_table.hpp"
+#include "core/input_file.hpp"
 
 #include "core/error.hpp"
 
@@ -72,6 +73,7 @@ std::vector<double> CsvTable::numbers(const std::string& name, bool allow_empty)
 }
 
 CsvTable read_csv(const std::string& path, const std::string& comment_prefix) {
+  require_regular_file(path, path);
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open (missing or unreadable)");
   CsvTable t;

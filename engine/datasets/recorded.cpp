@@ -1,4 +1,5 @@
 #include "datasets/recorded.hpp"
+#include "core/input_file.hpp"
 
 #include "core/error.hpp"
 #include "core/rotation.hpp"
@@ -121,6 +122,7 @@ Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::st
 
 Dataset dataset_from_session(const std::string& dir, const SessionOptions& opt) {
   const std::string manifest_path = dir + "/manifest.json";
+  require_regular_file(manifest_path, manifest_path);
   std::ifstream in(manifest_path);
   if (!in) throw Error(manifest_path + ": cannot open session manifest (missing or unreadable)");
   json m;

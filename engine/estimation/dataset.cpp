@@ -1,4 +1,5 @@
 #include "estimation/dataset.hpp"
+#include "core/input_file.hpp"
 
 #include "core/error.hpp"
 #include "core/sha256.hpp"
@@ -51,6 +52,7 @@ float get_f32(const unsigned char* p) {
 }
 
 std::vector<unsigned char> read_bytes(const std::string& path) {
+  require_regular_file(path, path + ": dataset file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open dataset file (missing or unreadable)");
   return std::vector<unsigned char>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());

@@ -1,4 +1,5 @@
 #include "estimation/model_file.hpp"
+#include "core/input_file.hpp"
 
 #include "core/error.hpp"
 #include "core/sha256.hpp"
@@ -31,6 +32,7 @@ U get(const std::string& s, size_t at) {
 }
 
 std::string read_bytes(const std::string& path, const char* what) {
+  require_regular_file(path, std::string(what) + " " + path);
   std::ifstream f(path, std::ios::binary);
   if (!f) throw Error(std::string(what) + " " + path + ": cannot open (" + std::strerror(errno) + ")");
   return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());

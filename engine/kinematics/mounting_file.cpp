@@ -1,4 +1,5 @@
 #include "kinematics/mounting_file.hpp"
+#include "core/input_file.hpp"
 
 #include "core/error.hpp"
 
@@ -37,6 +38,7 @@ MountingConfig parse_mounting_json(const std::string& text, const std::string& s
 }
 
 MountingConfig read_mounting_file(const std::string& path) {
+  require_regular_file(path, path + ": mounting file");
   std::ifstream f(path);
   if (!f) throw Error(path + ": cannot open mounting file");
   std::stringstream ss;

@@ -1,6 +1,7 @@
 #include "kinematics/readers.hpp"
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 #include "core/rotation.hpp"
 
 #include <algorithm>
@@ -61,6 +62,7 @@ Table read_table(const std::string& path, char delim, const std::string& comment
   if (std::filesystem::is_directory(path, ec))
     throw Error(path + ": is a folder, not a recording (per-sensor files: bws kinematics --pelvis F --thigh-r F "
                        "--shank-r F --thigh-l F --shank-l F)");
+  require_regular_file(path, path);
   std::ifstream in(path);
   if (!in) throw Error(where(path, 0, "cannot open file"));
   Table t;

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "report/html.hpp"
+#include "core/input_file.hpp"
 #include "report/report.hpp"
 #include "report/svg.hpp"
 
@@ -251,6 +252,7 @@ SessionContext read_session_context(const SessionAnalysis& a) {
   }
   const fs::path dir = a.session_dir;
   const fs::path manifest = dir / "manifest.json";
+  require_regular_file(manifest.string(), manifest.string());
   std::ifstream in(manifest);
   if (!in) {
     ctx.notes.push_back(manifest.string() + ": not found: software and model not shown");

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -141,5 +142,48 @@ TEST(Cli, KinematicsOfPerSensorFilesMatchesTheSameRecordingInOneFile) {
   r = run("kinematics " + dir.string() + " --out " + (dir / "x.csv").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, ::testing::HasSubstr(dir.string() + ": is a folder, not a recording"));
+  fs::remove_all(dir);
+}
+
+// A device, a pipe or a folder named as an input: refused at once. /dev/zero
+// as a model, a subject or a manifest's recorded model was read (or hashed)
+// forever, and SIGTERM did not end it.
+TEST(Cli, InputsThatAreNotRegularFilesAreRefusedByName) {
+  const std::string subject = (fs::path(std::getenv("BWS_SOURCE_DIR")) / "protocols/subjects/sim-hemi-01.json").string();
+  const std::string protocol = (fs::path(std::getenv("BWS_SOURCE_DIR")) / "protocols/vcha_study.lua").string();
+  struct Case {
+    std::string command, message;
+  };
+  const Case cases[] = {
+      {"kinematics /dev/zero --out /tmp/x.csv", "bws kinematics: /dev/zero: not a regular file (a device or a pipe)"},
+      {"run " + protocol + " --sim --subject /dev/zero", "bws run: /dev/zero: subject file: not a regular file"},
+      {"check /dev/null", "bws check: file /dev/null: not a regular file"},
+      {"estimate /dev/zero --speed 1 --height 1.7 --leg-length 0.9 --out /tmp/x.csv",
+       "bws estimate: /dev/zero: not a regular file"},
+      {"eval /dev/zero /dev/zero", "bws eval: model file /dev/zero: not a regular file"},
+      {"run " + protocol + " --sim --subject " + subject + " --device /tmp", "/tmp: device config: is a folder, not a file"},
+  };
+  for (const Case& c : cases) {
+    const CliResult r = run(c.command);
+    EXPECT_EQ(r.code, 1) << c.command;
+    EXPECT_THAT(r.err, ::testing::HasSubstr(c.message)) << c.command;
+  }
+  // A session whose manifest names /dev/zero as its model.
+  const fs::path dir = fresh_dir("devzero");
+  const CliResult sim = run("simulate --duration 6 --out " + dir.string());
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const fs::path session = last_line(sim.out);
+  std::string manifest = slurp(session / "manifest.json");
+  const size_t at = manifest.find("\"path\": \"", manifest.find("\"model\""));
+  ASSERT_NE(at, std::string::npos);
+  const size_t from = at + 9, to = manifest.find('"', from);
+  manifest.replace(from, to - from, "/dev/zero");
+  std::ofstream(session / "manifest.json") << manifest;
+  CliResult r = run("replay " + session.string() + " --out " + (dir / "r").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("manifest.json: the recorded model /dev/zero: not a regular file"));
+  r = run("sessions verify " + session.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out + r.err, ::testing::HasSubstr("model /dev/zero is not a regular file"));
   fs::remove_all(dir);
 }

@@ -1,4 +1,5 @@
 #include "session/capture/session_check.hpp"
+#include "core/input_file.hpp"
 
 #include <algorithm>
 #include <array>
@@ -25,6 +26,7 @@ namespace {
 constexpr const char* kFormat = "bws-session/1";
 
 json read_manifest(const fs::path& file) {
+  require_regular_file(file.string(), file.string());
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error(file.string() + ": cannot be read");
   std::stringstream ss;
@@ -104,7 +106,13 @@ void check_hash(VerifyResult& r, const std::string& what, const std::string& pat
     r.warnings.push_back(what + " hash recorded without a path; not checked");
     return;
   }
-  if (!fs::is_regular_file(path)) {
+  std::error_code ec;
+  if (fs::exists(path, ec) && !fs::is_regular_file(path, ec)) {
+    r.failures.push_back(what + " " + path + " is not a regular file (a folder, a device or a pipe); the manifest "
+                         "records a file's sha256");
+    return;
+  }
+  if (!fs::is_regular_file(path, ec)) {
     r.warnings.push_back(what + " " + path + " is missing; its sha256 cannot be checked");
     return;
   }

@@ -1,4 +1,5 @@
 #include "session/lift/gains_file.hpp"
+#include "core/input_file.hpp"
 
 #include "core/error.hpp"
 #include "session/capture/atomic_file.hpp"
@@ -51,6 +52,7 @@ void write_gains_file(const std::string& path, const identification::IdentifiedP
 }
 
 motion::ControllerGains read_gains_file(const std::string& path, const motion::ControllerGains& base) {
+  require_regular_file(path, path + ": gains file");
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open the gains file");
   std::stringstream ss;

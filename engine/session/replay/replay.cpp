@@ -1,4 +1,5 @@
 #include "session/replay/replay.hpp"
+#include "core/input_file.hpp"
 
 #include "core/device_config.hpp"
 #include "core/error.hpp"
@@ -116,6 +117,7 @@ void model_from_manifest(const json& m, const std::string& file, Recorded& rec) 
   if (rec.model_path.empty()) return;
   if (!std::ifstream(rec.model_path))
     throw Error(file + ": the recorded model " + rec.model_path + " is not there any more; pass --model or --no-model");
+  require_regular_file(rec.model_path, file + ": the recorded model " + rec.model_path);
   const auto at = rec.model_id.find("@sha256:");
   if (at != std::string::npos) {
     const std::string want = rec.model_id.substr(at + 8);
@@ -170,6 +172,7 @@ json recorded_subject(const ReplayRequest& request) { return recorded_setup(requ
 
 json manifest_next_to(const std::string& log_path, std::string* manifest_path) {
   const fs::path p = fs::path(log_path).parent_path() / "manifest.json";
+  require_regular_file(p.string(), p.string());
   std::ifstream in(p);
   if (!in) return nullptr;
   std::stringstream ss;
