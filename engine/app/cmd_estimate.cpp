@@ -14,6 +14,7 @@
 #include "datasets/csv_table.hpp"
 #include "estimation/model_file.hpp"
 #include "estimation/predictor.hpp"
+#include "motion/prediction_check.hpp"
 #include "kinematics/segmentation.hpp"
 
 #include <algorithm>
@@ -135,6 +136,20 @@ int cmd_estimate(const std::vector<std::string>& argv) {
       }
       Prediction pred{cyc.index + 1, cyc.t_end_s, cyc.duration_s, {}};
       const estimation::PredictInfo info = predictor.predict(features, pred.com_over_height);
+      // What the lift would refuse (motion/prediction_check.hpp) is not an
+      // estimate either: a model that says so does not fit this input.
+      const motion::PredictionBand band;
+      for (size_t p = 0; p < pred.com_over_height.size(); ++p) {
+        const double h = pred.com_over_height[p];
+        if (!(h >= band.height_norm_min && h <= band.height_norm_max)) {
+          char buf[256];
+          std::snprintf(buf, sizeof buf,
+                        ": cycle %d: model %s predicts a CoM height of %g body heights at point %zu, outside the "
+                        "plausible %.2f..%.2f; the model does not fit this input",
+                        pred.cycle, args.str("model").c_str(), h, p, band.height_norm_min, band.height_norm_max);
+          throw Error(path + buf);
+        }
+      }
       if (info.speed_clamped && !warned_speed) {
         std::fprintf(stderr, "bws estimate: warning: --speed %.2f m/s is outside the model's trained range "
                              "%.2f..%.2f m/s; predicting at %.2f m/s\n",

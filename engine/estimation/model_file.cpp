@@ -1,13 +1,14 @@
 #include "estimation/model_file.hpp"
-#include "core/input_file.hpp"
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 #include "core/sha256.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <cerrno>
 #include <cstdio>
+#include <cmath>
 #include <cstring>
 #include <vector>
 #include <fstream>
@@ -17,6 +18,11 @@ static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "model files are little
 
 namespace bws::estimation {
 namespace {
+
+constexpr char kModelFormat[] = "bws-lstm";
+constexpr char kModelOutput[] = "com_height_over_body_height";
+// The header entries load_model checks (save_model writes them).
+nlohmann::json model_features() { return {"leg_ratio", "speed_mps", "hip_flexion_deg", "knee_flexion_deg"}; }
 
 constexpr size_t kMagicLen = 8, kHashLen = std::tuple_size_v<Sha256Digest>;
 
@@ -127,13 +133,13 @@ LinearSkip read_skip(const std::vector<float>& payload, size_t at, int steps) {
 void save_model(const LstmModel& m, const std::string& path) {
   m.validate("save_model " + path);
   nlohmann::json j;
-  j["format"] = "bws-lstm";
+  j["format"] = kModelFormat;
   j["architecture"] = {{"inputs", m.arch.inputs}, {"layers", m.arch.layers}, {"units", m.arch.units},
                        {"outputs", m.arch.outputs}, {"steps", m.arch.steps}};
   j["parameter_order"] =
       "per layer: W_x (4H x n_in, row-major), W_h (4H x H, row-major), b (4H); gates i,f,g,o; then W_y, b_y";
-  j["features"] = {"leg_ratio", "speed_mps", "hip_flexion_deg", "knee_flexion_deg"};
-  j["output"] = "com_height_over_body_height";
+  j["features"] = model_features();
+  j["output"] = kModelOutput;
   j["normalisation"] = {{"in_mean", m.in_mean}, {"in_sd", m.in_sd}, {"out_mean", m.out_mean}, {"out_sd", m.out_sd}};
   j["speed_range_mps"] = {m.speed_min_mps, m.speed_max_mps};
   j["provenance"] = nlohmann::json::parse(m.provenance_json);
@@ -174,10 +180,23 @@ LstmModel load_model(const std::string& path, int required_inputs) {
     m.speed_min_mps = j.at("speed_range_mps").at(0).get<float>();
     m.speed_max_mps = j.at("speed_range_mps").at(1).get<float>();
     m.provenance_json = j.at("provenance").dump();
+    // What the engine feeds and reads, in its order: a file that says
+    // otherwise was written for something else (or edited, and re-summed).
+    auto require = [&](const char* key, const nlohmann::json& want) {
+      if (j.at(key) != want)
+        throw Error(name + ": " + key + " " + j.at(key).dump() + ", this build needs " + want.dump());
+    };
+    require("format", kModelFormat);
+    require("output", kModelOutput);
+    require("features", model_features());
   } catch (const nlohmann::json::exception& e) {
     throw Error(name + ": bad header: " + e.what());
   }
   validate_architecture(m.arch);
+  if (!(std::isfinite(m.speed_min_mps) && std::isfinite(m.speed_max_mps) && m.speed_min_mps >= 0 &&
+        m.speed_min_mps <= m.speed_max_mps && m.speed_max_mps <= 10))
+    throw Error(name + ": speed_range_mps [" + std::to_string(m.speed_min_mps) + ", " + std::to_string(m.speed_max_mps) +
+                "] is not a range of walking speeds (0 <= min <= max <= 10)");
   if (required_inputs > 0 && m.arch.inputs != required_inputs)
     throw Error(name + ": model has " + std::to_string(m.arch.inputs) + " inputs, " +
                 std::to_string(required_inputs) + " are needed");

@@ -4,6 +4,7 @@
 #include "estimation/model_file.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <fstream>
@@ -122,6 +123,31 @@ TEST(ModelFile, Refusals) {
   c.payload[lay.layer[1].wh + 5] = std::nanf("");
   write_container(p, kModelMagic, c.json, c.payload);
   EXPECT_EQ(message(p), "model file " + p + ": weight " + std::to_string(lay.layer[1].wh + 5) + " (layer 1 W_h) is nan");
+}
+
+// A header edited and re-summed (the checksum is no signature): what the
+// engine feeds and reads must still be what the file says, in its order.
+TEST(ModelFile, AReSummedHeaderThatDescribesAnotherModelIsRefused) {
+  const std::string p = test::temp_path("header.bwsm");
+  save_model(small_model(), p);
+  const Container good = read_container(p, kModelMagic, "model file");
+  auto with = [&](const char* key, const nlohmann::json& value) {
+    nlohmann::json j = nlohmann::json::parse(good.json);
+    j[key] = value;
+    write_container(p, kModelMagic, j.dump(1), good.payload);
+    return message(p);
+  };
+  EXPECT_EQ(with("features", {"knee_flexion_deg", "hip_flexion_deg", "speed_mps", "leg_ratio"}),
+            "model file " + p + ": features [\"knee_flexion_deg\",\"hip_flexion_deg\",\"speed_mps\",\"leg_ratio\"], "
+            "this build needs [\"leg_ratio\",\"speed_mps\",\"hip_flexion_deg\",\"knee_flexion_deg\"]");
+  EXPECT_EQ(with("format", "not-bws"), "model file " + p + ": format \"not-bws\", this build needs \"bws-lstm\"");
+  EXPECT_EQ(with("output", "pelvis_tilt"),
+            "model file " + p + ": output \"pelvis_tilt\", this build needs \"com_height_over_body_height\"");
+  EXPECT_EQ(with("speed_range_mps", {2.0, 1.0}),
+            "model file " + p + ": speed_range_mps [2.000000, 1.000000] is not a range of walking speeds "
+            "(0 <= min <= max <= 10)");
+  EXPECT_EQ(with("speed_range_mps", {0.4, 1e30}).rfind("model file " + p + ": speed_range_mps [0.400000, ", 0), 0u);
+  EXPECT_EQ(with("speed_range_mps", {1.0, 1.0}), "(no error)") << "one trained speed is a range";
 }
 
 // A model with a linear skip path: version 2, the skip floats after the

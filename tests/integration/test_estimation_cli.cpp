@@ -2,7 +2,12 @@
 // evaluation, and `bws estimate` on angles that `bws kinematics` computed from
 // a simulated session, with the fixed output interface and matching cycles.
 #include "cli_runner.hpp"
+#include "core/sha256.hpp"
 
+#include <nlohmann/json.hpp>
+#include <cmath>
+#include <cstring>
+#include <fstream>
 #include <map>
 #include <vector>
 
@@ -144,6 +149,44 @@ TEST_F(EstimationCli, EstimateRefusesBadInputNamingTheFile) {
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(r.err, "bws estimate: " + bad.string() +
                        ":3: column 'hip_flexion_deg': 362500 is not a joint angle in degrees (outside -180..180)\n");
+  // A model whose output normalisation was edited (and the file re-summed:
+  // the checksum is no signature) predicts CoM heights of 1e30 m: refused.
+  {
+    const std::string m = slurp(dir_ / "m.bwsm");
+    uint32_t json_len = 0;
+    std::memcpy(&json_len, m.data() + 12, 4);
+    nlohmann::json header = nlohmann::json::parse(m.substr(16, json_len));
+    header["normalisation"]["out_mean"] = {1e30};
+    const std::string j = header.dump(1);
+    std::string edited = m.substr(0, 12);
+    const uint32_t len = static_cast<uint32_t>(j.size());
+    edited.append(reinterpret_cast<const char*>(&len), 4);
+    edited += j;
+    edited += m.substr(16 + json_len, m.size() - 16 - json_len - 32);
+    const bws::Sha256Digest d = bws::sha256(edited.data(), edited.size());
+    edited.append(reinterpret_cast<const char*>(d.data()), d.size());
+    std::ofstream(dir_ / "edited.bwsm", std::ios::binary) << edited;
+  }
+  const fs::path walk = dir_ / "walk.csv";
+  {
+    std::ofstream w(walk);
+    w << "time_s,hip_flexion_deg,knee_flexion_deg\n";
+    for (int i = 0; i < 600; ++i) {
+      const double t = i * 0.01, phase = 2 * M_PI * t / 1.1;
+      w << t << ',' << 10 + 20 * std::sin(phase) << ',' << 30 + 30 * std::sin(phase - 1.0) << '\n';
+    }
+  }
+  r = run("estimate " + walk.string() + " --speed 1 --height 1.7 --leg-length 0.9 --model " +
+          (dir_ / "edited.bwsm").string() + " --out " + (dir_ / "x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(": cycle 1: model " + (dir_ / "edited.bwsm").string() +
+                       " predicts a CoM height of 1e+30 body heights at point 0, outside the plausible 0.35..0.75; "
+                       "the model does not fit this input"),
+            std::string::npos)
+      << r.err;
+  r = run("estimate " + walk.string() + " --speed 1 --height 1.7 --leg-length 0.9 --model " +
+          (dir_ / "m.bwsm").string() + " --out " + (dir_ / "x.csv").string());
+  EXPECT_EQ(r.code, 0) << "the same walk with the model as trained: " << r.err;
   r = run("estimate " + bad.string() + " --speed 1 --height 1.7 --leg-length 0.9 --model /nonexistent.bwsm --out x.csv");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("/nonexistent.bwsm"), std::string::npos) << r.err;
