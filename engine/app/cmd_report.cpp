@@ -5,10 +5,12 @@
 // Writes one self-contained HTML file (default SESSION/report.html, or the
 // JSON file's name with .html next to it) and prints its path.
 #include "app/cli.hpp"
+#include "core/strict_json.hpp"
 #include "core/input_file.hpp"
 #include "app/commands.hpp"
 #include "core/error.hpp"
 
+#include <iterator>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -76,8 +78,10 @@ int cmd_report(const std::vector<std::string>& argv) {
     std::ifstream in(input);
     if (!in) throw Error(input.string() + ": cannot open");
     nlohmann::json j;
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    strict_json::require_shallow(text, input.string());
     try {
-      j = nlohmann::json::parse(in);
+      j = nlohmann::json::parse(text);
     } catch (const nlohmann::json::parse_error& e) {
       throw Error(input.string() + ": not valid JSON (" + e.what() + ")");
     }

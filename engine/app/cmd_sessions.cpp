@@ -6,11 +6,13 @@
 // problem, each naming the session). export regenerates from the LOG, not from
 // csv/, and exits 1 when the log had damage (what could be read is written).
 #include "app/cli.hpp"
+#include "core/strict_json.hpp"
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "session/capture/log_export.hpp"
 #include "session/capture/session_check.hpp"
 
+#include <iterator>
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -82,8 +84,12 @@ std::string session_name(const fs::path& session) {
   std::ifstream in(session / "manifest.json");
   if (in) {
     try {
-      const nlohmann::json m = nlohmann::json::parse(in);
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      strict_json::require_shallow(text, (session / "manifest.json").string());
+      const nlohmann::json m = nlohmann::json::parse(text);
       if (m.is_object() && m.contains("session_id") && m["session_id"].is_string()) return m["session_id"];
+    } catch (const Error&) {
+      // too deep to read: the folder name still names it
     } catch (const nlohmann::json::exception&) {
       // fall through: the folder name still names it
     }

@@ -49,7 +49,29 @@ class DuplicateKeyGuard {
 
 }  // namespace
 
+void require_shallow(const std::string& text, const std::string& file) {
+  int depth = 0;
+  bool in_string = false, escaped = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxDepth)
+        throw Error(file + ": JSON nested deeper than " + std::to_string(kMaxDepth) + " levels (at byte " +
+                    std::to_string(i) + ")");
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+
 json parse(const std::string& text, const std::string& file) {
+  require_shallow(text, file);
   try {
     return json::parse(text, DuplicateKeyGuard(file));
   } catch (const json::parse_error& e) {

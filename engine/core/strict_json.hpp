@@ -15,6 +15,15 @@ namespace bws::strict_json {
 //   "F: JSON parse error at byte 17: [json.exception.parse_error.101] parse error at line 2, column 5: ..."
 nlohmann::json parse(const std::string& text, const std::string& file);
 
+// Every JSON text a user hands in is first checked for depth: nlohmann
+// builds, prints and frees a value recursively, so 100 000 nested brackets
+// (200 kB) overflowed the stack, and the duplicate-key guard's key paths made
+// deep objects quadratic. Throws "F: JSON nested deeper than 64 levels (at
+// byte B)"; parse() calls it, and so do the plain parses of manifests,
+// gains and mounting files.
+inline constexpr int kMaxDepth = 64;
+void require_shallow(const std::string& text, const std::string& file);
+
 // A number as messages print it ("%.10g").
 std::string number_text(double v);
 

@@ -1,4 +1,5 @@
 #include "datasets/recorded.hpp"
+#include "core/strict_json.hpp"
 #include "core/input_file.hpp"
 
 #include "core/error.hpp"
@@ -9,6 +10,7 @@
 #include "kinematics/angles.hpp"
 #include "kinematics/readers.hpp"
 
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -126,8 +128,10 @@ Dataset dataset_from_session(const std::string& dir, const SessionOptions& opt) 
   std::ifstream in(manifest_path);
   if (!in) throw Error(manifest_path + ": cannot open session manifest (missing or unreadable)");
   json m;
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  strict_json::require_shallow(text, manifest_path);
   try {
-    m = json::parse(in);
+    m = json::parse(text);
   } catch (const json::exception& e) {
     throw Error(manifest_path + ": not valid JSON: " + e.what());
   }

@@ -1,4 +1,5 @@
 #include "kinematics/mounting_file.hpp"
+#include "core/strict_json.hpp"
 #include "core/input_file.hpp"
 
 #include "core/error.hpp"
@@ -11,6 +12,7 @@ namespace bws::kinematics {
 
 MountingConfig parse_mounting_json(const std::string& text, const std::string& source) {
   nlohmann::json j;
+  strict_json::require_shallow(text, source);
   try {
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {

@@ -1,12 +1,14 @@
 // The session report: header, overview across conditions, one section per
 // condition (the paper's Fig. 6-8 figures and the metrics table), the lift
 // trajectory against the prediction, safety events.
+#include <iterator>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "report/html.hpp"
+#include "core/strict_json.hpp"
 #include "core/input_file.hpp"
 #include "report/report.hpp"
 #include "report/svg.hpp"
@@ -258,12 +260,16 @@ SessionContext read_session_context(const SessionAnalysis& a) {
     ctx.notes.push_back(manifest.string() + ": not found: software and model not shown");
   } else {
     try {
-      const auto m = nlohmann::json::parse(in);
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      strict_json::require_shallow(text, manifest.string());
+      const auto m = nlohmann::json::parse(text);
       if (m.contains("software") && m["software"].is_object())
         ctx.software = m["software"].value("name", std::string("bws")) + " " + m["software"].value("version", std::string("?"));
       if (m.contains("model") && m["model"].is_object()) ctx.model = m["model"].value("id", std::string());
     } catch (const nlohmann::json::exception& e) {
       ctx.notes.push_back(manifest.string() + ": not valid JSON (" + e.what() + "): software and model not shown");
+    } catch (const Error& e) {
+      ctx.notes.push_back(std::string(e.what()) + ": software and model not shown");
     }
   }
   const fs::path log = dir / "events.lcmlog";

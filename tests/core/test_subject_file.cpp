@@ -128,6 +128,20 @@ TEST(SubjectFile, KeysAreStrict) {
   EXPECT_EQ(parse_error_text("[1, 2]"), "subj.json: a subject file is a JSON object, got array [1,2]");
 }
 
+// 100 000 nested brackets (200 kB) overflowed the stack when the value was
+// printed for the message, and as many nested objects took 32 s.
+TEST(SubjectFile, DeepNestingIsRefusedAtOnce) {
+  EXPECT_EQ(parse_error_text(std::string(100000, '[') + std::string(100000, ']')),
+            "subj.json: JSON nested deeper than 64 levels (at byte 64)");
+  std::string objects;
+  for (int i = 0; i < 100000; ++i) objects += "{\"a\":";
+  objects += "1" + std::string(100000, '}');
+  EXPECT_EQ(parse_error_text(objects), "subj.json: JSON nested deeper than 64 levels (at byte 320)");
+  // Brackets inside strings are text, not depth.
+  EXPECT_EQ(parse_error_text(R"({"format":"bws-subject-1","pseudonym":")" + std::string(200, '[') + R"("})"),
+            "subj.json: missing key height_m");
+}
+
 TEST(SubjectFile, MalformedJsonNamesLineAndColumn) {
   const std::string text = "{\n  \"format\": \"bws-subject-1\",\n  \"height_m\": 1.7,,\n}";
   const std::string e = parse_error_text(text);

@@ -1,4 +1,5 @@
 #include "session/capture/session_check.hpp"
+#include "core/strict_json.hpp"
 #include "core/input_file.hpp"
 
 #include <algorithm>
@@ -31,6 +32,7 @@ json read_manifest(const fs::path& file) {
   if (!in) throw Error(file.string() + ": cannot be read");
   std::stringstream ss;
   ss << in.rdbuf();
+  strict_json::require_shallow(ss.str(), file.string());
   try {
     json m = json::parse(ss.str());
     if (!m.is_object()) throw Error(file.string() + ": not a JSON object");

@@ -1,4 +1,5 @@
 #include "session/lift/gains_file.hpp"
+#include "core/strict_json.hpp"
 #include "core/input_file.hpp"
 
 #include "core/error.hpp"
@@ -58,6 +59,7 @@ motion::ControllerGains read_gains_file(const std::string& path, const motion::C
   std::stringstream ss;
   ss << in.rdbuf();
   nlohmann::json j;
+  strict_json::require_shallow(ss.str(), path);
   try {
     j = nlohmann::json::parse(ss.str());
   } catch (const nlohmann::json::parse_error& e) {

@@ -1,4 +1,5 @@
 #include "session/replay/replay.hpp"
+#include "core/strict_json.hpp"
 #include "core/input_file.hpp"
 
 #include "core/device_config.hpp"
@@ -178,6 +179,7 @@ json manifest_next_to(const std::string& log_path, std::string* manifest_path) {
   std::stringstream ss;
   ss << in.rdbuf();
   if (manifest_path) *manifest_path = p.string();
+  strict_json::require_shallow(ss.str(), p.string());
   try {
     return json::parse(ss.str());
   } catch (const json::exception& e) {
