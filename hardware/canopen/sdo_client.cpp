@@ -37,6 +37,15 @@ can::Frame SdoClient::await_response(SdoDirection dir, uint16_t index, uint8_t s
   for (;;) {
     while (bus_.receive(f)) {
       if (f.id == sdo_response_cob_id(node_) && f.len == 8 && !(f.flags & can::Frame::kExtended)) {
+        // An initiate response or an abort names its object: one for another
+        // object answers an earlier request (one that timed out and was sent
+        // again, the node's late answer arriving now) and is not this one's.
+        const uint8_t cs = command_specifier(f.data[0]);
+        const bool names_object = cs == kScsInitiateUpload || cs == kScsInitiateDownload || cs == kCsAbort;
+        if (names_object && (f.data[1] != (index & 0xFF) || f.data[2] != (index >> 8) || f.data[3] != sub)) {
+          ++stale_responses_;
+          continue;
+        }
         if (command_specifier(f.data[0]) == kCsAbort)
           throw SdoAbortError(dir, node_, index, sub, u32_at(f.data + 4), false);
         return f;

@@ -49,6 +49,9 @@ class SdoClient {
 
   uint8_t node() const { return node_; }
   uint64_t transfers() const { return transfers_; }
+  // Initiate responses and aborts for another object than the one asked for
+  // (late answers to earlier requests), skipped.
+  uint64_t stale_responses() const { return stale_responses_; }
 
  private:
   uint64_t upload_integer(uint16_t index, uint8_t sub, bool sign_extend);
@@ -61,6 +64,7 @@ class SdoClient {
   uint8_t node_;
   SdoClientOptions options_;
   uint64_t transfers_ = 0;
+  uint64_t stale_responses_ = 0;
 };
 
 }  // namespace bws::canopen

@@ -24,6 +24,8 @@ DriveOptions checked(DriveOptions o) {
   if (!o.clock) throw Error(o.name + ": no clock given");
   if (o.activation_max_steps < 1)
     throw Error(o.name + ": activation_max_steps " + std::to_string(o.activation_max_steps) + " must be >= 1");
+  if (o.first_contact_attempts < 1)
+    throw Error(o.name + ": first_contact_attempts " + std::to_string(o.first_contact_attempts) + " must be >= 1");
   if (!(o.heartbeat_timeout_s > 0.0))
     throw Error(o.name + ": heartbeat_timeout_s " + std::to_string(o.heartbeat_timeout_s) + " must be > 0");
   return o;
@@ -103,7 +105,19 @@ void DriveMaster::configure() {
   if (!nmt_.enter_pre_operational(opt_.node_id)) ++st_.send_failures;
   const uint8_t n = opt_.node_id;
   guarded("configure", [&] {
-    sdo_.download_integer(obj::kModesOfOperation, 0, static_cast<int8_t>(mode_), 1);
+    for (int attempt = 1;; ++attempt) {
+      try {
+        sdo_.download_integer(obj::kModesOfOperation, 0, static_cast<int8_t>(mode_), 1);
+        break;
+      } catch (const canopen::SdoAbortError& e) {
+        const bool silent = e.by_client() && e.code() == canopen::abort_code::kTimeout;
+        if (!silent) throw;
+        if (attempt >= opt_.first_contact_attempts)
+          throw Error(std::string(e.what()) + ", " + std::to_string(attempt) + " attempts: no drive answers as node " +
+                      std::to_string(n));
+        if (!nmt_.enter_pre_operational(n)) ++st_.send_failures;
+      }
+    }
     const auto display = static_cast<int8_t>(sdo_.upload_signed(obj::kModesDisplay, 0));
     if (display != static_cast<int8_t>(mode_))
       fail(std::string("modes of operation display is ") + std::to_string(display) + " (" + mode_name(display) +

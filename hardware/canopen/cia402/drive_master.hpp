@@ -49,6 +49,11 @@ struct DriveOptions {
   Clock* clock = nullptr;         // session clock: SDO waits, heartbeat timeout, time stamps
   std::function<void()> between_polls;  // called while a blocking call waits (tests: step the nodes)
   int64_t sdo_timeout_us = 100'000;     // per SDO answer
+  // A node still booting when the session starts (a rig switched on with the
+  // PC, a simulated rig just started) answers its first SDO late: the first
+  // request of configure() is sent this many times when it times out (an
+  // abort from the node is an answer, and fails at once).
+  int first_contact_attempts = 10;
   int activation_max_steps = 12;  // state-machine steps to reach operation enabled
   uint16_t heartbeat_time_ms = 20;      // written to the node's 0x1017
   double heartbeat_timeout_s = 0.10;    // consumer timeout (WatchdogConfig::heartbeat_timeout_s)

@@ -110,8 +110,24 @@ TEST(CanLiftDrive, SilentNodeTimesOutInsteadOfHanging) {
   CanLiftDrive drive(*rig.master_port, o);
   const std::string msg = error_of([&] { drive.configure(); });
   EXPECT_THAT(msg, HasSubstr("lift (node 1): configure: SDO download 0x6060:00 to node 1 aborted by client: 0x05040000"));
-  EXPECT_THAT(msg, HasSubstr("no response in 100 ms"));
-  EXPECT_EQ(rig.clock.now_ns(), 100'000'000) << "the timeout is simulated time";
+  EXPECT_THAT(msg, HasSubstr("no response in 100 ms), 10 attempts: no drive answers as node 1"));
+  EXPECT_EQ(rig.clock.now_ns(), 1'000'000'000) << "ten timeouts of simulated time";
+}
+
+// A drive still booting when the session starts answers its first SDO late:
+// the first request is sent again, and configure goes on once it answers.
+TEST(CanLiftDrive, ANodeThatWakesUpLateIsConfiguredOnALaterAttempt) {
+  DriveRig<ServoAxis> rig;
+  cia402::DriveOptions o = rig.options("lift");
+  auto service = o.between_polls;
+  o.between_polls = [&] {
+    if (rig.clock.now_ns() >= 350'000'000) service();  // silent for the first 350 ms
+  };
+  CanLiftDrive drive(*rig.master_port, o);
+  EXPECT_NO_THROW(drive.configure());
+  EXPECT_EQ(drive.lifecycle(), devices::Lifecycle::Configured);
+  EXPECT_GE(rig.clock.now_ns(), 350'000'000);
+  EXPECT_LT(rig.clock.now_ns(), 500'000'000) << "answered on the fourth attempt";
 }
 
 TEST(CanLiftDrive, BusOffDuringConfigureIsAnError) {
