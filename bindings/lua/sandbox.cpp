@@ -268,6 +268,32 @@ int l_collectgarbage(lua_State* L) {
   return 1;
 }
 
+// setmetatable without finalizers. Lua runs a __gc metamethod with its debug
+// hooks off, so the instruction budget never sees it: `while true do end` in
+// one hung a batch check and, run by lua_close, the end of every session. A
+// table is marked for finalization only if its metatable has __gc when it is
+// set (Lua 5.4 manual, 2.5.3), and the check Lua makes is a raw one, so a raw
+// look here is exact. The rest is lbaselib.c's luaB_setmetatable, written out
+// so that its errors carry the script's line (a C wrapper calling the real
+// one would report them at the wrapper).
+int l_setmetatable(lua_State* L) {
+  const int t = lua_type(L, 2);
+  luaL_checktype(L, 1, LUA_TTABLE);
+  luaL_argexpected(L, t == LUA_TNIL || t == LUA_TTABLE, 2, "nil or table");
+  if (t == LUA_TTABLE) {
+    lua_pushliteral(L, "__gc");
+    const bool finalizer = lua_rawget(L, 2) != LUA_TNIL;
+    lua_pop(L, 1);
+    if (finalizer)
+      return luaL_error(L, "setmetatable: a metatable with __gc is not allowed in a protocol (finalizers run "
+                           "outside the instruction budget)");
+  }
+  if (luaL_getmetafield(L, 1, "__metatable") != LUA_TNIL) return luaL_error(L, "cannot change a protected metatable");
+  lua_settop(L, 2);
+  lua_setmetatable(L, 1);
+  return 1;
+}
+
 // Adds to the table at -1 a shallow copy of the library table at `src`.
 void copy_table(lua_State* L, int src, const char* const* removed, int n_removed) {
   src = lua_absindex(L, src);
@@ -408,6 +434,8 @@ void LuaSandbox::push_environment(lua_State* L) {
   lua_setfield(L, env, "require");
   lua_pushcfunction(L, l_collectgarbage);
   lua_setfield(L, env, "collectgarbage");
+  lua_pushcfunction(L, l_setmetatable);
+  lua_setfield(L, env, "setmetatable");
   lua_pushvalue(L, env);
   lua_pushcclosure(L, l_load, 1);
   lua_setfield(L, env, "load");

@@ -114,7 +114,32 @@ INSTANTIATE_TEST_SUITE_P(
         Refusal{"collectgarbage('stop')",
                 "collectgarbage: option 'stop' is not allowed in the sandbox (only \"count\")"},
         Refusal{"math.randomseed(1)", "attempt to call a nil value (field 'randomseed')"},
-        Refusal{"setmetatable('', {})", "bad argument #1 to 'setmetatable' (table expected, got string)"}));
+        Refusal{"setmetatable('', {})", "bad argument #1 to 'setmetatable' (table expected, got string)"},
+        // A finalizer runs with the hooks off: `while true do end` in one was
+        // out of the budget's reach (a batch check never returned).
+        Refusal{"setmetatable({}, {__gc = function() while true do end end})",
+                "setmetatable: a metatable with __gc is not allowed in a protocol (finalizers run outside the "
+                "instruction budget)"},
+        Refusal{"setmetatable({}, {__gc = true})",
+                "setmetatable: a metatable with __gc is not allowed in a protocol (finalizers run outside the "
+                "instruction budget)"},
+        Refusal{"setmetatable(setmetatable({}, {__metatable = 1}), {})", "cannot change a protected metatable"},
+        Refusal{"setmetatable({}, 5)", "bad argument #2 to 'setmetatable' (nil or table expected, got number)"}));
+
+// Without __gc at setmetatable, a finalizer added later is never run (Lua
+// marks objects for finalization only then): the door the refusal closes
+// stays closed.
+TEST_F(LuaSandboxTest, AFinalizerAddedAfterSetmetatableNeverRuns) {
+  EXPECT_EQ(run("ran = false\n"
+                "local mt = {}\n"
+                "do local t = setmetatable({}, mt) end\n"
+                "mt.__gc = function() ran = true; while true do end end\n"
+                "local junk = {}\n"
+                "for i = 1, 200000 do junk[i % 100 + 1] = {i} end\n"
+                "assert(getmetatable(setmetatable({}, {__index = {}})) ~= nil)\n"
+                "assert(not ran)\n"),
+            "");
+}
 
 TEST_F(LuaSandboxTest, StringMetatableIsUnreachableAndUnchanged) {
   EXPECT_EQ(run("assert(getmetatable('') == false)\n"
