@@ -407,9 +407,32 @@ int l_treadmill_set_speed(lua_State* L) {
   return guarded(L, [&] { return push_granted(L, host_of(L).set_treadmill_speed(mps, ramp)); });
 }
 
+// Text a protocol puts into the capture (marks, notes, phases, log lines,
+// segment names) is bounded per call and per session: each call is cheap and
+// well inside the instruction budget, and one step of
+// `bws.protocol.log(string.rep("L", 4000))` in a loop wrote 3.1 GB.
+constexpr size_t kMaxTextBytes = 16 * 1024;             // one call
+constexpr lua_Integer kMaxSessionTextBytes = 16 << 20;  // one Lua state (a session)
+const char kTextUsedKey[] = "bws.api.text_bytes";       // registry: bytes so far
+
 template <void (ScriptHost::*Method)(const std::string&)>
 int l_string_command(lua_State* L) {
   const char* s = check_string(L, 1);
+  const size_t n = lua_rawlen(L, 1);
+  if (n > kMaxTextBytes) {
+    lua_pushfstring(L, "text of %I bytes is longer than the %I allowed", static_cast<lua_Integer>(n),
+                    static_cast<lua_Integer>(kMaxTextBytes));
+    return arg_error_top(L, 1);
+  }
+  lua_getfield(L, LUA_REGISTRYINDEX, kTextUsedKey);
+  const lua_Integer used = lua_tointeger(L, -1) + static_cast<lua_Integer>(n);
+  lua_pop(L, 1);
+  if (used > kMaxSessionTextBytes)
+    return luaL_error(L, "%s: the protocol's text (marks, notes, phases, log lines) passed %I MiB in this session; a "
+                         "protocol logs its plan, not a stream", entry_of(L).full_name.c_str(),
+                      static_cast<lua_Integer>(kMaxSessionTextBytes >> 20));
+  lua_pushinteger(L, used);
+  lua_setfield(L, LUA_REGISTRYINDEX, kTextUsedKey);
   return guarded(L, [&] {
     (host_of(L).*Method)(s);
     return 0;

@@ -330,3 +330,24 @@ TEST_F(LuaRequireTest, ModuleErrorNamesTheModuleFile) {
 
 }  // namespace
 }  // namespace bws::test
+
+namespace bws::test {
+namespace {
+
+// Text into the capture is bounded: 16 KiB a call, 16 MiB a session. One step
+// of a loop logging 4000-byte lines wrote 3.1 GB inside the instruction budget.
+TEST_F(LuaSandboxTest, ProtocolTextIsBoundedPerCallAndPerSession) {
+  EXPECT_EQ(run("bws.protocol.log(string.rep('x', 16384))\n"), "");
+  const std::string one = run("bws.protocol.log(string.rep('x', 16385))\n");
+  EXPECT_NE(one.find(":1: bad argument #1 to 'bws.protocol.log' (text of 16385 bytes is longer than the 16384 allowed)"),
+            std::string::npos)
+      << one;
+  const std::string many = run("for i = 1, 2000 do bws.capture.annotate(string.rep('n', 16000)) end\n");
+  EXPECT_NE(many.find(":1: bws.capture.annotate: the protocol's text (marks, notes, phases, log lines) passed 16 MiB "
+                      "in this session; a protocol logs its plan, not a stream"),
+            std::string::npos)
+      << many;
+}
+
+}  // namespace
+}  // namespace bws::test
