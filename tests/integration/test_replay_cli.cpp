@@ -95,4 +95,37 @@ TEST(ReplayCli, BadInputIsRefusedWithItsReason) {
   EXPECT_THAT(r.err, HasSubstr("events.lcmlog: no IMU samples (BWS_IMU) to replay"));
 }
 
+// A manifest entry of the wrong type is named with its place, not taken for
+// its default (a rate_hz of "x" used to replay at 100 Hz) nor reported as
+// nlohmann's "type must be string, but is number".
+TEST(ReplayCli, AManifestEntryOfTheWrongTypeIsNamed) {
+  const fs::path dir = fresh_dir("replay_types");
+  const nlohmann::json good = nlohmann::json::parse(slurp(recorded() / "manifest.json"));
+  struct Case {
+    std::vector<std::string> pointer;
+    nlohmann::json value;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"model", "path"}, 5, "manifest.json: model.path must be a string, got 5"},
+      {{"parameters", "rate_hz"}, "x", "manifest.json: parameters.rate_hz must be a number, got \"x\""},
+      {{"device_config", "source"}, 7, "manifest.json: device_config.source must be a string, got 7"},
+      {{"seed"}, -3, "manifest.json: seed must be a non-negative integer, got -3"},
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    nlohmann::json m = good;
+    nlohmann::json* at = &m;
+    for (size_t i = 0; i + 1 < c.pointer.size(); ++i) at = &(*at)[c.pointer[i]];
+    (*at)[c.pointer.back()] = c.value;
+    const fs::path d = dir / std::to_string(k++);
+    fs::create_directories(d);
+    fs::copy_file(recorded() / "events.lcmlog", d / "events.lcmlog");
+    std::ofstream(d / "manifest.json") << m.dump(1);
+    const CliResult r = run("replay " + d.string() + " --out " + (dir / "out").string());
+    EXPECT_EQ(r.code, 1) << c.message;
+    EXPECT_THAT(r.err, HasSubstr(c.message));
+  }
+}
+
 }  // namespace

@@ -46,6 +46,27 @@ double number_at(const json& j, const char* key, const std::string& file, const 
   return j[key].get<double>();
 }
 
+// An optional entry: `fallback` when absent; present with another type, or
+// (for a word) outside `words`, it is damage, named with its place.
+double optional_number(const json& j, const char* key, double fallback, const std::string& file, const std::string& path) {
+  return j.contains(key) ? number_at(j, key, file, path) : fallback;
+}
+std::string optional_word(const json& j, const char* key, const char* fallback, const std::string& file,
+                          const std::string& path, std::initializer_list<const char*> words = {}) {
+  if (!j.contains(key)) return fallback;
+  const json& v = j[key];
+  bool known = words.size() == 0;
+  if (v.is_string())
+    for (const char* w : words) known = known || v.get<std::string>() == w;
+  if (!v.is_string() || !known) {
+    std::string allowed;
+    for (const char* w : words) allowed += std::string(allowed.empty() ? "" : ", ") + w;
+    throw Error(file + ": " + path + "." + key + " must be " +
+                (words.size() == 0 ? std::string("a string") : "one of " + allowed) + ", got " + v.dump());
+  }
+  return v.get<std::string>();
+}
+
 // The body from a subject file, or the manifest's "subject" (bws run) or
 // "parameters" (bws simulate) entry.
 void body_from_subject(const SubjectFile& s, Recorded& rec) {
@@ -67,7 +88,7 @@ void body_from_manifest(const json& m, const std::string& file, Recorded& rec) {
     rec.walker.body.height_m = h;
     rec.walker.body.leg_ratio = number_at(s, "leg_length_m", file, "subject") / h;
     rec.walker.body.mass_kg = number_at(s, "mass_kg", file, "subject");
-    const std::string side = s.value("paretic_side", "none");
+    const std::string side = optional_word(s, "paretic_side", "none", file, "subject", {"none", "left", "right"});
     rec.walker.profile = side == "none" ? subject::Profile::Healthy : subject::Profile::Hemiplegic;
     if (side == "left") rec.walker.paretic_side = Side::Left;
     if (side == "right") rec.walker.paretic_side = Side::Right;
@@ -77,29 +98,33 @@ void body_from_manifest(const json& m, const std::string& file, Recorded& rec) {
     rec.walker.body.height_m = number_at(p, "height_m", file, "parameters");
     rec.walker.body.leg_ratio = number_at(p, "leg_ratio", file, "parameters");
     rec.walker.body.mass_kg = number_at(p, "mass_kg", file, "parameters");
-    rec.walker.profile = p.value("profile", "healthy") == "healthy" ? subject::Profile::Healthy : subject::Profile::Hemiplegic;
-    rec.walker.paretic_side = p.value("paretic_side", "r") == "l" ? Side::Left : Side::Right;
+    rec.walker.profile = optional_word(p, "profile", "healthy", file, "parameters", {"healthy", "hemiplegic"}) == "healthy"
+                             ? subject::Profile::Healthy
+                             : subject::Profile::Hemiplegic;
+    rec.walker.paretic_side =
+        optional_word(p, "paretic_side", "r", file, "parameters", {"r", "l"}) == "l" ? Side::Left : Side::Right;
     const bool healthy = rec.walker.profile == subject::Profile::Healthy;
     rec.subject = {{"pseudonym", m.value("session_id", "")},
                    {"height_m", rec.walker.body.height_m},
                    {"leg_length_m", rec.walker.body.leg_ratio * rec.walker.body.height_m},
                    {"mass_kg", rec.walker.body.mass_kg},
                    {"paretic_side", healthy ? "none" : rec.walker.paretic_side == Side::Left ? "left" : "right"},
-                   {"lovett", healthy ? "" : p.value("severity", "")}};
+                   {"lovett", healthy ? "" : optional_word(p, "severity", "", file, "parameters")}};
     if (p.contains("nominal_mounting") && p["nominal_mounting"].is_object())
       for (int k = 0; k < kNumSegments; ++k) {
         const char* seg = segment_name(static_cast<Segment>(k));
         if (p["nominal_mounting"].contains(seg))
-          rec.mounting.sensor[static_cast<size_t>(k)] = parse_mounting(p["nominal_mounting"][seg].get<std::string>());
+          rec.mounting.sensor[static_cast<size_t>(k)] =
+              parse_mounting(optional_word(p["nominal_mounting"], seg, "", file, "parameters.nominal_mounting"));
       }
   } else {
     throw Error(file + ": the manifest has neither \"subject\" nor \"parameters\" with the body; pass --subject");
   }
   if (m.contains("parameters") && m["parameters"].is_object()) {
     const json& p = m["parameters"];
-    if (p.contains("stand_s") && p["stand_s"].is_number()) rec.walker.stand_s = p["stand_s"].get<double>();
-    if (p.contains("rate_hz") && p["rate_hz"].is_number()) rec.walker.rate_hz = p["rate_hz"].get<double>();
-    if (p.contains("speed_mps") && p["speed_mps"].is_number()) rec.walker.speed_mps = p["speed_mps"].get<double>();
+    rec.walker.stand_s = optional_number(p, "stand_s", rec.walker.stand_s, file, "parameters");
+    rec.walker.rate_hz = optional_number(p, "rate_hz", rec.walker.rate_hz, file, "parameters");
+    rec.walker.speed_mps = optional_number(p, "speed_mps", rec.walker.speed_mps, file, "parameters");
     if (p.contains("sensing_latency_s")) {
       const double latency = number_at(p, "sensing_latency_s", file, "parameters");
       if (!(latency >= 0.0 && latency <= 1.0))
@@ -113,8 +138,8 @@ void body_from_manifest(const json& m, const std::string& file, Recorded& rec) {
 void model_from_manifest(const json& m, const std::string& file, Recorded& rec) {
   if (!m.contains("model") || !m["model"].is_object()) return;
   const json& mm = m["model"];
-  rec.model_path = mm.value("path", "");
-  rec.model_id = mm.value("id", "");
+  rec.model_path = optional_word(mm, "path", "", file, "model");
+  rec.model_id = optional_word(mm, "id", "", file, "model");
   if (rec.model_path.empty()) return;
   if (!std::ifstream(rec.model_path))
     throw Error(file + ": the recorded model " + rec.model_path + " is not there any more; pass --model or --no-model");
@@ -138,18 +163,22 @@ Recorded recorded_setup(const ReplayRequest& r) {
       throw Error(file + ": not a bws session manifest (format " +
                   (m.contains("format") ? m["format"].dump() : std::string("missing")) + ", expected \"bws-session/1\")");
     body_from_manifest(m, file, rec);
-    if (m.contains("seed") && m["seed"].is_number_unsigned()) rec.seed = m["seed"].get<uint64_t>();
+    if (m.contains("seed")) {
+      if (!m["seed"].is_number_unsigned())
+        throw Error(file + ": seed must be a non-negative integer, got " + m["seed"].dump());
+      rec.seed = m["seed"].get<uint64_t>();
+    }
     if (m.contains("protocol")) rec.protocol = m["protocol"];
     if (m.contains("segments")) rec.segments = m["segments"];
     if (m.contains("lift") && m["lift"].is_object()) {
       const json& l = m["lift"];
       rec.lift = true;
-      rec.strategy = session::parse_strategy(l.value("strategy", "constant"));
-      if (l.contains("support_ratio") && l["support_ratio"].is_number()) rec.support_ratio = l["support_ratio"].get<double>();
-      if (l.contains("beta") && l["beta"].is_number()) rec.beta = l["beta"].get<double>();
+      rec.strategy = session::parse_strategy(optional_word(l, "strategy", "constant", file, "lift"));
+      rec.support_ratio = optional_number(l, "support_ratio", rec.support_ratio, file, "lift");
+      rec.beta = optional_number(l, "beta", rec.beta, file, "lift");
     }
     if (m.contains("device_config") && m["device_config"].is_object())
-      rec.device_source = m["device_config"].value("source", "");
+      rec.device_source = optional_word(m["device_config"], "source", "", file, "device_config");
     if (!r.no_model && r.model_path.empty()) model_from_manifest(m, file, rec);
   }
   if (r.subject) body_from_subject(*r.subject, rec);
