@@ -453,7 +453,17 @@ void LuaSandbox::load_chunk(lua_State* L, const char* bytes, std::size_t size, c
   lua_pushfstring(L, "@%s", name);
   const int status = luaL_loadbufferx(L, bytes, size, lua_tostring(L, -1), "t");
   lua_remove(L, -2);  // the chunk name
-  if (status != LUA_OK) lua_error(L);
+  if (status != LUA_OK) {
+    // The parser's own errors carry "name:line:"; a limit it hits in C
+    // ("C stack overflow" from nesting 200 levels deep) carries nothing.
+    const char* msg = lua_tostring(L, -1);
+    const std::size_t n = std::strlen(name);
+    if (msg != nullptr && !(std::strncmp(msg, name, n) == 0 && msg[n] == ':')) {
+      lua_pushfstring(L, "%s: %s (nesting too deep to parse)", name, msg);
+      lua_remove(L, -2);
+    }
+    lua_error(L);
+  }
   lua_pushvalue(L, -2);
   lua_setupvalue(L, -2, 1);  // _ENV
   lua_remove(L, -2);         // the environment

@@ -334,6 +334,14 @@ TEST_F(LuaRequireTest, ModuleErrorNamesTheModuleFile) {
 namespace bws::test {
 namespace {
 
+// Nesting too deep for the parser's C stack still names the file.
+TEST_F(LuaSandboxTest, NestingTooDeepToParseNamesTheFile) {
+  const std::string path = protocol("local t = " + std::string(300, '{') + "1" + std::string(300, '}') + "\n");
+  ProtocolRunner runner(host);
+  EXPECT_EQ(runner.start(path), Status::Error);
+  EXPECT_EQ(runner.error(), path + ": C stack overflow (nesting too deep to parse)");
+}
+
 // Text into the capture is bounded: 16 KiB a call, 16 MiB a session. One step
 // of a loop logging 4000-byte lines wrote 3.1 GB inside the instruction budget.
 TEST_F(LuaSandboxTest, ProtocolTextIsBoundedPerCallAndPerSession) {

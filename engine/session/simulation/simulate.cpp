@@ -477,8 +477,9 @@ class SimulationRun final : public SessionControl {
 
   void calibrate(int64_t utime) {
     if (standing_.size() < 2)
-      throw Error("the standing window (" + fmt_seconds(opt_.walker.stand_s) +
-                  ") is too short to calibrate; use --stand of at least 1.5 s");
+      throw Error("the standing window (" + fmt_seconds(opt_.walker.stand_s) + ") is too short to calibrate; " +
+                  (opt_.kind == "replay" ? "the recording's parameters.stand_s must be at least 1.5 s"
+                                         : "use --stand of at least 1.5 s"));
     const kinematics::TimeWindow window{standing_.front().t_s, standing_.back().t_s + 1.0 / opt_.walker.rate_hz};
     const kinematics::Calibration cal =
         kinematics::calibrate_static(standing_, window, opt_.mounting, {}, std::nullopt, "simulated IMUs");
