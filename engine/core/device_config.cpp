@@ -80,6 +80,8 @@ const StringKey kStringKeys[] = {
 #undef BWS_NUMBER_KEY
 #undef BWS_INTEGER_KEY
 
+constexpr double kMaxWatchdogS = 5.0;      // watchdogs.*
+constexpr double kMaxStuckWindowS = 30.0;  // load_cell.stuck_window_s: a detection window, longer
 const char* const kSections[] = {"lift", "harness", "treadmill", "load_cell", "watchdogs", "control", "can"};
 
 std::string dotted(const char* section, const char* key) {
@@ -165,13 +167,18 @@ class Checker {
       fail(std::string(key) + " (" + number_text(v) + ") must lie within [" + lo_key + " (" + number_text(lo) + "), " +
            hi_key + " (" + number_text(hi) + ")]");
   }
-  // A watchdog shorter than one control period could never be met.
-  void timeout(const char* key, double v) const {
+  // A watchdog shorter than one control period could never be met; one
+  // longer than `max_s` no longer guards a patient in the harness (1e308 s
+  // passed every check and switched the watchdog off).
+  void timeout(const char* key, double v, double max_s = kMaxWatchdogS) const {
     positive(key, v);
     const double period = 1.0 / c_.control.rate_hz;
     if (v < period)
       fail(std::string(key) + " (" + number_text(v) + " s) must be at least one control period (" + number_text(period) +
            " s at control.rate_hz " + number_text(c_.control.rate_hz) + ")");
+    if (v > max_s)
+      fail(std::string(key) + " (" + number_text(v) + " s) must be at most " + number_text(max_s) +
+           " s: a watchdog that waits longer does not guard a patient");
   }
   void node(const char* key, int id, int hi = 127) const {
     if (id < 1 || id > hi) {
@@ -242,7 +249,7 @@ void validate(const DeviceConfig& c) {
   check.timeout("watchdogs.script_timeout_s", w.script_timeout_s);
   check.timeout("watchdogs.console_timeout_s", w.console_timeout_s);
   check.timeout("watchdogs.force_stale_s", w.force_stale_s);
-  check.timeout("load_cell.stuck_window_s", lc.stuck_window_s);
+  check.timeout("load_cell.stuck_window_s", lc.stuck_window_s, kMaxStuckWindowS);
 
   const CanConfig& can = c.can;
   if (can.interface.empty()) check.fail("can.interface must not be empty");

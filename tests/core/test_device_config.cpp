@@ -234,6 +234,16 @@ TEST(DeviceConfig, WatchdogShorterThanAControlPeriodIsRefused) {
                         "control.rate_hz 1000)"));
 }
 
+// A watchdog of 1e308 s passed every check and switched the watchdog off.
+TEST(DeviceConfig, AWatchdogTooLongToGuardAPatientIsRefused) {
+  EXPECT_THAT(validate_error([](DeviceConfig& c) { c.watchdogs.heartbeat_timeout_s = 1e308; }),
+              HasSubstr("watchdogs.heartbeat_timeout_s (1e+308 s) must be at most 5 s: a watchdog that waits longer "
+                        "does not guard a patient"));
+  EXPECT_THAT(validate_error([](DeviceConfig& c) { c.load_cell.stuck_window_s = 31; }),
+              HasSubstr("load_cell.stuck_window_s (31 s) must be at most 30 s"));
+  EXPECT_EQ(validate_error([](DeviceConfig& c) { c.watchdogs.console_timeout_s = 5; }), "");
+}
+
 TEST(DeviceConfig, NonFiniteValuesAreRefused) {
   EXPECT_THAT(validate_error([](DeviceConfig& c) { c.lift.speed_max_mps = std::nan(""); }),
               HasSubstr("lift.speed_max_mps (nan) must be a finite number"));
