@@ -66,6 +66,12 @@ std::string changed(const std::string& what, const std::string& actual, const st
 
 // "" if the file on disk still has the pinned hash, else why not.
 std::string pinned_mismatch(const fs::path& root, const PinnedFile& pinned, const std::string& what) {
+  // approve() names a file inside the root relative to it and any other by
+  // its absolute path; a relative path that climbs out is neither.
+  const fs::path lexical = fs::path(pinned.path).lexically_normal();
+  if (!lexical.is_absolute() && !lexical.empty() && *lexical.begin() == "..")
+    return what + " is pinned at " + pinned.path + ", which leaves the repository (a file outside it is pinned by its "
+           "absolute path)";
   const fs::path file = resolve(root, pinned.path);
   if (!fs::is_regular_file(file)) return what + " " + pinned.path + " is missing (approved sha256 " + pinned.sha256 + ")";
   const std::string actual = sha256_file_hex(file, what);
@@ -129,7 +135,9 @@ ApprovalRecord approve(const fs::path& root, const fs::path& protocol, const App
 VerifyResult verify(const fs::path& root, const fs::path& protocol) {
   const std::string rel = relative_protocol(root, protocol);
   const fs::path record_file = record_path(root, protocol);
-  const std::string record_name = inside_root(root, record_file);
+  // Named as it lies under the root, not as what it links to (a record that
+  // is a symbolic link out of the root would otherwise be named "").
+  const std::string record_name = record_file.lexically_relative(root).generic_string();
   if (!fs::exists(record_file)) return result(VerifyStatus::NoRecord, rel + ": no approval record (" + record_name + ")");
 
   // 1. The record is authentic: well formed, signed by a key in protocols/keys/.
@@ -179,6 +187,17 @@ VerifyResult verify(const fs::path& root, const fs::path& protocol) {
   const std::string actual = sha256_file_hex(protocol, "protocol");
   if (actual != r.protocol.sha256) return result(VerifyStatus::HashMismatch, changed("protocol " + rel, actual, r.protocol.sha256));
   for (const ModuleEntry& m : r.modules) {
+    // `require 'name'` loads module_path(name); a record pinning a module at
+    // another file pins nothing the session runs.
+    std::string want;
+    try {
+      want = module_path(m.name);
+    } catch (const Error& e) {
+      return result(VerifyStatus::HashMismatch, record_name + ": " + e.what());
+    }
+    if (m.path != want)
+      return result(VerifyStatus::HashMismatch, record_name + ": module '" + m.name + "' is pinned at " + m.path +
+                                                    ", but require '" + m.name + "' loads " + want);
     const std::string why = pinned_mismatch(root, {m.path, m.sha256}, "module " + m.name);
     if (!why.empty()) return result(VerifyStatus::HashMismatch, rel + ": " + why);
   }

@@ -348,3 +348,40 @@ TEST(ApprovalRecord, FieldsTheCanonicalFormCannotCarry) {
   EXPECT_THAT(error_of([&] { canonical_string(r); }), HasSubstr("modules must be sorted by name"));
   EXPECT_TRUE(valid_utc_date(utc_now()));
 }
+
+// Records signed by a trusted key that pin nothing the session runs: a module
+// pinned at another file, a model path that climbs out of the repository.
+// (Written the way a buggy tool would; approve() never writes them.)
+TEST_F(Approval, ARecordPinningAModuleAtAnotherFileOrAPathOutsideTheRootDoesNotVerify) {
+  ApprovalRecord r = approve(root, protocol(), options(test_key()));
+  ASSERT_FALSE(r.modules.empty());
+  const SecretKey key = load_secret_key(test_key());
+
+  ApprovalRecord moved = r;
+  moved.modules[0].path = "protocols/walk.lua";
+  moved.modules[0].sha256 = r.protocol.sha256;
+  write_signed(record(), moved, key);
+  VerifyResult v = verify(root, protocol());
+  EXPECT_EQ(v.status, VerifyStatus::HashMismatch);
+  EXPECT_EQ(v.message, "protocols/approvals/walk.json: module '" + r.modules[0].name +
+                           "' is pinned at protocols/walk.lua, but require '" + r.modules[0].name + "' loads " +
+                           r.modules[0].path);
+
+  ApprovalRecord escaping = r;
+  escaping.model = PinnedFile{"../../../etc/hostname", std::string(64, '0')};
+  write_signed(record(), escaping, key);
+  v = verify(root, protocol());
+  EXPECT_EQ(v.status, VerifyStatus::HashMismatch);
+  EXPECT_EQ(v.message, "protocols/walk.lua: model is pinned at ../../../etc/hostname, which leaves the repository (a "
+                       "file outside it is pinned by its absolute path)");
+}
+
+// A record that is a symbolic link out of the root is named where it lies.
+TEST_F(Approval, ARecordThatLinksOutOfTheRootIsNamedWhereItLies) {
+  approve(root, protocol(), options(test_key()));
+  fs::remove(record());
+  fs::create_symlink("/etc/hostname", record());
+  const VerifyResult v = verify(root, protocol());
+  EXPECT_EQ(v.status, VerifyStatus::BadSignature);
+  EXPECT_THAT(v.message, HasSubstr("protocols/approvals/walk.json: malformed approval record"));
+}
