@@ -171,6 +171,15 @@ Comparison compare_sessions(std::vector<SessionAnalysis> sessions, const std::ve
     if (std::find(by.begin(), by.begin() + static_cast<long>(i), by[i]) != by.begin() + static_cast<long>(i))
       throw Error("compare: grouping key '" + by[i] + "' given twice");
   }
+  // A session given twice (the same folder, or a copy of it) is not a second
+  // sample: its cycles would count twice and shrink every p value.
+  std::map<std::string, std::string> seen;  // session_id -> folder
+  for (const SessionAnalysis& a : sessions) {
+    const auto [at, fresh] = seen.emplace(a.session_id, a.session_dir);
+    if (!fresh)
+      throw Error("compare: session " + a.session_id + " is given twice (" + at->second + " and " + a.session_dir +
+                  "): a copy of a session is not more data");
+  }
   Comparison out;
   out.by = by;
   // stratum label -> metric -> level -> subject -> the conditions' values

@@ -31,19 +31,28 @@ inline fs::path scratch_dir(const std::string& name) {
   return scratch.dirs.back();
 }
 
-// The session folder; empty (and a gtest failure) when the run failed.
+// A session of the protocol with this seed; empty (and a gtest failure) when the run failed.
+inline fs::path run_session(const std::string& name, int seed) {
+  const fs::path out = scratch_dir(name);
+  const bws_cli::CliResult r =
+      bws_cli::run("run " + (source_dir() / "tests/analysis/two_conditions.lua").string() + " --sim --subject " +
+                   (source_dir() / "protocols/subjects/sim-hemi-01.json").string() + " --seed " +
+                   std::to_string(seed) + " --out " + out.string());
+  if (r.code != 0) {
+    ADD_FAILURE() << "bws run failed (" << r.code << "): " << r.err << r.out;
+    return fs::path();
+  }
+  return fs::path(bws_cli::last_line(r.out));
+}
+
+// The session folder, made once per process.
 inline const fs::path& session() {
-  static const fs::path dir = [] {
-    const fs::path out = scratch_dir("analysis_session");
-    const bws_cli::CliResult r =
-        bws_cli::run("run " + (source_dir() / "tests/analysis/two_conditions.lua").string() + " --sim --subject " +
-                     (source_dir() / "protocols/subjects/sim-hemi-01.json").string() + " --out " + out.string());
-    if (r.code != 0) {
-      ADD_FAILURE() << "bws run failed (" << r.code << "): " << r.err << r.out;
-      return fs::path();
-    }
-    return fs::path(bws_cli::last_line(r.out));
-  }();
+  static const fs::path dir = run_session("analysis_session", 1);
+  return dir;
+}
+// A second session of the same subject and protocol (another seed), made on first use.
+inline const fs::path& second_session() {
+  static const fs::path dir = run_session("analysis_session_2", 2);
   return dir;
 }
 

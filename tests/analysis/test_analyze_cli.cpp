@@ -31,8 +31,9 @@ TEST(AnalyzeCli, OneSessionPrintsTheConditionTableAndWritesTheAnalysis) {
 TEST(AnalyzeCli, SeveralSessionsOrAFolderOfThemGiveTheAnovaTable) {
   ASSERT_FALSE(session().empty());
   const fs::path out = scratch_dir("analyze_many");
-  // The folder holding the session expands to it; given twice it is two sessions.
-  const auto r = run("analyze " + session().parent_path().string() + " " + session().string() +
+  ASSERT_FALSE(second_session().empty());
+  // The folder holding a session expands to it.
+  const auto r = run("analyze " + session().parent_path().string() + " " + second_session().string() +
                      " --by strategy,speed --no-curves --out " + (out / "c.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, StartsWith("2 sessions, factor strategy, by strategy,speed\n"));
@@ -44,6 +45,23 @@ TEST(AnalyzeCli, SeveralSessionsOrAFolderOfThemGiveTheAnovaTable) {
   EXPECT_EQ(j["format"], "bws-comparison/1");
   EXPECT_EQ(j["sessions"].size(), 2u);
   EXPECT_EQ(j["strata"][0]["tests"][0]["replicates"], "cycles");  // one subject
+}
+
+// One session given twice, or with a copy of itself, is not two sessions:
+// its cycles would count twice and every p value would shrink.
+TEST(AnalyzeCli, ASessionGivenTwiceIsRefused) {
+  ASSERT_FALSE(session().empty());
+  auto r = run("analyze " + session().parent_path().string() + " " + session().string());
+  EXPECT_EQ(r.code, 1);
+  const std::string id = session().filename().string();
+  EXPECT_THAT(r.err, HasSubstr("compare: session " + id + " is given twice ("));
+  EXPECT_THAT(r.err, HasSubstr("): a copy of a session is not more data"));
+  const fs::path copies = scratch_dir("analyze_copies");
+  fs::copy(session(), copies / "a", fs::copy_options::recursive);
+  fs::copy(session(), copies / "b", fs::copy_options::recursive);
+  r = run("analyze " + copies.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("compare: session " + id + " is given twice ("));
 }
 
 TEST(AnalyzeCli, UsageAndInputErrorsHaveTheirExitCodes) {
