@@ -1,6 +1,7 @@
 // bws replay: the engine driven from a recorded log into a new session
 // (engine/session/replay/replay.hpp says what is recomputed and what is not).
 #include "app/cli.hpp"
+#include "app/protocol_modules.hpp"
 #include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "core/error.hpp"
@@ -78,6 +79,7 @@ int cmd_replay(const std::vector<std::string>& argv) {
     if (!std::ifstream(path)) throw Error(path + ": cannot read the protocol file");
     session::ScriptSessionOptions so;
     so.protocol_path = path;
+    so.sandbox.lib_dir = protocol_lib_dir(path);
     so.subject = script_subject(replay::recorded_subject(r));
     script = std::make_unique<session::ScriptSession>(so);
     r.script = script.get();

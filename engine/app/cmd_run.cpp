@@ -6,6 +6,7 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "app/console_option.hpp"
+#include "app/protocol_modules.hpp"
 #include "app/subject_walker.hpp"
 #include "approval/approval.hpp"
 #include "core/clock.hpp"
@@ -136,6 +137,7 @@ ProtocolResult run_protocol(const ProtocolRun& p) {
   so.pacing = p.realtime ? session::ScriptPacing::Free : session::ScriptPacing::Lockstep;
   so.stall_limit_s = p.stall_limit_s;
   so.sandbox.verifier = p.verifier;
+  so.sandbox.lib_dir = protocol_lib_dir(p.protocol);
   session::ScriptSession script(so);
   o.driver = &script;
   // With a console both drive; the protocol decides the end.

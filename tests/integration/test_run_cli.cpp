@@ -257,6 +257,25 @@ TEST(RunCli, ARealTimePriorityIsCheckedBeforeTheSession) {
   EXPECT_FALSE(manifest.contains("scheduling")) << "a batch run has no deadlines to record the scheduling of";
 }
 
+// A study kept in its own repository (protocols/ and scripts/ side by side)
+// runs the modules of that repository, the ones approve and verify hash, not
+// the engine's scripts/lib.
+TEST(RunCli, AProtocolRequiresTheModulesOfItsOwnRepository) {
+  const fs::path repo = fresh_dir("own_repo");
+  write(repo / "scripts/lib/site_plan.lua", "return { minutes = function() return 0.05 end }\n");
+  const fs::path p = write(repo / "protocols/site.lua",
+                           "local plan = require 'site_plan'\n"
+                           "bws.protocol.log('site plan ' .. plan.minutes())\n"
+                           "bws.wait.seconds(plan.minutes() * 60)\n");
+  const CliResult r = run("check " + p.string() + " --keep " + (repo / "out").string());
+  EXPECT_EQ(r.code, 0) << r.err;
+  // Outside any repository, require reads the engine's scripts/lib.
+  const fs::path loose = write(fresh_dir("loose") / "site.lua", "local plan = require 'site_plan'\n");
+  const CliResult l = run("check " + loose.string());
+  EXPECT_EQ(l.code, 1);
+  EXPECT_THAT(l.err, HasSubstr("module 'site_plan' not found"));
+}
+
 TEST(RunCli, TheShippedProtocolsVerify) {
   for (const char* f : {"protocols/vcha_study.lua", "protocols/examples/blend_study.lua"}) {
     const CliResult r = run("protocol verify " + (source_dir() / f).string());
