@@ -87,6 +87,9 @@ CsvTable read_csv(const std::string& path, const std::string& comment_prefix) {
     std::vector<std::string> cells = split(s);
     for (auto& c : cells) c = trim(c);
     if (t.header.empty()) {
+      for (size_t i = 0; i < cells.size(); ++i)
+        for (size_t j = 0; j < i; ++j)
+          if (cells[i] == cells[j]) throw Error(where(path, n, "column '" + cells[i] + "' appears twice in the header"));
       t.header = std::move(cells);
       t.header_line = n;
       continue;

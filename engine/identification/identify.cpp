@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -38,10 +39,38 @@ IdentifiedPlant identify(const std::vector<ResponseRecord>& records, const Ident
   options.validate();
   if (records.empty()) throw Error("identification: no records");
   for (const ResponseRecord& r : records) validate(r);
+  // A record that does not move the lift, or a harness that never loads,
+  // identifies nothing: Ceres returns the starting values with a zero
+  // residual, which looked like a perfect fit.
+  double position_span = 0.0, force_span = 0.0;
+  for (const ResponseRecord& r : records) {
+    const auto [pmin, pmax] = std::minmax_element(r.commanded_position_m.begin(), r.commanded_position_m.end());
+    const auto [fmin, fmax] = std::minmax_element(r.measured_force_n.begin(), r.measured_force_n.end());
+    position_span = std::max(position_span, *pmax - *pmin);
+    force_span = std::max(force_span, *fmax - *fmin);
+  }
+  if (position_span < kMinPositionSpanM || force_span < kMinForceSpanN) {
+    std::ostringstream os;
+    os << "identification: the records do not excite the plant (commanded position spans " << position_span * 1e3
+       << " mm, need " << kMinPositionSpanM * 1e3 << "; measured force spans " << force_span << " N, need "
+       << kMinForceSpanN << "): record a step or a sine sweep with the harness loaded";
+    throw Error(os.str());
+  }
   IdentifiedPlant out;
   out.harness = identify_harness(records, options, &out.harness_rms_residual_n, &out.harness_samples,
                                  &out.harness_converged);
   out.lift = identify_lift(records, options, &out.lift_rms_residual_m, &out.lift_converged);
+  const double values[] = {out.harness.stiffness_n_per_m, out.harness.damping_n_per_mps, out.harness_rms_residual_n,
+                           out.lift.bandwidth_hz, out.lift.damping, out.lift_rms_residual_m};
+  for (double v : values)
+    if (!std::isfinite(v)) {
+      std::ostringstream os;
+      os << "identification failed: the fit ended at non-finite values (harness k " << out.harness.stiffness_n_per_m
+         << " N/m, c " << out.harness.damping_n_per_mps << " N s/m, rms " << out.harness_rms_residual_n
+         << " N; lift bandwidth " << out.lift.bandwidth_hz << " Hz, rms " << out.lift_rms_residual_m
+         << " m): check the records' units and sampling";
+      throw Error(os.str());
+    }
   return out;
 }
 

@@ -24,6 +24,10 @@
 
 namespace bws::identification {
 
+// Below these the records identify nothing (identify() refuses them).
+inline constexpr double kMinPositionSpanM = 1e-3;  // commanded position, max over records
+inline constexpr double kMinForceSpanN = 1.0;      // measured force, max over records
+
 struct HarnessModel {
   double stiffness_n_per_m = 0.0;   // k [N/m]
   double damping_n_per_mps = 0.0;   // c [N s/m]

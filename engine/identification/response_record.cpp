@@ -51,6 +51,12 @@ void validate(const ResponseRecord& r) {
     }
   }
   const double dt = r.dt_s();
+  if (!(dt >= kMinSampleStepS && dt <= kMaxSampleStepS)) {
+    std::ostringstream os;
+    os << "sampling step " << dt << " s is outside " << kMinSampleStepS << " .. " << kMaxSampleStepS
+       << " s (records of 10 Hz to 10 kHz)";
+    fail(r, os.str());
+  }
   for (size_t i = 1; i < n; ++i) {
     const double step = r.t_s[i] - r.t_s[i - 1];
     if (std::fabs(step - dt) > 0.01 * dt) {

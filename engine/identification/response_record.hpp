@@ -27,6 +27,8 @@ struct ResponseRecord {
 };
 
 inline constexpr size_t kMinRecordSamples = 500;
+inline constexpr double kMinSampleStepS = 1e-4;  // 10 kHz
+inline constexpr double kMaxSampleStepS = 0.1;   // 10 Hz
 
 // Throws bws::Error naming the record, the array and the bad index/value: too
 // short (fewer than kMinRecordSamples or under 0.5 s), arrays of different

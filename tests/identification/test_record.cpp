@@ -98,6 +98,22 @@ TEST(Identify, RefusesNoRecordsAndASlackHarness) {
   EXPECT_THROW(identify({bad}), Error);
 }
 
+// A record that does not move (constant signals) identified "k 1000 N/m,
+// rms residual 0" with exit 0; a sampling step of 1e300 s made Ceres fail
+// and the gains came from the starting values.
+TEST(Identify, RefusesRecordsThatDoNotExciteThePlantAndAbsurdSampling) {
+  try {
+    identify({flat_record(1000)});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("identification: the records do not excite the plant (commanded position spans 0 "
+                                    "mm, need 1; measured force spans 0 N, need 1): record a step or a sine sweep"));
+  }
+  ResponseRecord slow = flat_record(1000);
+  for (size_t i = 0; i < slow.t_s.size(); ++i) slow.t_s[i] = static_cast<double>(i) * 1e300;
+  EXPECT_THAT(error_of(slow), HasSubstr("identification record 'bench': sampling step 1e+300 s is outside 0.0001 .. 0.1 s"));
+}
+
 TEST(Identify, RefusesBadOptions) {
   IdentificationOptions o;
   o.delay_scan_step_s = 0.0;

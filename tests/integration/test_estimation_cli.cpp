@@ -136,6 +136,11 @@ TEST_F(EstimationCli, EstimateRefusesBadInputNamingTheFile) {
   r = run("estimate " + bad.string() + " --speed 1 --height 1.7 --leg-length 0.9 --model " +
           (dir_ / "m.bwsm").string() + " --out " + (dir_ / "x.csv").string());
   EXPECT_EQ(r.err, "bws estimate: " + bad.string() + ": sampling rate 25.0 Hz is below the 50 Hz the segmentation needs\n");
+  std::ofstream(bad) << "time_s,hip_flexion_deg,hip_flexion_deg,knee_flexion_deg\n0,1,2,3\n";
+  r = run("estimate " + bad.string() + " --speed 1 --height 1.7 --leg-length 0.9 --model " +
+          (dir_ / "m.bwsm").string() + " --out " + (dir_ / "x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "bws estimate: " + bad.string() + ":1: column 'hip_flexion_deg' appears twice in the header\n");
   // An infinite time passes the ordering check and an angle of 3.6e5 degrees
   // gave CoM heights of -40 km: both refused where they are.
   std::ofstream(bad) << "time_s,hip_flexion_deg,knee_flexion_deg\n0,1,2\n0.01,2,3\ninf,2,3\n";
