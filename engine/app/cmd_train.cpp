@@ -67,15 +67,18 @@ int cmd_train(const std::vector<std::string>& argv) {
   if (opt_name == "sgdm") o.optimiser = estimation::Optimiser::Sgd;
   else if (opt_name == "adam") o.optimiser = estimation::Optimiser::Adam;
   else throw UsageError("train: --optimiser must be sgdm or adam, got '" + opt_name + "'");
-  o.learning_rate = static_cast<float>(args.number("lr"));
-  o.momentum = static_cast<float>(args.number("momentum"));
-  o.weight_decay = static_cast<float>(args.number("l2"));
+  // Ranges in which training means something (--momentum 5 or --l2 -1000
+  // diverged to a loss of 1e15 and still wrote a model).
+  o.learning_rate = static_cast<float>(args.number_in("lr", 1e-9, 10.0));
+  o.momentum = static_cast<float>(args.number_in("momentum", 0.0, 0.999));
+  o.weight_decay = static_cast<float>(args.number_in("l2", 0.0, 1.0));
   o.batch = static_cast<int>(args.integer("batch"));
   o.epochs = static_cast<int>(args.integer("epochs"));
   o.patience = static_cast<int>(args.integer("patience"));
+  if (o.patience < 0) throw UsageError("train: --patience must be >= 0 (0 = off), got " + args.str("patience"));
   o.arch.layers = static_cast<int>(args.integer("layers"));
   o.arch.units = static_cast<int>(args.integer("units"));
-  o.init_sd = static_cast<float>(args.number("init-sd"));
+  o.init_sd = static_cast<float>(args.number_in("init-sd", 1e-6, 10.0));
   o.linear_skip = args.flag("linear-skip");
   o.skip_ridge = args.number("skip-ridge");
   if (args.has("skip-ridge") && !o.linear_skip) throw UsageError("train: --skip-ridge needs --linear-skip");
@@ -83,6 +86,7 @@ int cmd_train(const std::vector<std::string>& argv) {
   if (seed < 0) throw UsageError("train: --seed must be >= 0");
   o.seed = static_cast<uint64_t>(seed);
   o.threads = static_cast<int>(args.integer("threads"));
+  if (o.threads < 1 || o.threads > 256) throw UsageError("train: --threads must be 1..256, got " + args.str("threads"));
   o.dataset_hash = estimation::dataset_hash(dataset_path);
   o.checkpoint_path = args.str("checkpoint");
 
@@ -113,6 +117,13 @@ int cmd_train(const std::vector<std::string>& argv) {
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
   const estimation::Split split = estimation::split_by_subject(d, o.seed);
+  if (!args.has("resume") && (split.validation.empty() || split.test.empty()))
+    throw Error(dataset_path + ": " + std::to_string(estimation::subjects_of(d, split.train).size() +
+                                                     estimation::subjects_of(d, split.validation).size() +
+                                                     estimation::subjects_of(d, split.test).size()) +
+                " subject(s): the 70/15/15 split by subject leaves no " +
+                (split.validation.empty() ? "validation" : "test") +
+                " subject (early stopping and the test report need at least 3 subjects)");
   estimation::TrainResult r = args.has("resume") ? estimation::resume_training(args.str("resume"), d, o)
                                                  : estimation::train(d, split.train, split.validation, o);
   bar.finish();

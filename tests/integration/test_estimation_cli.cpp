@@ -84,6 +84,33 @@ TEST_F(EstimationCli, EvalComparesWithALinearBaselineFittedOnOtherSubjectsOnly) 
   EXPECT_NE(bad.err.find("is also among the scored pairs"), std::string::npos) << bad.err;
 }
 
+// Options outside the range where training means something, and a dataset
+// too small for the split by subject: refused before any epoch (they used to
+// diverge, or report a validation RMSE of nan, and write a model anyway).
+TEST_F(EstimationCli, TrainRefusesMeaninglessOptionsAndADatasetTooSmallToSplit) {
+  const std::string head = "train " + (dir_ / "d.bwsds").string() + " --epochs 1 --out " + (dir_ / "x.bwsm").string();
+  const std::pair<const char*, const char*> bad[] = {
+      {" --momentum 5", "train: --momentum must be in [0, 0.999], got 5"},
+      {" --l2 -1000", "train: --l2 must be in [0, 1], got -1000"},
+      {" --init-sd -1", "train: --init-sd must be in [1e-06, 10], got -1"},
+      {" --patience -1", "train: --patience must be >= 0 (0 = off), got -1"},
+      {" --threads 0", "train: --threads must be 1..256, got 0"},
+  };
+  for (const auto& [option, message] : bad) {
+    const CliResult r = run(head + option);
+    EXPECT_EQ(r.code, 2) << option;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "x.bwsm"));
+  const fs::path one = dir_ / "one.bwsds";
+  ASSERT_EQ(run("dataset cohort --healthy 1 --lovett-iii 0 --lovett-iv 0 --cycles 3 --speeds 1.0 --out " + one.string()).code, 0);
+  const CliResult r = run("train " + one.string() + " --epochs 1 --out " + (dir_ / "x.bwsm").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(one.string() + ": 1 subject(s): the 70/15/15 split by subject leaves no validation subject"),
+            std::string::npos)
+      << r.err;
+}
+
 TEST_F(EstimationCli, EstimateFollowsTheKinematicsCycles) {
   const fs::path imu = dir_ / "imu.csv", angles = dir_ / "angles.csv", out = dir_ / "com.csv";
   const CliResult sim = run("simulate --duration 25 --no-estimation --seed 4 --imu-csv " + imu.string() +
