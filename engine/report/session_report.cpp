@@ -1,15 +1,16 @@
 // The session report: header, overview across conditions, one section per
 // condition (the paper's Fig. 6-8 figures and the metrics table), the lift
 // trajectory against the prediction, safety events.
-#include <iterator>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "report/html.hpp"
-#include "core/strict_json.hpp"
+#include "core/error.hpp"
 #include "core/input_file.hpp"
+#include "core/strict_json.hpp"
 #include "report/report.hpp"
 #include "report/svg.hpp"
 
