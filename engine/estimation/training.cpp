@@ -373,6 +373,19 @@ Split split_by_subject(const Dataset& d, uint64_t seed, double train_fraction, d
   return s;
 }
 
+namespace {
+
+// No subject may be in both sets: early stopping would see the training data.
+void check_disjoint_subjects(const Dataset& d, const std::vector<size_t>& train_idx, const std::vector<size_t>& val_idx,
+                             const std::string& prefix) {
+  const auto t = subjects_of(d, train_idx);
+  for (int32_t v : subjects_of(d, val_idx))
+    if (std::binary_search(t.begin(), t.end(), v))
+      throw Error(prefix + "subject " + std::to_string(v) + " is in both the training and validation sets");
+}
+
+}  // namespace
+
 TrainResult train(const Dataset& d, const std::vector<size_t>& train_idx, const std::vector<size_t>& val_idx,
                   const TrainOptions& o) {
   if (d.pairs.empty()) throw Error("training: empty dataset");
@@ -387,11 +400,7 @@ TrainResult train(const Dataset& d, const std::vector<size_t>& train_idx, const 
   if (!(o.learning_rate > 0)) throw Error("training: learning rate must be > 0");
   check_indices(d, train_idx, "training");
   check_indices(d, val_idx, "validation");
-  for (int32_t v : subjects_of(d, val_idx)) {
-    const auto t = subjects_of(d, train_idx);
-    if (std::binary_search(t.begin(), t.end(), v))
-      throw Error("training: subject " + std::to_string(v) + " is in both the training and validation sets");
-  }
+  check_disjoint_subjects(d, train_idx, val_idx, "training: ");
   TrainState s;
   s.options = o;
   s.options.progress = nullptr;
@@ -419,6 +428,20 @@ TrainResult resume_training(const std::string& checkpoint, const Dataset& d, con
     throw Error("checkpoint " + checkpoint + ": dataset hash differs from the one it was trained on");
   check_indices(d, s.train_idx, "training");
   check_indices(d, s.val_idx, "validation");
+  // A checkpoint's checksum proves it is whole, not that its state makes
+  // sense: an empty training set trained on nothing ("loss -nan") and wrote
+  // a model.
+  const std::string where = "checkpoint " + checkpoint + ": ";
+  const TrainOptions& so = s.options;
+  if (s.train_idx.empty()) throw Error(where + "no training pairs");
+  check_disjoint_subjects(d, s.train_idx, s.val_idx, where);
+  if (!(std::isfinite(so.learning_rate) && so.learning_rate > 0) || !(so.momentum >= 0 && so.momentum < 1) ||
+      !(std::isfinite(so.weight_decay) && so.weight_decay >= 0) || so.batch < 1 || so.epochs < 1 ||
+      s.epoch < 0 || s.epoch > so.epochs)
+    throw Error(where + "its optimiser state is not one training writes (learning rate " +
+                std::to_string(so.learning_rate) + ", momentum " + std::to_string(so.momentum) + ", L2 " +
+                std::to_string(so.weight_decay) + ", batch " + std::to_string(so.batch) + ", epoch " +
+                std::to_string(s.epoch) + " of " + std::to_string(so.epochs) + ")");
   return run_training(d, s, o);
 }
 

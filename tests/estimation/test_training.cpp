@@ -4,6 +4,7 @@
 #include "core/error.hpp"
 #include "estimation/linear_baseline.hpp"
 #include "estimation/model_file.hpp"
+#include "estimation/train_state.hpp"
 #include "estimation/training.hpp"
 
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <functional>
 
 #include "synthetic.hpp"
 
@@ -127,6 +129,43 @@ void interrupt_and_resume_gives_the_same_model(bool linear_skip) {
 
 TEST(Training, InterruptAndResumeGivesTheSameModel) { interrupt_and_resume_gives_the_same_model(false); }
 TEST(Training, InterruptAndResumeGivesTheSameModelWithALinearSkip) { interrupt_and_resume_gives_the_same_model(true); }
+
+// A whole checkpoint whose state training never writes (hand-made: the
+// checksum proves wholeness, not sense) is refused instead of resumed.
+TEST(Training, ACheckpointWithAStateTrainingNeverWritesIsRefused) {
+  const Dataset d = test::synthetic_dataset(4, 11, 3);
+  const Split s = split_by_subject(d, 2);
+  TrainOptions o = small_options();
+  o.epochs = 3;
+  std::atomic<bool> stop{false};
+  o.stop = &stop;
+  o.checkpoint_path = test::temp_path("crafted.ckpt");
+  o.progress = [&](const EpochProgress& p) {
+    if (p.epoch == 1) stop = true;
+  };
+  ASSERT_TRUE(train(d, s.train, s.validation, o).interrupted);
+  const TrainState good = load_checkpoint(o.checkpoint_path);
+  auto refusal = [&](const std::function<void(TrainState&)>& edit) {
+    TrainState c = good;
+    edit(c);
+    const std::string p = test::temp_path("crafted_edit.ckpt");
+    save_checkpoint(c, p);
+    try {
+      resume_training(p, d, TrainOptions{});
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(resumed)");
+  };
+  const std::string p = test::temp_path("crafted_edit.ckpt");
+  EXPECT_EQ(refusal([](TrainState& c) { c.train_idx.clear(); }), "checkpoint " + p + ": no training pairs");
+  EXPECT_EQ(refusal([&](TrainState& c) { c.val_idx.push_back(c.train_idx.front()); }).rfind("checkpoint " + p + ": subject ", 0),
+            0u);
+  EXPECT_NE(refusal([](TrainState& c) { c.options.learning_rate = -1; })
+                .find(": its optimiser state is not one training writes (learning rate -1"),
+            std::string::npos);
+  EXPECT_NE(refusal([](TrainState& c) { c.epoch = -4; }).find("epoch -4 of 3"), std::string::npos);
+}
 
 // The linear skip path is the ridge map of the training pairs, fitted before
 // the LSTM; the LSTM on top then beats both that map alone and the LSTM
