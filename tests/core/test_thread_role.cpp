@@ -1,6 +1,7 @@
 // core/thread_role.hpp: workers step aside for the control thread, under
 // SCHED_OTHER (nice) and, where this process may use it, SCHED_FIFO.
 #include "core/thread_role.hpp"
+#include "support/child_process.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +11,6 @@
 #include <string>
 #include <sys/resource.h>
 #include <sys/syscall.h>
-#include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
 
@@ -61,32 +61,16 @@ TEST(ThreadRole, UnderSchedFifoAWorkerSitsBelowTheControlThread) {
   EXPECT_EQ(got.sched_priority, 70);
 }
 
-// In a child process: the scheduling and the memory lock stay with whoever
-// took them, and this test binary goes on as it was.
-template <typename Body>
-int in_child(Body body) {
-  std::fflush(nullptr);
-  const pid_t pid = fork();
-  if (pid == 0) _exit(body());
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-bool fifo_permitted() {
-  return in_child([] {
-           sched_param p{};
-           p.sched_priority = 10;
-           return pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0 ? 0 : 1;
-         }) == 0;
-}
+// In child processes (support/child_process.hpp): the scheduling and the
+// memory lock stay with whoever took them, and this test binary goes on as it was.
+using test::in_child;
 
 TEST(ThreadRole, DescribesTheSchedulingOfTheCallingThread) {
   EXPECT_EQ(describe_scheduling(), "SCHED_OTHER nice " + std::to_string(own_nice()));
 }
 
 TEST(ThreadRole, EnteringRealTimeSetsFifoAndLocksMemoryAndThreadsStartedLaterInheritIt) {
-  if (!fifo_permitted()) GTEST_SKIP() << "SCHED_FIFO not permitted here; the real-time entry is not exercised";
+  if (!test::sched_fifo_permitted()) GTEST_SKIP() << "SCHED_FIFO not permitted here; the real-time entry is not exercised";
   const int code = in_child([] {
     const RealTimeOutcome rt = enter_real_time(42);
     if (!rt.fifo) return 10;

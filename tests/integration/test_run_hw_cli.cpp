@@ -7,6 +7,7 @@
 #include "cli_runner.hpp"
 #include "hardware/simcan/udp_ports.hpp"
 #include "support/bws_child.hpp"
+#include "support/child_process.hpp"
 
 #include <gmock/gmock.h>
 #include <nlohmann/json.hpp>
@@ -17,11 +18,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <pthread.h>
-#include <sched.h>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 
 using namespace bws_cli;
 using ::testing::HasSubstr;
@@ -70,19 +67,6 @@ double rig_stall_ms(const std::string& log) {
       std::sscanf(log.c_str() + at, "steps: longest %lf ms, latest start %lf ms", &longest, &latest) != 2)
     return -1;
   return std::max(longest, latest);
-}
-
-// Whether this process may use SCHED_FIFO (asked in a child, which keeps it).
-bool fifo_permitted() {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    sched_param p{};
-    p.sched_priority = 10;
-    _exit(pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0 ? 0 : 1);
-  }
-  int status = 1;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
 // `bws sim-rig` on udp:BASE for `duration` seconds, its output in dir/sim-rig.log.
@@ -147,7 +131,7 @@ TEST(RunHw, AProtocolRunsOnTheRigOverTheBusWithItsImuStreams) {
   EXPECT_EQ(manifest["parameters"]["realtime"], true);
   // It made itself real time (this test runs as started: SCHED_OTHER), and
   // where the machine refuses, says what it ran as instead.
-  if (fifo_permitted())
+  if (bws::test::sched_fifo_permitted())
     EXPECT_EQ(manifest["scheduling"], "SCHED_FIFO 80");
   else
     EXPECT_THAT(manifest["scheduling"].get<std::string>(), ::testing::StartsWith("SCHED_OTHER"));
