@@ -54,10 +54,26 @@ def inside(bws, publisher, logger, workdir):
         rec.send_signal(signal.SIGINT)
         rec.wait(timeout=30)
 
-    # Both kinds of traffic were on the bus: the flood's, and the session's live copy.
-    bus = [e for e in bwslog.read(log) if e.channel == "BWS_LIFT_CMD"]
-    if len(bus) < 100:
-        fail("the bus carried only %d BWS_LIFT_CMD messages; the test did not exercise anything" % len(bus))
+    # Both kinds of traffic were on the bus while the session ran. The flood's
+    # messages are the generated test pattern (utime = 1000 k + 1); the session's
+    # run on its 1 ms clock (utime a multiple of 1000). udpm drops datagrams when
+    # the logger's socket buffer fills, so how many arrive varies from run to run:
+    # the test needs some of each, and flood messages inside the session's window.
+    flood_t, session_t = [], []
+    for e in bwslog.read(log):
+        if e.channel == "BWS_WARMUP":
+            continue
+        utime = bwslog.decode(e.data).utime
+        if utime % 1000 == 1:
+            flood_t.append(e.timestamp)
+        elif e.channel == "BWS_LIFT_CMD":
+            session_t.append(e.timestamp)
+    if len(flood_t) < 10 or len(session_t) < 10:
+        fail("the logger recorded %d flood messages and %d BWS_LIFT_CMD of the session; "
+             "the test did not exercise anything" % (len(flood_t), len(session_t)))
+    during = sum(1 for t in flood_t if session_t[0] <= t <= session_t[-1])
+    if during == 0:
+        fail("no flood message arrived between the session's first and last BWS_LIFT_CMD")
 
     files = ["events.lcmlog"] + [os.path.join("csv", n) for n in sorted(os.listdir(os.path.join(quiet, "csv")))]
     for name in files:
@@ -69,8 +85,8 @@ def inside(bws, publisher, logger, workdir):
     extra = set(os.listdir(os.path.join(flooded, "csv"))) - set(os.listdir(os.path.join(quiet, "csv")))
     if extra:
         fail("the flooded session captured extra channels: %r" % sorted(extra))
-    print("PASS: %d files identical with and without a flood of %d BWS_LIFT_CMD messages on the bus"
-          % (len(files), len(bus)))
+    print("PASS: %d files identical with and without a flood on the bus (%d flood messages recorded, "
+          "%d while the session published)" % (len(files), len(flood_t), during))
     return 0
 
 
