@@ -4,13 +4,15 @@
 // `bws replay --script` (the protocol re-run against the recorded streams),
 // with and without the csv/ folder. CPU time is the children's user + system
 // time (every thread). The baseline in the same run is `bws sessions verify`
-// of the recording, which reads every event of the log once.
+// of the recording, which reads every event of the log once. Each replay
+// runs five times; the figures end with the medians.
 //   bench_replay_protocol BWS PROTOCOL SUBJECT MODEL [WORKDIR]
 // With WORKDIR the recording is kept and reused by the next run.
 // A figure, never an assertion.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 
@@ -101,17 +103,32 @@ int main(int argc, char** argv) {
   if (!run({bws, "sessions", "verify", session})) return 1;
   report("baseline: bws sessions verify", length_s, cpu_s(RUSAGE_CHILDREN) - c0, wall_s() - w0);
 
-  for (const bool csv : {true, false}) {
-    const fs::path out = work / "replayed";
-    fs::remove_all(out);
-    std::vector<std::string> args = {bws, "replay", session, "--script", protocol, "--model", model, "--out", out.string()};
-    if (!csv) args.push_back("--no-csv");
-    c0 = cpu_s(RUSAGE_CHILDREN);
-    w0 = wall_s();
-    if (!run(args)) return 1;
-    report(csv ? "bws replay --script" : "bws replay --script --no-csv", length_s, cpu_s(RUSAGE_CHILDREN) - c0,
-           wall_s() - w0);
-    fs::remove_all(out);
+  // Each variant kRuns times, interleaved, each after sync() (so that every
+  // run starts with the previous one's ~600 MB on disk, not in writeback).
+  // One run's figure moves by up to 25 % with what the VM's neighbours do;
+  // the median of each variant is the figure to quote.
+  constexpr int kRuns = 5;
+  std::vector<double> cpu[2], wall[2];
+  const char* names[2] = {"bws replay --script", "bws replay --script --no-csv"};
+  for (int r = 0; r < kRuns; ++r) {
+    for (int variant = 0; variant < 2; ++variant) {
+      const fs::path out = work / "replayed";
+      fs::remove_all(out);
+      ::sync();
+      std::vector<std::string> args = {bws, "replay", session, "--script", protocol, "--model", model, "--out", out.string()};
+      if (variant == 1) args.push_back("--no-csv");
+      c0 = cpu_s(RUSAGE_CHILDREN);
+      w0 = wall_s();
+      if (!run(args)) return 1;
+      cpu[variant].push_back(cpu_s(RUSAGE_CHILDREN) - c0);
+      wall[variant].push_back(wall_s() - w0);
+      report(names[variant], length_s, cpu[variant].back(), wall[variant].back());
+      fs::remove_all(out);
+    }
+  }
+  for (int variant = 0; variant < 2; ++variant) {
+    const std::string what = std::string("median of ") + std::to_string(kRuns) + ": " + names[variant];
+    report(what.c_str(), length_s, bws::bench::median(cpu[variant]), bws::bench::median(wall[variant]));
   }
   if (!keep) fs::remove_all(work);
   return 0;
