@@ -18,7 +18,8 @@ option(BWS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" O
 option(BWS_BUILD_TESTS "Build the test suite" ON)
 option(BWS_BUILD_BENCH "Build the benchmarks (tests/bench)" ON)
 
-add_compile_options(-Wall -Wextra -Wpedantic -Wshadow=local -Wno-deprecated-copy)
+# (C++-only flags are kept from the one C file, bindings/lua/budgeted_library.c.)
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow=local $<$<COMPILE_LANGUAGE:CXX>:-Wno-deprecated-copy>)
 if(BWS_WERROR)
   add_compile_options(-Werror)
 endif()
@@ -28,7 +29,7 @@ endif()
 # type from that file's anonymous namespace (a gtest TEST_F on a fixture in
 # one): meaningful for real headers only, which the non-unity build checks.
 if(CMAKE_UNITY_BUILD)
-  add_compile_options(-Wno-subobject-linkage)
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wno-subobject-linkage>)
 endif()
 if(BWS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -1,11 +1,14 @@
 #include "lua/sandbox.hpp"
 #include "core/input_file.hpp"
+#include "lua/budgeted_library.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -59,6 +62,10 @@ struct LuaSandbox::Impl {
   std::uint64_t budget = 0;
   std::uint64_t count = 0;
   bool killed = false;
+  // Why a killed script was stopped: every later hook raises the same error.
+  enum class Stop { Budget, LibraryBudget, WallTime } stop = Stop::Budget;
+  std::int64_t started_ns = 0;  // CLOCK_MONOTONIC_COARSE at reset_budget()
+  std::int64_t wall_limit_ns = 0;
   std::function<void(lua_State*)> extension;
 };
 
@@ -98,19 +105,73 @@ void innermost_where(lua_State* L, int first_level, char* buf, std::size_t size)
   }
 }
 
-void count_hook(lua_State* L, lua_Debug* /*ar*/) {
-  Impl* m = impl_of(L);
-  m->count += m->killed ? 1 : kHookEvery;
-  if (!m->killed && m->count <= m->budget) return;
-  // Once over budget, check every instruction so a script that catches the
-  // error with pcall cannot keep running: the error reaches the top.
+void count_hook(lua_State* L, lua_Debug* ar);
+
+std::int64_t coarse_now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC_COARSE, &ts);  // a few ns (no syscall); 4 ms resolution is plenty here
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+// Stops the script: raises its error, and from then on the hook checks every
+// instruction and raises it again, so a script that catches the error with
+// pcall cannot keep running: the error reaches the top.
+[[noreturn]] void stop_script(lua_State* L, Impl* m, Impl::Stop why) {
   m->killed = true;
+  m->stop = why;
   lua_sethook(L, count_hook, LUA_MASKCOUNT, 1);
   char where[256];
   innermost_where(L, 0, where, sizeof where);
-  lua_pushfstring(L, "%sinstruction budget of %I exceeded", where, static_cast<lua_Integer>(m->budget));
+  switch (why) {
+    case Impl::Stop::Budget:
+      lua_pushfstring(L, "%sinstruction budget of %I exceeded", where, static_cast<lua_Integer>(m->budget));
+      break;
+    case Impl::Stop::LibraryBudget:
+      lua_pushfstring(L,
+                      "%sinstruction budget of %I exceeded (string pattern matching and "
+                      "table.insert/remove/move/sort count toward it)",
+                      where, static_cast<lua_Integer>(m->budget));
+      break;
+    case Impl::Stop::WallTime:
+      lua_pushfstring(L,
+                      "%sthe script ran for more than %f s of wall time in one step (library work on large "
+                      "data, which the instruction budget does not see) and was stopped",
+                      where, static_cast<lua_Number>(m->wall_limit_ns) * 1e-9);
+      break;
+  }
   lua_error(L);
+  std::abort();  // lua_error does not return
 }
+
+void count_hook(lua_State* L, lua_Debug* /*ar*/) {
+  Impl* m = impl_of(L);
+  if (m->killed) stop_script(L, m, m->stop);
+  m->count += kHookEvery;
+  if (m->count > m->budget) stop_script(L, m, Impl::Stop::Budget);
+  // Instructions that each do a lot of C work on big strings (comparing,
+  // repeating, concatenating megabytes) count as one: wall time is their bound.
+  if (coarse_now_ns() - m->started_ns > m->wall_limit_ns) stop_script(L, m, Impl::Stop::WallTime);
+}
+
+}  // namespace
+
+// Library work the hook cannot see (budgeted_library.c): pattern steps and
+// table loops count as instructions.
+extern "C" void bws_lua_charge(lua_State* L, lua_Unsigned steps) {
+  Impl* m = impl_of(L);
+  if (m->killed) stop_script(L, m, m->stop);
+  if (steps <= m->budget - std::min(m->count, m->budget)) {
+    m->count += steps;
+    // Inside one call the hook never runs: the wall-time backstop is here too
+    // (with a budget raised far enough, a pattern can take that long).
+    if (coarse_now_ns() - m->started_ns > m->wall_limit_ns) stop_script(L, m, Impl::Stop::WallTime);
+    return;
+  }
+  m->count = m->budget + 1;
+  stop_script(L, m, Impl::Stop::LibraryBudget);
+}
+
+namespace {
 
 bool valid_module_name(const char* s) {
   // ^[a-z_][a-z0-9_]*(\.[a-z_][a-z0-9_]*)*$
@@ -353,6 +414,7 @@ LuaSandbox::LuaSandbox(SandboxOptions options) : options_(std::move(options)), i
   impl_->owner = this;
   impl_->limit = options_.memory_limit_bytes;
   impl_->budget = options_.instruction_budget;
+  impl_->wall_limit_ns = static_cast<std::int64_t>(options_.wall_time_limit_s * 1e9);
   L_ = lua_newstate(capped_alloc, impl_.get());
   if (L_ == nullptr)
     throw Error("lua sandbox: cannot create a Lua state within the memory cap of " +
@@ -380,6 +442,14 @@ void LuaSandbox::build_base_library() {
   luaL_requiref(L, LUA_MATHLIBNAME, luaopen_math, 1);
   luaL_requiref(L, LUA_UTF8LIBNAME, luaopen_utf8, 1);
   luaL_requiref(L, LUA_COLIBNAME, luaopen_coroutine, 1);
+  lua_settop(L, 0);
+
+  // Library loops in C are charged to the instruction budget (the hook never
+  // fires inside them): a backtracking pattern or a table.move over 1e12
+  // elements ends like an endless loop, not as a hung session.
+  lua_getglobal(L, "string");
+  lua_getglobal(L, "table");
+  bws_lua_install_budgeted_library(L, -2, -1);
   lua_settop(L, 0);
 
   // Deterministic random numbers: seeded from the session seed, once.
@@ -507,6 +577,7 @@ int LuaSandbox::resume(lua_State* co, int nargs, int* nresults, std::string* err
 void LuaSandbox::reset_budget() {
   impl_->count = 0;
   impl_->killed = false;
+  impl_->started_ns = coarse_now_ns();
   if (L_ != nullptr) lua_sethook(L_, count_hook, LUA_MASKCOUNT, kHookEvery);
 }
 

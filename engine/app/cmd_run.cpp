@@ -75,6 +75,7 @@ struct ProtocolRun {
   lua::ModuleVerifier verifier;
   bool realtime = false;      // pace on the wall clock (default: as fast as possible)
   double stall_limit_s = 10.0;  // a script inside one call this long (wall) is stopped
+  uint64_t script_budget = lua::SandboxOptions{}.instruction_budget;  // per step or callback
   bool console = false;       // also drive the session from `bws console`
   std::string console_path;   // "" = SESSION_DIR/console.sock
   // --hw: the live rig on this bus (device_path is then the --hw device config).
@@ -136,6 +137,7 @@ ProtocolResult run_protocol(const ProtocolRun& p) {
   // goes silent and the supervisor holds); a batch run waits for every step.
   so.pacing = p.realtime ? session::ScriptPacing::Free : session::ScriptPacing::Lockstep;
   so.stall_limit_s = p.stall_limit_s;
+  so.sandbox.instruction_budget = p.script_budget;
   so.sandbox.verifier = p.verifier;
   so.sandbox.lib_dir = protocol_lib_dir(p.protocol);
   session::ScriptSession script(so);
@@ -178,6 +180,9 @@ std::vector<OptionSpec> common_options() {
       {"seed", "N", "seed of every random draw", "1"},
       {"script-stall-limit", "S", "with --realtime: stop the protocol as failed when it has been inside one step or "
                                   "callback for this long (wall time; only a library call can take that long)", "10"},
+      {"script-budget", "N", "Lua instructions the protocol may use in one step or callback (string pattern matching "
+                             "and table.insert/remove/move/sort count toward it); a script over it is stopped as "
+                             "failed", "4000000"},
   };
 }
 
@@ -191,6 +196,7 @@ void fill_common(const Args& args, ProtocolRun& p) {
   if (seed < 0) throw UsageError(args.command() + ": --seed must be >= 0, got " + args.str("seed"));
   p.seed = static_cast<uint64_t>(seed);
   p.stall_limit_s = args.number_in("script-stall-limit", 0.1, 3600.0);
+  p.script_budget = static_cast<uint64_t>(args.number_in("script-budget", 1e4, 1e15));
 }
 
 // --rt-priority (cmd_run's help): the SCHED_FIFO priority to enter, 0 for none.

@@ -3,7 +3,7 @@ add_library(bws_lua_lib_testing STATIC lua_lib_testing.cpp)
 target_include_directories(bws_lua_lib_testing PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(bws_lua_lib_testing PUBLIC bws_lua_engine)
 
-bws_add_test(test_lua_bindings SOURCES test_lua_sandbox.cpp test_lua_protocol.cpp test_lua_api.cpp
+bws_add_test(test_lua_bindings SOURCES test_lua_sandbox.cpp test_lua_budgeted_library.cpp test_lua_protocol.cpp test_lua_api.cpp
              test_lua_lib_testing.cpp LIBS bws_lua_engine bws_lua_lib_testing)
 
 # The Lua library tests (scripts/lib/tests/*_test.lua), run in the engine's sandbox.

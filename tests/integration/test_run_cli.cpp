@@ -24,8 +24,9 @@ std::string protocol_after_walking(const std::string& body) {
   return "bws.protocol.phase(\"walk\")\nbws.treadmill.set_speed(0.8, 0.2)\nbws.wait.seconds(2)\n" + body;
 }
 
-// A library call the instruction budget cannot interrupt: a string pattern
-// that backtracks, O(n^4): about 0.7 s for n = 100 here.
+// A library call that runs long: a string pattern that backtracks, O(n^4):
+// about 0.7 s for n = 100 here. Pattern steps count toward the instruction
+// budget, so the run raises it out of the way (--script-budget 1e15).
 std::string slow_library_call(int n) {
   return "string.find(string.rep('a', " + std::to_string(n) + "), string.rep('a-', 4) .. 'b')\n";
 }
@@ -190,6 +191,17 @@ TEST(RunCli, HostileScriptsAreContainedWithTheirLine) {
       {"local function f() return f() + 1 end f()", ":1: memory cap of 67108864 bytes exceeded"},
       {"require('../../etc/passwd')", "module name"},
       {"bws.wait.seconds(", ":2: unexpected symbol near <eof>"},
+      // Library loops in C, which the instruction hook never sees: a check
+      // of each ran for hours (the first for ever); now they are charged.
+      {"string.find(string.rep('a', 200000), string.rep('.-', 9) .. 'b')",
+       ":1: instruction budget of 4000000 exceeded (string pattern matching and table.insert/remove/move/sort "
+       "count toward it)"},
+      {"string.find(string.rep('a', 1e7), string.rep('a', 1e5) .. 'b', 1, true)",
+       ":1: instruction budget of 4000000 exceeded (string pattern matching"},
+      {"for _ = 1, 1e9 do table.move({}, 1, 1e12, 2) end", ":1: instruction budget of 4000000 exceeded (string"},
+      // Instructions that each do much C work on big strings: the wall-time backstop.
+      {"local a, b = ('x'):rep(2e7) .. 'a', ('x'):rep(2e7) .. 'b'\nwhile true do local _ = a == b end",
+       ":2: the script ran for more than 5.0 s of wall time in one step"},
   };
   int i = 0;
   for (const auto& c : cases) {
@@ -199,6 +211,10 @@ TEST(RunCli, HostileScriptsAreContainedWithTheirLine) {
     EXPECT_THAT(r.err, HasSubstr(c.message)) << c.code;
   }
   EXPECT_FALSE(fs::exists("/tmp/pwned"));
+  const fs::path p = write(dir / "fine.lua", "bws.wait.seconds(1)\n");
+  const CliResult r = run("check " + p.string() + " --script-budget 10");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--script-budget"));
 }
 
 TEST(RunCli, BadSubjectFilesAndOptionsAreRefusedWithTheirReason) {
@@ -320,7 +336,8 @@ TEST(RunCli, InABatchRunTheSessionWaitsForASlowScriptCall) {
                                                                      slow_library_call(100) +
                                                                      "bws.capture.mark('after')\nbws.wait.seconds(1)\n"));
   const CliResult r = run("run " + p.string() + " --sim --subject " +
-                          (source_dir() / "protocols/subjects/sim-hemi-01.json").string() + " --out " + dir.string());
+                          (source_dir() / "protocols/subjects/sim-hemi-01.json").string() + " --out " + dir.string() +
+                          " --script-budget 1e15");
   ASSERT_EQ(r.code, 0) << r.err;
   const fs::path session = last_line(r.out);
   const nlohmann::json m = nlohmann::json::parse(slurp(session / "manifest.json"));

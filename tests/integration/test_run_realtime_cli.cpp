@@ -19,9 +19,11 @@ namespace {
 
 fs::path source_dir() { return fs::path(std::getenv("BWS_SOURCE_DIR")); }
 
-// A library call the instruction budget cannot interrupt: a string pattern
-// that backtracks, O(n^4): about 0.7 s of wall time for n = 100 here, 25 s
-// for n = 200.
+// A library call that runs long: a string pattern that backtracks, O(n^4):
+// about 0.7 s of wall time for n = 100 here, 25 s for n = 200. Pattern steps
+// count toward the instruction budget, so these runs raise it out of the way
+// (kBudgetOutOfTheWay) to stand for any call the session cannot interrupt.
+const std::string kBudgetOutOfTheWay = " --script-budget 1e15";
 std::string slow_library_call(int n) {
   return "string.find(string.rep('a', " + std::to_string(n) + "), string.rep('a-', 4) .. 'b')\n";
 }
@@ -41,7 +43,7 @@ TEST(RunRealtime, AScriptStuckInALibraryCallIsHeldByTheSupervisorWhileTheLoopTic
   const fs::path dir = fresh_dir("run_realtime_stuck");
   const fs::path p = write(dir / "stuck.lua", walk_then("bws.capture.mark('before')\n" + slow_library_call(100) +
                                                         "bws.capture.mark('after')\nbws.wait.seconds(1)\n"));
-  const CliResult r = run_realtime(p, dir);
+  const CliResult r = run_realtime(p, dir, kBudgetOutOfTheWay);
   ASSERT_EQ(r.code, 0) << r.err;
   const fs::path session = last_line(r.out);
   const nlohmann::json m = nlohmann::json::parse(slurp(session / "manifest.json"));
@@ -79,7 +81,7 @@ TEST(RunRealtime, AScriptStuckInALibraryCallIsHeldByTheSupervisorWhileTheLoopTic
 TEST(RunRealtime, AScriptInsideOneCallLongerThanItsStallLimitIsStoppedAsFailed) {
   const fs::path dir = fresh_dir("run_realtime_stalled");
   const fs::path p = write(dir / "stalled.lua", walk_then(slow_library_call(200)));
-  CliResult r = run_realtime(p, dir, " --script-stall-limit 1");
+  CliResult r = run_realtime(p, dir, " --script-stall-limit 1" + kBudgetOutOfTheWay);
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr(p.string() + ": the script has been inside one call for more than 1 s of wall time "
                                "and was stopped"));
@@ -87,9 +89,10 @@ TEST(RunRealtime, AScriptInsideOneCallLongerThanItsStallLimitIsStoppedAsFailed) 
   const nlohmann::json m = nlohmann::json::parse(slurp(session / "manifest.json"));
   EXPECT_EQ(m["outcome"], "script_error");
   EXPECT_EQ(m["lift"]["final_safety_state"], "hold");
-  // The call never returned within the session: the thread was left to it.
+  // The session did not wait for the call: the stall is reported at once, and
+  // the call itself is ended later by the sandbox's wall-time backstop (5 s).
   EXPECT_THAT(slurp(session / "csv/BWS_PROTOCOL.csv"),
-              HasSubstr("the protocol script was still inside a library call when the session ended"));
+              HasSubstr("the script has been inside one call for more than 1 s of wall time and was stopped"));
   r = run_realtime(p, dir, " --script-stall-limit 0");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("--script-stall-limit"));
