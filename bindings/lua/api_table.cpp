@@ -2,6 +2,7 @@
 // in upvalue 1 and its own table entry in upvalue 2 (for error messages that
 // name it "bws.module.name"), so a call costs one closure call and no lookups.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -52,6 +53,19 @@ const char* check_string(lua_State* L, int i) {
   return lua_tostring(L, i);
 }
 
+// Pushes 'text', cut short as 'first 40 bytes...' (N bytes): a script's
+// megabyte string is not echoed into an error (and from there into the capture).
+void push_quoted(lua_State* L, const char* text, std::size_t n) {
+  constexpr std::size_t kEchoed = 40;
+  lua_pushliteral(L, "'");
+  lua_pushlstring(L, text, std::min(n, kEchoed));
+  if (n > kEchoed)
+    lua_pushfstring(L, "...' (%I bytes)", static_cast<lua_Integer>(n));
+  else
+    lua_pushliteral(L, "'");
+  lua_concat(L, 3);
+}
+
 // One of a fixed list of words (null-terminated list).
 const char* check_word(lua_State* L, int i, const char* const* words, const char* fallback) {
   const char* s = (fallback != nullptr && lua_isnoneornil(L, i)) ? fallback : check_string(L, i);
@@ -66,10 +80,10 @@ const char* check_word(lua_State* L, int i, const char* const* words, const char
     luaL_addstring(&b, *w);
     luaL_addchar(&b, '\'');
   }
-  luaL_addstring(&b, ", got '");
-  luaL_addstring(&b, s);
-  luaL_addchar(&b, '\'');
+  luaL_addstring(&b, ", got ");
   luaL_pushresult(&b);
+  push_quoted(L, s, std::strlen(s));
+  lua_concat(L, 2);
   return (arg_error_top(L, i), nullptr);
 }
 
@@ -187,7 +201,9 @@ int l_imu_status(lua_State* L) {
     return 0;
   });
   if (!found) {
-    lua_pushfstring(L, "unknown IMU segment '%s'", segment);
+    lua_pushliteral(L, "unknown IMU segment ");
+    push_quoted(L, segment, std::strlen(segment));
+    lua_concat(L, 2);
     return arg_error_top(L, 1);
   }
   return n;
@@ -365,9 +381,20 @@ int l_lift_set_gains(lua_State* L) {
       for (const GainField& f : kGainFields)
         if (std::strcmp(lua_tostring(L, -2), f.name) == 0) field = &f;
     if (field == nullptr) {
-      std::string known;
-      for (const GainField& f : kGainFields) known += (known.empty() ? "" : ", ") + std::string(f.name);
-      lua_pushfstring(L, "unknown gain '%s' (known: %s)", luaL_tolstring(L, -2, nullptr), known.c_str());
+      std::size_t n = 0;
+      const char* key = luaL_tolstring(L, -2, &n);
+      const int before = lua_gettop(L);
+      lua_pushliteral(L, "unknown gain ");
+      push_quoted(L, key, n);
+      lua_pushliteral(L, " (known: ");
+      for (const GainField& f : kGainFields) {
+        lua_pushstring(L, f.name);
+        if (&f != &kGainFields[std::size(kGainFields) - 1]) lua_pushliteral(L, ", ");
+      }
+      lua_pushliteral(L, ")");
+      // Built on the Lua stack: the error below unwinds by longjmp, past any
+      // C++ object still alive here (a std::string leaked on every such error).
+      lua_concat(L, lua_gettop(L) - before);
       return arg_error_top(L, 1);
     }
     if (lua_type(L, -1) != LUA_TNUMBER || !std::isfinite(lua_tonumber(L, -1))) {

@@ -35,7 +35,8 @@ end
 local function check_side(side, fname)
   if side == nil then return "any" end
   if side ~= "right" and side ~= "left" and side ~= "any" then
-    local got = type(side) == "string" and ("'" .. side .. "'") or type(side)
+    local got = type(side) ~= "string" and type(side)
+      or #side > 40 and ("'%s...' (%d bytes)"):format(side:sub(1, 40), #side) or ("'" .. side .. "'")
     bad(2, fname, "expected 'right', 'left' or 'any', got " .. got, 4)
   end
   return side

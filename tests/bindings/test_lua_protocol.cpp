@@ -114,6 +114,20 @@ INSTANTIATE_TEST_SUITE_P(
                 "got -0.5)"},
         BadCall{"bws.lift.set_mode('fly')",
                 "bad argument #1 to 'bws.lift.set_mode' (expected 'constant', 'vcha' or 'blend', got 'fly')"},
+        // A long word is echoed cut short, not whole into the error and the capture.
+        BadCall{"bws.lift.set_mode(string.rep('x', 1e6))",
+                "bad argument #1 to 'bws.lift.set_mode' (expected 'constant', 'vcha' or 'blend', got "
+                "'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx...' (1000000 bytes))"},
+        BadCall{"bws.imu.status(string.rep('s', 41))",
+                "bad argument #1 to 'bws.imu.status' (unknown IMU segment 'ssssssssssssssssssssssssssssssssssssssss...' "
+                "(41 bytes))"},
+        BadCall{"bws.lift.set_gains({[string.rep('k', 50)] = 1})",
+                "bad argument #1 to 'bws.lift.set_gains' (unknown gain 'kkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkk...' "
+                "(50 bytes) (known: admittance_bandwidth, admittance_damping, tracking_gain, beta_rate, ratio_rate, "
+                "prediction_feedforward))"},
+        BadCall{"bws.wait.cycles(1, string.rep('y', 60))",
+                "bad argument #2 to 'bws.wait.cycles' (expected 'right', 'left' or 'any', got "
+                "'yyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyy...' (60 bytes))"},
         BadCall{"bws.kinematics.cycles_completed('up')",
                 "bad argument #1 to 'bws.kinematics.cycles_completed' (expected 'right', 'left' or 'any', got 'up')"},
         BadCall{"bws.capture.mark(12)", "bad argument #1 to 'bws.capture.mark' (string expected, got number)"},
