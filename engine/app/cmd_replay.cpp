@@ -53,6 +53,8 @@ int cmd_replay(const std::vector<std::string>& argv) {
           {"subject", "SUBJECT.json", "the subject's body, for a log without a manifest (or to override it)", ""},
           {"out", "DIR", "where the new session folder goes", "./sessions"},
           {"no-csv", "", "write no csv/ folder (faster batch replays); `bws export SESSION --csv` makes it later", ""},
+          {"script-budget", "N", "with --script: Lua instructions per step or callback (default: the recorded "
+                                 "session's, else 4000000)", ""},
       },
       {"LOG"}, argv);
   if (args.print_help_if_requested()) return 0;
@@ -81,9 +83,18 @@ int cmd_replay(const std::vector<std::string>& argv) {
     so.protocol_path = path;
     so.sandbox.lib_dir = protocol_lib_dir(path);
     so.subject = script_subject(replay::recorded_subject(r));
+    // The recorded session's budget, so that the script meets the same limit.
+    so.sandbox.instruction_budget =
+        args.has("script-budget") ? static_cast<uint64_t>(args.number_in("script-budget", 1e4, 1e15))
+                                  : replay::recorded_script_budget(r, so.sandbox.instruction_budget);
     script = std::make_unique<session::ScriptSession>(so);
     r.script = script.get();
-    r.script_manifest = {{"path", path}, {"sha256", file_sha256_hex(path)}, {"clinic", false}};
+    r.script_manifest = {{"path", path},
+                         {"sha256", file_sha256_hex(path)},
+                         {"clinic", false},
+                         {"instruction_budget", so.sandbox.instruction_budget}};
+  } else if (args.has("script-budget")) {
+    throw UsageError("replay: --script-budget goes with --script (the recorded requests run no script)");
   }
 
   ProgressBar bar("replay", 10);

@@ -118,7 +118,9 @@ ProtocolResult run_protocol(const ProtocolRun& p) {
   }
   o.lift = lift;
   o.manifest_extra = {
-      {"protocol", {{"path", p.protocol}, {"sha256", file_sha256_hex(p.protocol)}, {"clinic", p.clinic}}},
+      {"protocol",
+       {{"path", p.protocol}, {"sha256", file_sha256_hex(p.protocol)}, {"clinic", p.clinic},
+        {"instruction_budget", p.script_budget}}},
       {"subject",
        {{"pseudonym", p.subject.pseudonym}, {"height_m", p.subject.height_m}, {"leg_length_m", p.subject.leg_length_m},
         {"mass_kg", p.subject.mass_kg}, {"paretic_side", script_subject(p.subject).paretic_side},

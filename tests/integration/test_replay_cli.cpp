@@ -65,6 +65,37 @@ TEST(ReplayCli, AScriptSteersTheReplayInsteadOfTheRecordedRequests) {
   EXPECT_EQ(m["replay"]["driver"], "script");
 }
 
+// A replay with --script runs it under the instruction budget the recorded
+// session gave its protocol (`bws run --script-budget`, in the manifest), so
+// that a script the session ran is not stopped in its replay, nor the reverse.
+TEST(ReplayCli, AScriptRunsUnderTheRecordedSessionsBudget) {
+  const fs::path dir = fresh_dir("replay_budget");
+  // About 300 000 instructions in one step.
+  const fs::path script = write(dir / "busy.lua", "local n = 0\nfor i = 1, 100000 do n = n + i end\nbws.wait.seconds(1)\n");
+  nlohmann::json m = nlohmann::json::parse(slurp(recorded() / "manifest.json"));
+  m["protocol"] = {{"path", "busy.lua"}, {"instruction_budget", 100000}};
+  fs::create_directories(dir / "rec");
+  fs::copy_file(recorded() / "events.lcmlog", dir / "rec" / "events.lcmlog");
+  std::ofstream(dir / "rec" / "manifest.json") << m.dump(1);
+  const std::string replay = "replay " + (dir / "rec").string() + " --script " + script.string() + " --out " +
+                             (dir / "out").string();
+  CliResult r = run(replay);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr(script.string() + ":2: instruction budget of 100000 exceeded"));
+  r = run(replay + " --script-budget 1e6");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(fs::path(last_line(r.out)) / "manifest.json"))["protocol"]["instruction_budget"],
+            1000000);
+  m["protocol"]["instruction_budget"] = "lots";
+  std::ofstream(dir / "rec" / "manifest.json") << m.dump(1);
+  r = run(replay);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("manifest.json: protocol.instruction_budget must be a number, got \"lots\""));
+  r = run("replay " + recorded().string() + " --script-budget 1e6");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("replay: --script-budget goes with --script"));
+}
+
 TEST(ReplayCli, ResimulatingReproducesTheRecordingExactly) {
   const CliResult r = run("replay " + recorded().string() + " --resimulate --out " + fresh_dir("replay_resim").string());
   ASSERT_EQ(r.code, 0) << r.err;

@@ -343,6 +343,7 @@ TEST(RunCli, InABatchRunTheSessionWaitsForASlowScriptCall) {
   const nlohmann::json m = nlohmann::json::parse(slurp(session / "manifest.json"));
   EXPECT_EQ(m["outcome"], "completed");
   EXPECT_EQ(m["lift"]["final_safety_state"], "normal");
+  EXPECT_EQ(m["protocol"]["instruction_budget"], 1000000000000000ULL);  // what a replay --script will use
   long long before_us = -1, after_us = -1;
   // Columns: utime, phase_index, phase, kind (2 = KIND_MARK), text.
   for (const auto& row : rows(session / "csv/BWS_PROTOCOL.csv")) {

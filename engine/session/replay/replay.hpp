@@ -30,6 +30,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,13 @@ nlohmann::json manifest_next_to(const std::string& log_path, std::string* manife
 // The subject the replay will have ({pseudonym, height_m, leg_length_m,
 // mass_kg, paretic_side, lovett}), for a script that asks; same errors as run_replay.
 nlohmann::json recorded_subject(const ReplayRequest& request);
+
+// The instruction budget the recorded session gave its protocol (manifest
+// protocol.instruction_budget, written by `bws run`), so that a replay with
+// --script runs it under the same one; `fallback` for a log without it.
+// Throws bws::Error naming the manifest for a value that is not a number in
+// 1e4..1e15.
+std::uint64_t recorded_script_budget(const ReplayRequest& request, std::uint64_t fallback);
 
 ReplayResult run_replay(const ReplayRequest& request);
 
