@@ -63,9 +63,10 @@ struct LuaSandbox::Impl {
   std::uint64_t count = 0;
   bool killed = false;
   // Why a killed script was stopped: every later hook raises the same error.
-  enum class Stop { Budget, LibraryBudget, WallTime } stop = Stop::Budget;
-  std::int64_t started_ns = 0;  // CLOCK_MONOTONIC_COARSE at reset_budget()
-  std::int64_t wall_limit_ns = 0;
+  enum class Stop { Budget, LibraryBudget, CpuTime } stop = Stop::Budget;
+  std::int64_t cpu_limit_ns = 0;
+  std::int64_t started_cpu_ns = 0;  // this thread's CPU time at reset_budget()
+  std::int64_t last_probe_ns = 0;   // CLOCK_MONOTONIC_COARSE when the CPU time was last read
   std::function<void(lua_State*)> extension;
 };
 
@@ -107,11 +108,19 @@ void innermost_where(lua_State* L, int first_level, char* buf, std::size_t size)
 
 void count_hook(lua_State* L, lua_Debug* ar);
 
-std::int64_t coarse_now_ns() {
+std::int64_t now_ns(clockid_t clock) {
   timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC_COARSE, &ts);  // a few ns (no syscall); 4 ms resolution is plenty here
+  clock_gettime(clock, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
+
+// The CPU-time backstop. CPU time, not wall time: a session paused (Ctrl-Z,
+// a debugger) or a script thread waiting for the session gate has done no
+// work. Reading the thread's CPU clock is a system call, so it is read at
+// most every kProbeEveryNs of wall time (the coarse clock is a few ns, no
+// call); the limit is then met within that of the truth.
+constexpr std::int64_t kProbeEveryNs = 50'000'000;
+void stop_script_if_cpu_time_is_up(lua_State* L, Impl* m);
 
 // Stops the script: raises its error, and from then on the hook checks every
 // instruction and raises it again, so a script that catches the error with
@@ -132,11 +141,11 @@ std::int64_t coarse_now_ns() {
                       "table.insert/remove/move/sort count toward it)",
                       where, static_cast<lua_Integer>(m->budget));
       break;
-    case Impl::Stop::WallTime:
+    case Impl::Stop::CpuTime:
       lua_pushfstring(L,
-                      "%sthe script ran for more than %f s of wall time in one step (library work on large "
+                      "%sthe script used more than %f s of CPU time in one step (library work on large "
                       "data, which the instruction budget does not see) and was stopped",
-                      where, static_cast<lua_Number>(m->wall_limit_ns) * 1e-9);
+                      where, static_cast<lua_Number>(m->cpu_limit_ns) * 1e-9);
       break;
   }
   lua_error(L);
@@ -149,8 +158,15 @@ void count_hook(lua_State* L, lua_Debug* /*ar*/) {
   m->count += kHookEvery;
   if (m->count > m->budget) stop_script(L, m, Impl::Stop::Budget);
   // Instructions that each do a lot of C work on big strings (comparing,
-  // repeating, concatenating megabytes) count as one: wall time is their bound.
-  if (coarse_now_ns() - m->started_ns > m->wall_limit_ns) stop_script(L, m, Impl::Stop::WallTime);
+  // repeating, concatenating megabytes) count as one: CPU time is their bound.
+  stop_script_if_cpu_time_is_up(L, m);
+}
+
+void stop_script_if_cpu_time_is_up(lua_State* L, Impl* m) {
+  const std::int64_t now = now_ns(CLOCK_MONOTONIC_COARSE);
+  if (now - m->last_probe_ns < kProbeEveryNs) return;
+  m->last_probe_ns = now;
+  if (now_ns(CLOCK_THREAD_CPUTIME_ID) - m->started_cpu_ns > m->cpu_limit_ns) stop_script(L, m, Impl::Stop::CpuTime);
 }
 
 }  // namespace
@@ -162,9 +178,9 @@ extern "C" void bws_lua_charge(lua_State* L, lua_Unsigned steps) {
   if (m->killed) stop_script(L, m, m->stop);
   if (steps <= m->budget - std::min(m->count, m->budget)) {
     m->count += steps;
-    // Inside one call the hook never runs: the wall-time backstop is here too
+    // Inside one call the hook never runs: the CPU-time backstop is here too
     // (with a budget raised far enough, a pattern can take that long).
-    if (coarse_now_ns() - m->started_ns > m->wall_limit_ns) stop_script(L, m, Impl::Stop::WallTime);
+    stop_script_if_cpu_time_is_up(L, m);
     return;
   }
   m->count = m->budget + 1;
@@ -414,7 +430,7 @@ LuaSandbox::LuaSandbox(SandboxOptions options) : options_(std::move(options)), i
   impl_->owner = this;
   impl_->limit = options_.memory_limit_bytes;
   impl_->budget = options_.instruction_budget;
-  impl_->wall_limit_ns = static_cast<std::int64_t>(options_.wall_time_limit_s * 1e9);
+  impl_->cpu_limit_ns = static_cast<std::int64_t>(options_.cpu_time_limit_s * 1e9);
   L_ = lua_newstate(capped_alloc, impl_.get());
   if (L_ == nullptr)
     throw Error("lua sandbox: cannot create a Lua state within the memory cap of " +
@@ -577,7 +593,8 @@ int LuaSandbox::resume(lua_State* co, int nargs, int* nresults, std::string* err
 void LuaSandbox::reset_budget() {
   impl_->count = 0;
   impl_->killed = false;
-  impl_->started_ns = coarse_now_ns();
+  impl_->started_cpu_ns = now_ns(CLOCK_THREAD_CPUTIME_ID);
+  impl_->last_probe_ns = now_ns(CLOCK_MONOTONIC_COARSE);
   if (L_ != nullptr) lua_sethook(L_, count_hook, LUA_MASKCOUNT, kHookEvery);
 }
 

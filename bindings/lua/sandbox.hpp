@@ -7,7 +7,7 @@
 // debug, package, dofile, loadfile, string.dump; load is text-only; math.random
 // is seeded from the session seed). An instruction-count hook gives every
 // resume a budget; library loops in C (string patterns, table.insert/remove/
-// move/sort) are charged to it (budgeted_library.c), and a wall-time limit
+// move/sort) are charged to it (budgeted_library.c), and a CPU-time limit
 // per resume backs both. `require` reaches only the configured lib dir.
 //
 // Errors never escape as Lua panics: every entry into Lua from C++ goes
@@ -38,12 +38,12 @@ struct SandboxOptions {
   // the target is a runaway in hold within 50 ms); a protocol step uses a few
   // thousand.
   std::uint64_t instruction_budget = 4'000'000;
-  // Per resume / callback, checked with the budget (every 1000 instructions):
-  // a backstop for instructions that each do much C work on big strings
-  // (`s1 == s2` on 30 MB strings, string.rep in a loop), which the count
-  // cannot weigh. A step normally takes well under 50 ms; only a script that
-  // would otherwise run for hours reaches this.
-  double wall_time_limit_s = 5.0;
+  // CPU time per resume / callback (the running thread's), checked with the
+  // budget: a backstop for instructions that each do much C work on big
+  // strings (`s1 == s2` on 30 MB strings, string.rep in a loop), which the
+  // count cannot weigh. A step normally takes well under 50 ms; only a script
+  // that would otherwise run for hours reaches this.
+  double cpu_time_limit_s = 5.0;
   std::string lib_dir = default_lib_dir();
   std::uint64_t seed = 0;                         // math.random's seed (the session seed)
   std::function<void(const std::string&)> print;  // where print() goes (host log); empty = dropped

@@ -2,7 +2,7 @@
 // patterns and the table functions behave exactly as Lua's own, and the work
 // they do in C counts toward the instruction budget, so a backtracking
 // pattern or a huge table.move ends like an endless loop instead of hanging
-// the session. The wall-time backstop stops instructions that each do much
+// the session. The CPU-time backstop stops instructions that each do much
 // C work on big strings.
 
 #include <gmock/gmock.h>
@@ -280,16 +280,16 @@ TEST_F(BudgetedLibraryTest, OrdinaryUseFitsTheDefaultBudget) {
   EXPECT_EQ(runner.status(), Status::Finished);
 }
 
-TEST_F(BudgetedLibraryTest, InstructionsThatEachDoMuchCWorkMeetTheWallTimeBackstop) {
+TEST_F(BudgetedLibraryTest, InstructionsThatEachDoMuchCWorkMeetTheCpuTimeBackstop) {
   // Comparing two distinct 4 MB strings is one instruction and a 4 MB memcmp:
-  // the count cannot weigh it, wall time does.
+  // the count cannot weigh it, CPU time does.
   SandboxOptions o;
-  o.wall_time_limit_s = 0.2;
+  o.cpu_time_limit_s = 0.2;
   const std::string error = step(
       "local a, b = string.rep('x', 4e6) .. 'a', string.rep('x', 4e6) .. 'b'\n"
       "while true do local _ = a == b end\n",
       o);
-  EXPECT_EQ(error, path + ":2: the script ran for more than 0.2 s of wall time in one step (library work on large "
+  EXPECT_EQ(error, path + ":2: the script used more than 0.2 s of CPU time in one step (library work on large "
                           "data, which the instruction budget does not see) and was stopped");
 }
 

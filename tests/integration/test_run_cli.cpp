@@ -199,9 +199,9 @@ TEST(RunCli, HostileScriptsAreContainedWithTheirLine) {
       {"string.find(string.rep('a', 1e7), string.rep('a', 1e5) .. 'b', 1, true)",
        ":1: instruction budget of 4000000 exceeded (string pattern matching"},
       {"for _ = 1, 1e9 do table.move({}, 1, 1e12, 2) end", ":1: instruction budget of 4000000 exceeded (string"},
-      // Instructions that each do much C work on big strings: the wall-time backstop.
+      // Instructions that each do much C work on big strings: the CPU-time backstop.
       {"local a, b = ('x'):rep(2e7) .. 'a', ('x'):rep(2e7) .. 'b'\nwhile true do local _ = a == b end",
-       ":2: the script ran for more than 5.0 s of wall time in one step"},
+       ":2: the script used more than 5.0 s of CPU time in one step"},
   };
   int i = 0;
   for (const auto& c : cases) {

@@ -90,7 +90,7 @@ TEST(RunRealtime, AScriptInsideOneCallLongerThanItsStallLimitIsStoppedAsFailed) 
   EXPECT_EQ(m["outcome"], "script_error");
   EXPECT_EQ(m["lift"]["final_safety_state"], "hold");
   // The session did not wait for the call: the stall is reported at once, and
-  // the call itself is ended later by the sandbox's wall-time backstop (5 s).
+  // the call itself is ended later by the sandbox's CPU-time backstop (5 s).
   EXPECT_THAT(slurp(session / "csv/BWS_PROTOCOL.csv"),
               HasSubstr("the script has been inside one call for more than 1 s of wall time and was stopped"));
   r = run_realtime(p, dir, " --script-stall-limit 0");
