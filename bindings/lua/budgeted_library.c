@@ -815,16 +815,14 @@ static void wrap_field (lua_State *L, int lib, const char *name, lua_CFunction f
 }
 
 void bws_lua_install_budgeted_library (lua_State *L, int string_lib, int table_lib) {
+  static const luaL_Reg patterns[] = {
+    {"find", str_find}, {"match", str_match}, {"gmatch", gmatch}, {"gsub", str_gsub}, {NULL, NULL}
+  };
   string_lib = lua_absindex(L, string_lib);
   table_lib = lua_absindex(L, table_lib);
-  lua_pushcfunction(L, str_find);
-  lua_setfield(L, string_lib, "find");
-  lua_pushcfunction(L, str_match);
-  lua_setfield(L, string_lib, "match");
-  lua_pushcfunction(L, gmatch);
-  lua_setfield(L, string_lib, "gmatch");
-  lua_pushcfunction(L, str_gsub);
-  lua_setfield(L, string_lib, "gsub");
+  lua_pushvalue(L, string_lib);
+  luaL_setfuncs(L, patterns, 0);
+  lua_pop(L, 1);
   wrap_field(L, table_lib, "insert", charged_insert);
   wrap_field(L, table_lib, "remove", charged_remove);
   wrap_field(L, table_lib, "move", charged_move);
