@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "lua/api.hpp"
+#include "lua/sandbox.hpp"
 
 namespace bws::lua {
 
@@ -93,15 +94,20 @@ const char* const kModes[] = {"constant", "vcha", "blend", nullptr};
 // Runs a host call; a C++ exception becomes a Lua error naming the caller's
 // line. The message is copied to a fixed buffer so nothing owning is alive
 // when lua_error unwinds.
+// The body builds its result within the binding reserve, so no memory error
+// interrupts it while it holds the host's C++ objects (sandbox.hpp).
 template <class F>
 int guarded(lua_State* L, F&& body) {
   char message[1024];
   message[0] = '\0';
   int n = 0;
-  try {
-    n = body();
-  } catch (const std::exception& e) {
-    std::snprintf(message, sizeof message, "%s: %s", entry_of(L).full_name.c_str(), e.what());
+  {
+    const BindingAllocation reserve(L);
+    try {
+      n = body();
+    } catch (const std::exception& e) {
+      std::snprintf(message, sizeof message, "%s: %s", entry_of(L).full_name.c_str(), e.what());
+    }
   }
   if (message[0] != '\0') return luaL_error(L, "%s", message);
   return n;

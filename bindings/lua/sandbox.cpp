@@ -62,6 +62,7 @@ struct LuaSandbox::Impl {
   std::uint64_t budget = 0;
   std::uint64_t count = 0;
   bool killed = false;
+  int bindings_reserving = 0;  // BindingAllocation objects alive
   // Why a killed script was stopped: every later hook raises the same error.
   enum class Stop { Budget, LibraryBudget, CpuTime } stop = Stop::Budget;
   std::int64_t cpu_limit_ns = 0;
@@ -84,7 +85,10 @@ void* capped_alloc(void* ud, void* ptr, std::size_t osize, std::size_t nsize) {
     m->used -= old;
     return nullptr;
   }
-  if (nsize > old && nsize - old > m->limit - m->used) {
+  // A binding building its result may pass the cap by the reserve, so `used`
+  // can be above `limit`: compare without unsigned wrap-around.
+  const std::size_t cap = m->limit + (m->bindings_reserving > 0 ? BindingAllocation::kBindingReserveBytes : 0);
+  if (nsize > old && (m->used >= cap || nsize - old > cap - m->used)) {
     m->cap_hit = true;  // Lua turns the null into "not enough memory"
     return nullptr;
   }
@@ -590,9 +594,16 @@ int LuaSandbox::resume(lua_State* co, int nargs, int* nresults, std::string* err
   return status;
 }
 
+BindingAllocation::BindingAllocation(lua_State* L) : L_(L) { ++impl_of(L_)->bindings_reserving; }
+BindingAllocation::~BindingAllocation() {
+  Impl* m = impl_of(L_);
+  if (m->bindings_reserving > 0) --m->bindings_reserving;
+}
+
 void LuaSandbox::reset_budget() {
   impl_->count = 0;
   impl_->killed = false;
+  impl_->bindings_reserving = 0;
   impl_->started_cpu_ns = now_ns(CLOCK_THREAD_CPUTIME_ID);
   impl_->last_probe_ns = now_ns(CLOCK_MONOTONIC_COARSE);
   if (L_ != nullptr) lua_sethook(L_, count_hook, LUA_MASKCOUNT, kHookEvery);

@@ -50,6 +50,26 @@ struct SandboxOptions {
   ModuleVerifier verifier;                        // optional
 };
 
+// While one is alive, the allocator lets the binding that made it go up to
+// kBindingReserveBytes past the memory cap. A binding holds C++ objects
+// (strings, vectors from the host) while it builds its Lua result; a memory
+// error there unwinds by longjmp past their destructors, and under pcall a
+// script could repeat that to leak the engine's own heap without limit. The
+// script meets the cap again at its next allocation. Make it outside the
+// scope of those objects and end it before raising a Lua error (a reserve a
+// longjmp skipped ends at the next resume).
+class BindingAllocation {
+ public:
+  static constexpr std::size_t kBindingReserveBytes = std::size_t{1} << 20;
+  explicit BindingAllocation(lua_State* L);
+  ~BindingAllocation();
+  BindingAllocation(const BindingAllocation&) = delete;
+  BindingAllocation& operator=(const BindingAllocation&) = delete;
+
+ private:
+  lua_State* L_;
+};
+
 class LuaSandbox {
  public:
   explicit LuaSandbox(SandboxOptions options = {});

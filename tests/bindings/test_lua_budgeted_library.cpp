@@ -293,5 +293,40 @@ TEST_F(BudgetedLibraryTest, InstructionsThatEachDoMuchCWorkMeetTheCpuTimeBacksto
                           "data, which the instruction budget does not see) and was stopped");
 }
 
+// A binding holds the host's C++ objects while it builds its result; a
+// memory error there would unwind past their destructors (longjmp), and a
+// script could repeat it under pcall to leak the engine's heap. Within a
+// BindingAllocation (what every host call of the API runs in) an allocation
+// at the cap still succeeds; the next one outside it meets the cap.
+TEST(BindingAllocation, LetsABindingPassTheMemoryCapByItsReserveOnly) {
+  SandboxOptions o;
+  o.memory_limit_bytes = std::size_t{4} << 20;
+  o.instruction_budget = 50'000'000;
+  LuaSandbox sandbox(o);
+  const char fill[] =
+      "local hog = {}\n"
+      "for _, size in ipairs({4096, 256, 16}) do\n"
+      "  pcall(function() while true do hog[#hog + 1] = string.rep('x', size) .. #hog end end)\n"
+      "end\n"
+      "return hog\n";
+  ASSERT_EQ(sandbox.protect([&](lua_State* L) {
+    sandbox.push_environment(L);
+    sandbox.load_chunk(L, fill, std::strlen(fill), "fill.lua");
+    lua_call(L, 0, 1);
+    lua_setfield(L, LUA_REGISTRYINDEX, "hog");  // kept alive: the heap stays full
+  }),
+            "");
+  const auto make_result = [](lua_State* L) { lua_createtable(L, 0, 2000); };  // ~64 kB
+  EXPECT_EQ(sandbox.protect(make_result), "memory cap of 4194304 bytes exceeded");
+  EXPECT_EQ(sandbox.protect([&](lua_State* L) {
+    const lua::BindingAllocation reserve(L);
+    make_result(L);
+  }),
+            "");
+  EXPECT_GT(sandbox.memory_used(), o.memory_limit_bytes);
+  EXPECT_LE(sandbox.memory_used(), o.memory_limit_bytes + lua::BindingAllocation::kBindingReserveBytes);
+  EXPECT_EQ(sandbox.protect(make_result), "memory cap of 4194304 bytes exceeded");
+}
+
 }  // namespace
 }  // namespace bws::test
