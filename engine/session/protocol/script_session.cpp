@@ -139,8 +139,8 @@ void ScriptSession::stalled(double for_s) {
   core_->status = lua::ProtocolRunner::Status::Error;
   core_->error = options_.protocol_path + ": the script has been inside one call for more than " +
                  number_text(for_s) +
-                 " s of wall time and was stopped (a library call, e.g. a string pattern or table.sort on a huge "
-                 "input: the instruction budget cannot interrupt it)";
+                 " s of wall time and was stopped (a library call the instruction budget does not weigh, e.g. "
+                 "load of a huge chunk, or a pattern under a budget raised with --script-budget)";
   check_health();
 }
 
