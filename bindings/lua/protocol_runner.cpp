@@ -26,6 +26,12 @@ local function bad(n, fname, msg, level)
   error(("bad argument #%d to '%s' (%s)"):format(n, fname, msg), level or 3)
 end
 
+-- A number as the C bindings' errors show it: NaN, not the C library's "-nan".
+local function shown(x)
+  if x ~= x then return "NaN" end
+  return tostring(x)
+end
+
 local function not_in_callback(fname)
   if in_callback then
     error(("%s cannot be used in an on_cycle/on_safety callback (callbacks must return promptly)"):format(fname), 3)
@@ -47,7 +53,7 @@ local wait = {}
 function wait.seconds(s)
   if math_type(s) == nil then bad(1, "bws.wait.seconds", "number expected, got " .. type(s)) end
   if s ~= s or s < 0 or s == huge then
-    bad(1, "bws.wait.seconds", "finite number >= 0 expected, got " .. tostring(s))
+    bad(1, "bws.wait.seconds", "finite number >= 0 expected, got " .. shown(s))
   end
   not_in_callback("bws.wait.seconds")
   local t_end = step_now() + s
@@ -57,7 +63,7 @@ end
 function wait.cycles(n, side)
   if math_type(n) == nil then bad(1, "bws.wait.cycles", "number expected, got " .. type(n)) end
   if n ~= n or n < 0 or n == huge or n ~= floor(n) then
-    bad(1, "bws.wait.cycles", "integer >= 0 expected, got " .. tostring(n))
+    bad(1, "bws.wait.cycles", "integer >= 0 expected, got " .. shown(n))
   end
   side = check_side(side, "bws.wait.cycles")
   not_in_callback("bws.wait.cycles")

@@ -136,6 +136,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "bws.estimator.swap_model: missing.model: cannot open model file"},
         BadCall{"bws.wait.seconds('1')", "bad argument #1 to 'bws.wait.seconds' (number expected, got string)"},
         BadCall{"bws.wait.seconds(-1)", "bad argument #1 to 'bws.wait.seconds' (finite number >= 0 expected, got -1)"},
+        BadCall{"bws.wait.seconds(0/0)", "bad argument #1 to 'bws.wait.seconds' (finite number >= 0 expected, got NaN)"},
+        BadCall{"bws.wait.cycles(-(0/0))", "bad argument #1 to 'bws.wait.cycles' (integer >= 0 expected, got NaN)"},
         BadCall{"bws.wait.cycles(1.5)", "bad argument #1 to 'bws.wait.cycles' (integer >= 0 expected, got 1.5)"},
         BadCall{"bws.wait.cycles(2, 'up')",
                 "bad argument #2 to 'bws.wait.cycles' (expected 'right', 'left' or 'any', got 'up')"},
