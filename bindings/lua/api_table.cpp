@@ -92,10 +92,9 @@ const char* const kSides[] = {"right", "left", "any", nullptr};
 const char* const kModes[] = {"constant", "vcha", "blend", nullptr};
 
 // Runs a host call; a C++ exception becomes a Lua error naming the caller's
-// line. The message is copied to a fixed buffer so nothing owning is alive
-// when lua_error unwinds.
-// The body builds its result within the binding reserve, so no memory error
-// interrupts it while it holds the host's C++ objects (sandbox.hpp).
+// line. The message is copied to a fixed buffer, and the body builds its
+// result within the binding reserve (sandbox.hpp), so nothing owning is alive
+// when a Lua error unwinds.
 template <class F>
 int guarded(lua_State* L, F&& body) {
   char message[1024];

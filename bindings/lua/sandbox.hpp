@@ -38,6 +38,8 @@ struct SandboxOptions {
   // the target is a runaway in hold within 50 ms); a protocol step uses a few
   // thousand.
   std::uint64_t instruction_budget = 4'000'000;
+  // What a user may set it to (`--script-budget`, a manifest's protocol.instruction_budget).
+  static constexpr double kMinInstructionBudget = 1e4, kMaxInstructionBudget = 1e15;
   // CPU time per resume / callback (the running thread's), checked with the
   // budget: a backstop for instructions that each do much C work on big
   // strings (`s1 == s2` on 30 MB strings, string.rep in a loop), which the

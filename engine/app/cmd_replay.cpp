@@ -84,9 +84,10 @@ int cmd_replay(const std::vector<std::string>& argv) {
     so.sandbox.lib_dir = protocol_lib_dir(path);
     so.subject = script_subject(replay::recorded_subject(r));
     // The recorded session's budget, so that the script meets the same limit.
-    so.sandbox.instruction_budget =
-        args.has("script-budget") ? static_cast<uint64_t>(args.number_in("script-budget", 1e4, 1e15))
-                                  : replay::recorded_script_budget(r, so.sandbox.instruction_budget);
+    constexpr double lo = lua::SandboxOptions::kMinInstructionBudget, hi = lua::SandboxOptions::kMaxInstructionBudget;
+    so.sandbox.instruction_budget = args.has("script-budget")
+                                        ? static_cast<uint64_t>(args.number_in("script-budget", lo, hi))
+                                        : replay::recorded_script_budget(r, so.sandbox.instruction_budget, lo, hi);
     script = std::make_unique<session::ScriptSession>(so);
     r.script = script.get();
     r.script_manifest = {{"path", path},

@@ -198,7 +198,8 @@ void fill_common(const Args& args, ProtocolRun& p) {
   if (seed < 0) throw UsageError(args.command() + ": --seed must be >= 0, got " + args.str("seed"));
   p.seed = static_cast<uint64_t>(seed);
   p.stall_limit_s = args.number_in("script-stall-limit", 0.1, 3600.0);
-  p.script_budget = static_cast<uint64_t>(args.number_in("script-budget", 1e4, 1e15));
+  p.script_budget = static_cast<uint64_t>(args.number_in("script-budget", lua::SandboxOptions::kMinInstructionBudget,
+                                                         lua::SandboxOptions::kMaxInstructionBudget));
 }
 
 // --rt-priority (cmd_run's help): the SCHED_FIFO priority to enter, 0 for none.

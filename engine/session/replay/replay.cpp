@@ -200,13 +200,15 @@ Recorded recorded_setup(const ReplayRequest& r) {
 
 json recorded_subject(const ReplayRequest& request) { return recorded_setup(request).subject; }
 
-std::uint64_t recorded_script_budget(const ReplayRequest& r, std::uint64_t fallback) {
+std::uint64_t recorded_script_budget(const ReplayRequest& r, std::uint64_t fallback, double lo, double hi) {
   if (!r.manifest.is_object() || !r.manifest.contains("protocol") || !r.manifest["protocol"].is_object())
     return fallback;
   const double n = optional_number(r.manifest["protocol"], "instruction_budget", static_cast<double>(fallback),
                                    where(r), "protocol");
-  if (!(n >= 1e4 && n <= 1e15))
-    throw Error(where(r) + ": protocol.instruction_budget must be 1e4 .. 1e15, got " + json(n).dump());
+  if (!(n >= lo && n <= hi))
+    throw Error(where(r) + ": protocol.instruction_budget must be " + strict_json::number_text(lo) + " .. " +
+                strict_json::number_text(hi) +
+                ", got " + json(n).dump());
   return static_cast<std::uint64_t>(n);
 }
 

@@ -71,8 +71,9 @@ nlohmann::json recorded_subject(const ReplayRequest& request);
 // protocol.instruction_budget, written by `bws run`), so that a replay with
 // --script runs it under the same one; `fallback` for a log without it.
 // Throws bws::Error naming the manifest for a value that is not a number in
-// 1e4..1e15.
-std::uint64_t recorded_script_budget(const ReplayRequest& request, std::uint64_t fallback);
+// lo..hi (the sandbox's range: lua::SandboxOptions, which replay does not
+// depend on).
+std::uint64_t recorded_script_budget(const ReplayRequest& request, std::uint64_t fallback, double lo, double hi);
 
 ReplayResult run_replay(const ReplayRequest& request);
 
