@@ -6,7 +6,9 @@
 #include <chrono>
 #include <csignal>
 #include <fcntl.h>
+#include <fstream>
 #include <spawn.h>
+#include <sstream>
 #include <string>
 #include <sys/wait.h>
 #include <thread>
@@ -18,7 +20,7 @@ namespace bws_test {
 
 class BwsChild {
  public:
-  BwsChild(std::vector<std::string> args, const std::string& log) {
+  BwsChild(std::vector<std::string> args, const std::string& log) : log_(log) {
     args.insert(args.begin(), BWS_BINARY);
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
@@ -53,6 +55,21 @@ class BwsChild {
     return false;
   }
   int status() const { return status_; }
+  // Waits (bounded) until the child's log holds `text`, e.g. the line a
+  // server prints once its socket is bound; false if the child exits first.
+  // A peer started before that may lose its first datagrams.
+  bool printed_within(const std::string& text, std::chrono::milliseconds limit) {
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    do {
+      std::ifstream in(log_);
+      std::stringstream all;
+      all << in.rdbuf();
+      if (all.str().find(text) != std::string::npos) return true;
+      if (exited_within(std::chrono::milliseconds(0))) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    } while (std::chrono::steady_clock::now() < deadline);
+    return false;
+  }
   // SIGTERM and wait (SIGKILL after 5 s): the child ends as an operator ends it.
   void stop() {
     if (pid_ <= 0 || exited_within(std::chrono::milliseconds(0))) return;
@@ -65,6 +82,7 @@ class BwsChild {
   }
 
  private:
+  std::string log_;
   pid_t pid_ = -1;
   int status_ = 0;
   bool reaped_ = false;

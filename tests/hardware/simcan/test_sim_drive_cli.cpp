@@ -20,6 +20,12 @@ TEST(SimDriveCli, EngineRunsAConstantBwsSessionAgainstTheDriveProcess) {
   const std::string base = std::to_string(bws::testing::udp_test_port(5));
   bws_test::BwsChild drive({"sim-drive", "--bus", "udp:" + base, "--sessions", "1"}, (dir / "sim-drive.log").string());
   ASSERT_TRUE(drive.started());
+  // The engine resends BODY, SEED and START until READY; a BODY sent before
+  // the drive process bound its port is lost while the START after it is not
+  // (one refused frame, then the resend works). Start as an operator does:
+  // once the drive process says it is listening.
+  ASSERT_TRUE(drive.printed_within("waiting for an engine", std::chrono::seconds(20)))
+      << bws_cli::slurp(dir / "sim-drive.log");
   const auto r = bws_cli::run("simulate --lift constant --drive udp:" + base +
                               " --duration 6 --no-estimation --seed 2 --out " + dir.string());
   ASSERT_EQ(r.code, 0) << r.err;
