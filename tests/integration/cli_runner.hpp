@@ -18,7 +18,7 @@ namespace bws_cli {
 namespace fs = std::filesystem;
 
 struct CliResult {
-  int code;
+  int code = -1;  // -1 until a command has run
   std::string out;  // stdout
   std::string err;  // stderr
 };

@@ -75,6 +75,13 @@ bws_test::BwsChild start_rig(const fs::path& dir, const std::string& base, const
                             (dir / "sim-rig.log").string());
 }
 
+// The session starts once the rig says it is on the bus, as an operator
+// starts it: the engine's first SDO is resent for a second (a rig booting),
+// and a sanitized rig on a loaded machine can take longer than that to start.
+bool rig_listening(bws_test::BwsChild& rig) {
+  return rig.started() && rig.printed_within("sim-rig on ", std::chrono::seconds(30));
+}
+
 }  // namespace
 
 TEST(RunHw, AProtocolRunsOnTheRigOverTheBusWithItsImuStreams) {
@@ -96,7 +103,10 @@ TEST(RunHw, AProtocolRunsOnTheRigOverTheBusWithItsImuStreams) {
     const fs::path d = dir / ("attempt-" + std::to_string(k));
     fs::create_directories(d);
     bws_test::BwsChild rig = start_rig(d, base, "120");
-    if (!rig.started()) return a;
+    if (!rig_listening(rig)) {
+      a.rig_log = slurp(d / "sim-rig.log");
+      return a;
+    }
     // --max-duration: a session that never finishes its protocol fails here, not at the ctest timeout.
     a.r = run_hw(protocol, "udp:" + base, d, " --max-duration 90");
     a.rig_ran_through = !rig.exited_within(std::chrono::milliseconds(0));
@@ -213,7 +223,7 @@ TEST(RunHw, TheEngineDescheduledMidSessionIsNotASensorFault) {
   const auto dir = fresh_dir("run_hw_stalled");
   const std::string base = std::to_string(bws::testing::udp_test_port(3));
   bws_test::BwsChild rig = start_rig(dir, base, "120");
-  ASSERT_TRUE(rig.started());
+  ASSERT_TRUE(rig_listening(rig)) << slurp(dir / "sim-rig.log");
   const fs::path protocol = write(dir / "walk.lua", kProtocol);
   bws_test::BwsChild session_run({"run", protocol.string(), "--hw", device(), "--bus", "udp:" + base, "--subject",
                                   subject(), "--out", dir.string(), "--max-duration", "90"},
@@ -253,7 +263,7 @@ TEST(RunHw, WhenTheRigFallsSilentMidSessionTheLiftHoldsAtOnceAndStaysHeld) {
   // The rig (all its nodes at once) goes silent after 8 s of its own time;
   // the protocol would walk for 200 cycles; the session ends at 14 s.
   bws_test::BwsChild rig = start_rig(dir, base, "8");
-  ASSERT_TRUE(rig.started());
+  ASSERT_TRUE(rig_listening(rig)) << slurp(dir / "sim-rig.log");
   const fs::path protocol = write(dir / "long.lua",
                                   "local study = require 'study'\n"
                                   "study.phase('walk', function()\n"
