@@ -17,10 +17,17 @@ using json_io::In;
 #define BWS_SIDE_CURVES(X) X(hip_flexion_deg) X(knee_flexion_deg)
 #define BWS_CONDITION_MEAN_SD(X) \
   X(stance_asymmetry_pct_kinematics) X(stance_asymmetry_pct_insole) X(com_peak_difference_norm) X(com_range_mm) X(estimation_rmse_mm)
-#define BWS_CONDITION_NUMBERS(X) X(start_s) X(end_s) X(beta) X(support_ratio) X(speed_mps) X(estimation_max_error_mm)
+// Numbers with the range a reader holds them to (json_io::In::number_in).
+#define BWS_CONDITION_NUMBERS(X)                                                                              \
+  X(start_s, 0.0, json_io::kInf, "a time (>= 0 s)") X(end_s, 0.0, json_io::kInf, "a time (>= 0 s)")         \
+  X(beta, 0.0, 1.0, "a blend in 0..1") X(support_ratio, 0.0, 1.0, "a support ratio in 0..1")                 \
+  X(speed_mps, 0.0, json_io::kInf, "a speed (>= 0)")                                                          \
+  X(estimation_max_error_mm, 0.0, json_io::kInf, "an error magnitude (>= 0)")
 #define BWS_CONDITION_STRINGS(X) X(name) X(phase) X(strategy)
 #define BWS_SESSION_STRINGS(X) X(session_id) X(session_dir) X(subject) X(paretic_side) X(lovett) X(protocol) X(outcome)
-#define BWS_SESSION_NUMBERS(X) X(body_height_m) X(mass_kg)
+#define BWS_SESSION_NUMBERS(X)                                                     \
+  X(body_height_m, json_io::kTiniestPositive, json_io::kInf, "a positive height") \
+  X(mass_kg, json_io::kTiniestPositive, json_io::kInf, "a positive mass")
 
 namespace {
 
@@ -44,7 +51,7 @@ json condition_json(const Condition& c) {
 #define W(f) j[#f] = c.f;
   BWS_CONDITION_STRINGS(W)
 #undef W
-#define W(f) j[#f] = json_io::number(c.f);
+#define W(f, lo, hi, what) j[#f] = json_io::number(c.f);
   BWS_CONDITION_NUMBERS(W)
 #undef W
   j["side"] = json::array({side_json(c.side[0]), side_json(c.side[1])});
@@ -81,7 +88,7 @@ Condition condition_from(const In& in, const json& j, const std::string& p) {
 #define R(f) c.f = in.string(j, p, #f);
   BWS_CONDITION_STRINGS(R)
 #undef R
-#define R(f) c.f = in.number(j, p, #f);
+#define R(f, lo, hi, what) c.f = in.number_in(j, p, #f, lo, hi, what);
   BWS_CONDITION_NUMBERS(R)
 #undef R
   const json& sides = in.array(j, p, "side");
@@ -103,7 +110,7 @@ json to_json(const SessionAnalysis& a) {
 #define W(f) j[#f] = a.f;
   BWS_SESSION_STRINGS(W)
 #undef W
-#define W(f) j[#f] = json_io::number(a.f);
+#define W(f, lo, hi, what) j[#f] = json_io::number(a.f);
   BWS_SESSION_NUMBERS(W)
 #undef W
   j["conditions"] = json::array();
@@ -119,7 +126,7 @@ SessionAnalysis json_io::session_from(const In& in, const json& j, const std::st
 #define R(f) a.f = in.string(j, p, #f);
   BWS_SESSION_STRINGS(R)
 #undef R
-#define R(f) a.f = in.number(j, p, #f);
+#define R(f, lo, hi, what) a.f = in.number_in(j, p, #f, lo, hi, what);
   BWS_SESSION_NUMBERS(R)
 #undef R
   const json& conditions = in.array(j, p, "conditions");

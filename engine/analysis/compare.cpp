@@ -257,10 +257,10 @@ Comparison comparison_from_json(const json& j, const std::string& source) {
         r.groups.push_back({in.string(groups[g], gp, "level"), in.mean_sd(groups[g], gp, "value"),
                             in.integer(groups[g], gp, "subjects")});
       }
-      r.f = in.number(t, tp, "f");
+      r.f = in.number_in(t, tp, "f", 0.0, json_io::kInf, "an F statistic (>= 0)");
       r.df_between = in.integer(t, tp, "df_between");
       r.df_within = in.integer(t, tp, "df_within");
-      r.p = in.number(t, tp, "p");
+      r.p = in.number_in(t, tp, "p", 0.0, 1.0, "a p value in 0..1");
       r.replicates = in.string(t, tp, "replicates");
       st.tests.push_back(r);
     }

@@ -57,6 +57,14 @@ double In::number(const json& obj, const std::string& path, const char* key) con
   return v.get<double>();
 }
 
+double In::number_in(const json& obj, const std::string& path, const char* key, double lo, double hi,
+                     const char* what) const {
+  const double v = number(obj, path, key);
+  if (!std::isnan(v) && !(v >= lo && v <= hi))
+    fail(join(path, key), std::string("expected ") + what + " or null, got " + strict_json::value_text(obj[key]));
+  return v;
+}
+
 int In::integer(const json& obj, const std::string& path, const char* key) const {
   const json& v = member(obj, path, key);
   if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > 1'000'000'000)
@@ -73,7 +81,7 @@ std::string In::string(const json& obj, const std::string& path, const char* key
 MeanSd In::mean_sd(const json& obj, const std::string& path, const char* key) const {
   const json& v = object(obj, path, key);
   const std::string p = join(path, key);
-  return {number(v, p, "mean"), number(v, p, "sd"), integer(v, p, "n")};
+  return {number(v, p, "mean"), number_in(v, p, "sd", 0.0, kInf, "a standard deviation (>= 0)"), integer(v, p, "n")};
 }
 
 Curve In::curve(const json& obj, const std::string& path, const char* key) const {
@@ -88,10 +96,13 @@ Curve In::curve(const json& obj, const std::string& path, const char* key) const
     if (!a.empty() && a.size() != static_cast<size_t>(kCurvePoints))
       fail(join(p, part), "expected 0 or " + std::to_string(kCurvePoints) + " values, got " + std::to_string(a.size()));
     auto& out = std::string(part) == "mean" ? c.mean : c.sd;
+    const bool spread = &out == &c.sd;
     for (size_t i = 0; i < a.size(); ++i) {
       if (a[i].is_null()) continue;
       if (!a[i].is_number()) fail(index(join(p, part), i), "expected a number or null, got " + strict_json::value_text(a[i]));
       out[i] = a[i].get<double>();
+      if (spread && !(out[i] >= 0.0))
+        fail(index(join(p, part), i), "expected a standard deviation (>= 0) or null, got " + strict_json::value_text(a[i]));
     }
   }
   return c;

@@ -4,12 +4,18 @@
 // the full key path of anything missing or of the wrong type:
 //   "a.json: key conditions[0].side[1].hip_rom_deg.mean: expected a number or null, got string \"x\""
 
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "analysis/session_analysis.hpp"
 
 namespace bws::analysis::json_io {
+
+// The ranges readers hold values to: a value outside one was not written by
+// bws analyze, and would be drawn (a negative SD band, a 0 m body height).
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+inline constexpr double kTiniestPositive = std::numeric_limits<double>::denorm_min();
 
 nlohmann::json number(double v);  // null when not finite
 nlohmann::json to_json(const MeanSd& m);
@@ -24,6 +30,10 @@ class In {
   const nlohmann::json& object(const nlohmann::json& obj, const std::string& path, const char* key) const;
   const nlohmann::json& array(const nlohmann::json& obj, const std::string& path, const char* key) const;
   double number(const nlohmann::json& obj, const std::string& path, const char* key) const;  // number or null
+  // A number or null that must lie in lo..hi; `what` names the range in the
+  // error ("expected a standard deviation (>= 0) or null, got number -1").
+  double number_in(const nlohmann::json& obj, const std::string& path, const char* key, double lo, double hi,
+                   const char* what) const;
   int integer(const nlohmann::json& obj, const std::string& path, const char* key) const;
   std::string string(const nlohmann::json& obj, const std::string& path, const char* key) const;
   MeanSd mean_sd(const nlohmann::json& obj, const std::string& path, const char* key) const;

@@ -20,7 +20,9 @@
 
 namespace bws::report::svg {
 
-// Text escaped for XML/HTML content and attribute values: & < > " '.
+// Text escaped for XML/HTML content and attribute values: & < > " '; bytes
+// that are not UTF-8 and control characters other than tab, LF and CR become
+// U+FFFD.
 std::string escape(std::string_view text);
 
 // Fixed-point formatting with `decimals` digits; "-0.00" becomes "0.00";

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "analysis/compare.hpp"
 #include "core/error.hpp"
@@ -175,5 +176,16 @@ TEST(Compare, ComparisonFileRoundTripsAndNamesBadKeys) {
     ADD_FAILURE() << "no error";
   } catch (const bws::Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("c.json: key strata[0].tests[0].groups[1].value.n: expected a count (integer >= 0), got"));
+  }
+  for (const auto& [key, value, text] : {std::tuple{"p", 1.5, "key strata[0].tests[0].p: expected a p value in 0..1 or null, got number 1.5"},
+                                         std::tuple{"f", -3.0, "key strata[0].tests[0].f: expected an F statistic (>= 0) or null, got number -3"}}) {
+    bad = j;
+    bad["strata"][0]["tests"][0][key] = value;
+    try {
+      comparison_from_json(bad, "c.json");
+      ADD_FAILURE() << "no error for " << key;
+    } catch (const bws::Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr(text));
+    }
   }
 }

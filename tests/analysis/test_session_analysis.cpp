@@ -267,6 +267,28 @@ TEST(SessionAnalysis, MalformedAnalysisFileErrorsNameTheKey) {
   a = j;
   a["conditions"][0]["side"][0]["knee_flexion_deg"]["sd"] = nlohmann::json::array({1, 2});
   expect_error(a, "key conditions[0].side[0].knee_flexion_deg.sd: expected 0 or 100 values, got 2");
+  // Values no analysis writes, which a report would draw: a negative SD (a
+  // band upside down), a body of 0 m, a blend outside 0..1.
+  a = j;
+  a["conditions"][0]["side"][1]["hip_rom_deg"]["sd"] = -1;
+  expect_error(a, "bad.json: key conditions[0].side[1].hip_rom_deg.sd: expected a standard deviation (>= 0) or null, got number -1");
+  a = j;
+  a["conditions"][0]["com_height_norm"]["sd"][7] = -0.5;
+  expect_error(a, "bad.json: key conditions[0].com_height_norm.sd[7]: expected a standard deviation (>= 0) or null, got number -0.5");
+  a = j;
+  a["body_height_m"] = 0;
+  expect_error(a, "bad.json: key body_height_m: expected a positive height or null, got number 0");
+  a = j;
+  a["conditions"][1]["beta"] = 1.5;
+  expect_error(a, "bad.json: key conditions[1].beta: expected a blend in 0..1 or null, got number 1.5");
+  a = j;
+  a["conditions"][1]["start_s"] = -2;
+  expect_error(a, "bad.json: key conditions[1].start_s: expected a time (>= 0 s) or null, got number -2");
+  // null (no value) stays allowed everywhere a number is.
+  a = j;
+  a["mass_kg"] = nullptr;
+  a["conditions"][0]["side"][1]["hip_rom_deg"]["sd"] = nullptr;
+  EXPECT_NO_THROW(session_from_json(a, "ok.json"));
 }
 
 namespace {

@@ -48,6 +48,23 @@ TEST(SvgEscape, AllFiveSpecialCharacters) {
   EXPECT_EQ(escape("plain"), "plain");
 }
 
+// Labels come from sessions and scripts (a phase named by bws.phase), which
+// can hold any bytes; the page stays well-formed XML and UTF-8.
+TEST(SvgEscape, ControlCharactersAndBytesThatAreNotUtf8BecomeTheReplacementCharacter) {
+  const std::string fffd = "\xEF\xBF\xBD";
+  EXPECT_EQ(escape(std::string("a\0b", 3)), "a" + fffd + "b");
+  EXPECT_EQ(escape("a\x01\x1F\x7F" "b"), "a" + fffd + fffd + fffd + "b");
+  EXPECT_EQ(escape("tab\tlf\ncr\r"), "tab\tlf\ncr\r");
+  EXPECT_EQ(escape("\xC2\x85"), fffd);                 // C1 control NEL
+  EXPECT_EQ(escape("\xC2\xA0\xC3\xA9"), "\xC2\xA0\xC3\xA9");  // NBSP, e-acute: kept
+  EXPECT_EQ(escape("\xE2\x82\xAC \xF0\x9F\x98\x80"), "\xE2\x82\xAC \xF0\x9F\x98\x80");  // euro sign, emoji
+  EXPECT_EQ(escape("\xFF<"), fffd + "&lt;");             // not UTF-8, then escaped as usual
+  EXPECT_EQ(escape("\xC3"), fffd);                      // cut short
+  EXPECT_EQ(escape("\xC0\xAF"), fffd + fffd);           // overlong '/'
+  EXPECT_EQ(escape("\xED\xA0\x80"), fffd + fffd + fffd);  // a UTF-16 surrogate
+  EXPECT_EQ(escape("\xF4\x90\x80\x80"), fffd + fffd + fffd + fffd);  // above U+10FFFF
+}
+
 TEST(SvgTicks, NiceStepsCoverTheRange) {
   const Ticks t = nice_ticks(0.0, 100.0);
   EXPECT_DOUBLE_EQ(t.step, 20.0);
