@@ -219,10 +219,6 @@ std::string lines(const PlotSpec& spec, const std::vector<Series>& series, bool 
   return s + "</svg>\n";
 }
 
-}  // namespace
-
-namespace {
-
 // Length of the well-formed UTF-8 sequence at in[i], or 0 (RFC 3629: no
 // overlong forms, no surrogates, nothing above U+10FFFF).
 size_t utf8_sequence(std::string_view in, size_t i) {
