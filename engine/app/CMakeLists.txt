@@ -1,6 +1,6 @@
 # app: the `bws` program. One file per subcommand; shared option parsing in cli.*.
 add_executable(bws main.cpp cli.cpp estimation_report.cpp subject_walker.cpp cmd_sim_rig.cpp
-  cmd_simulate.cpp cmd_kinematics.cpp cmd_dataset.cpp cmd_train.cpp cmd_eval.cpp cmd_adapt.cpp cmd_estimate.cpp cmd_can.cpp cmd_identify.cpp cmd_sim_drive.cpp cmd_protocol.cpp cmd_run.cpp protocol_modules.cpp cmd_sessions.cpp
+  cmd_simulate.cpp cmd_kinematics.cpp cmd_dataset.cpp cmd_train.cpp cmd_eval.cpp cmd_adapt.cpp cmd_estimate.cpp cmd_can.cpp cmd_identify.cpp cmd_sim_drive.cpp cmd_protocol.cpp cmd_run.cpp real_time_option.cpp protocol_modules.cpp cmd_sessions.cpp
   cmd_replay.cpp cmd_analyze.cpp cmd_report.cpp)
 target_include_directories(bws PRIVATE ${PROJECT_SOURCE_DIR}/engine)
 foreach(lib bws_report bws_analysis)

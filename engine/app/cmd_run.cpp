@@ -7,13 +7,13 @@
 #include "app/commands.hpp"
 #include "app/console_option.hpp"
 #include "app/protocol_modules.hpp"
+#include "app/real_time_option.hpp"
 #include "app/subject_walker.hpp"
 #include "approval/approval.hpp"
 #include "core/clock.hpp"
 #include "core/device_config.hpp"
 #include "core/error.hpp"
 #include "core/subject_file.hpp"
-#include "core/thread_role.hpp"
 #include "hardware/can/bus_spec.hpp"
 #include "hardware/live/live_rig.hpp"
 #include "hardware/sim/sim_rig.hpp"
@@ -202,22 +202,15 @@ void fill_common(const Args& args, ProtocolRun& p) {
                                                          lua::SandboxOptions::kMaxInstructionBudget));
 }
 
-// --rt-priority (cmd_run's help): the SCHED_FIFO priority to enter, 0 for none.
-int real_time_priority(const Args& args, bool realtime, bool hw) {
-  constexpr int kRigPriority = 80;  // docs/faults.md "Loop" measures this set-up
-  if (!args.has("rt-priority")) {
-    if (!hw) return 0;
-    int policy = SCHED_OTHER;
-    sched_param param{};
-    pthread_getschedparam(pthread_self(), &policy, &param);
-    return policy == SCHED_FIFO || policy == SCHED_RR ? 0 : kRigPriority;  // started real time: as started
-  }
-  const long n = args.integer("rt-priority");
-  if (n < 0 || n > 98) throw UsageError("run: --rt-priority must be 0 (as started) or 1-98, got " + args.str("rt-priority"));
-  if (n > 0 && !realtime)
-    throw UsageError("run: --rt-priority " + args.str("rt-priority") +
-                     " goes with --hw or --realtime: a batch session runs as fast as possible, not on deadlines");
-  return static_cast<int>(n);
+// --rt-priority's default: 80 on the rig (docs/faults.md "Loop" measures that
+// set-up), unless the process was started real time (chrt): then as started.
+int default_rt_priority(bool hw) {
+  constexpr int kRigPriority = 80;
+  if (!hw) return 0;
+  int policy = SCHED_OTHER;
+  sched_param param{};
+  pthread_getschedparam(pthread_self(), &policy, &param);
+  return policy == SCHED_FIFO || policy == SCHED_RR ? 0 : kRigPriority;
 }
 
 void print_phases(const nlohmann::json& report) {
@@ -289,7 +282,8 @@ int cmd_run(const std::vector<std::string>& argv) {
   if (p.console && !p.realtime)
     std::fprintf(stderr, "bws run: warning: --console without --realtime: the session runs faster than the wall "
                          "clock, and the console's heartbeat is watched in session time (docs/console.md)\n");
-  const int rt_priority = real_time_priority(args, p.realtime, p.hw_bus.has_value());
+  const int rt_priority =
+      real_time_priority(args, p.realtime, default_rt_priority(p.hw_bus.has_value()), "--hw or --realtime");
   if (p.clinic) {
     const fs::path root = approval::find_repo_root(p.protocol);
     const approval::ClinicCheck c = approval::check_for_clinic(root, p.protocol, p.model_path, p.device_path);
@@ -302,17 +296,7 @@ int cmd_run(const std::vector<std::string>& argv) {
       approval::check_module_bytes(modules, name, bytes);
     };
   }
-  // Before any of the session's threads start: they inherit it.
-  if (rt_priority > 0) {
-    const RealTimeOutcome rt = enter_real_time(rt_priority);
-    if (!rt.fifo || !rt.memory_locked)
-      std::fprintf(stderr, "bws run: warning: the control thread runs %s; the loop's timing (docs/faults.md "
-                           "\"Loop\") needs SCHED_FIFO with memory locked\n", rt.description.c_str());
-  }
-  if (p.realtime) {
-    p.scheduling = describe_scheduling();
-    std::printf("scheduling: %s\n", p.scheduling.c_str());
-  }
+  p.scheduling = enter_session_scheduling("run", rt_priority, p.realtime);  // before the session's threads start
   supervisor::install_shutdown_handlers();  // SIGINT/SIGTERM: hold, then end the session cleanly
   const ProtocolResult r = run_protocol(p);
   print_phases(r.report);

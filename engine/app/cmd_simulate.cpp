@@ -1,5 +1,6 @@
 // bws simulate: a virtual subject walking through the kinematics pipeline.
 #include "app/cli.hpp"
+#include "app/real_time_option.hpp"
 #include "app/commands.hpp"
 #include "app/console_option.hpp"
 #include "core/clock.hpp"
@@ -73,6 +74,8 @@ int cmd_simulate(const std::vector<std::string>& argv) {
                       {"imu-csv", "PATH", "also write the IMU stream as the CSV `bws kinematics` reads", ""},
                       {"out", "DIR", "where session folders go", "./sessions"},
                       {"realtime", "", "pace the session on the wall clock instead of as fast as possible", ""},
+                      {"rt-priority", "N", "with --realtime: run the control thread SCHED_FIFO at N (1-98) with "
+                                           "memory locked; 0 keeps the scheduling it was started with", "0"},
                       {"lift", "STRATEGY", "run the lift and the simulated plant at the device's control rate: "
                                            "constant (constant BWS at --support-ratio) | vcha | blend (--beta)", ""},
                       {"support-ratio", "R", "share of body weight constant BWS holds", "0.2"},
@@ -125,6 +128,7 @@ int cmd_simulate(const std::vector<std::string>& argv) {
   if (args.has("mounting")) o.mounting = kinematics::read_mounting_file(args.str("mounting"));
   o.out_dir = args.str("out");
   o.realtime = args.flag("realtime");
+  const int rt_priority = real_time_priority(args, o.realtime, 0, "--realtime");
   if (!args.flag("no-estimation")) {
     o.model_path = args.str("model");
     // The shipped default model may be absent in a tree that has not trained
@@ -220,6 +224,12 @@ int cmd_simulate(const std::vector<std::string>& argv) {
     o.driver = con.get();
   }
 
+  // Before the session's threads start: they inherit it.
+  const std::string scheduling = enter_session_scheduling("simulate", rt_priority, o.realtime);
+  if (!scheduling.empty()) {
+    if (!o.manifest_extra.is_object()) o.manifest_extra = nlohmann::json::object();
+    o.manifest_extra["scheduling"] = scheduling;
+  }
   SimClock sim_clock;
   SteadyClock wall_clock;
   Clock& clock = o.realtime ? static_cast<Clock&>(wall_clock) : static_cast<Clock&>(sim_clock);

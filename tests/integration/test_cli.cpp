@@ -1,8 +1,10 @@
 // The `bws` program driven as a user drives it: exit codes, one-line errors,
 // --help on every subcommand, and byte-identical sessions for one seed.
 #include "cli_runner.hpp"
+#include "support/child_process.hpp"
 
 #include <gmock/gmock.h>
+#include <nlohmann/json.hpp>
 
 #include <array>
 #include <cstdio>
@@ -186,4 +188,38 @@ TEST(Cli, InputsThatAreNotRegularFilesAreRefusedByName) {
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.out + r.err, ::testing::HasSubstr("model /dev/zero is not a regular file"));
   fs::remove_all(dir);
+}
+
+// `bws simulate --realtime` (the console's and the monitor's live session)
+// takes the control thread's priority as `bws run` does, and records the
+// scheduling it ran under; a batch simulation refuses a priority.
+TEST(Cli, SimulateTakesARealTimePriorityWithRealtimeOnly) {
+  const fs::path dir = fresh_dir("simulate_rt_priority");
+  const std::string head = "simulate --stand 1.5 --duration 2 --no-estimation --out " + dir.string();
+  CliResult r = run(head + " --rt-priority 20");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("simulate: --rt-priority 20 goes with --realtime: a batch session runs as fast as possible"));
+  r = run(head + " --realtime --rt-priority 99");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("simulate: --rt-priority must be 0 (as started) or 1-98, got 99"));
+  // As started: this test runs SCHED_OTHER.
+  r = run(head + " --realtime");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json manifest = nlohmann::json::parse(slurp(fs::path(last_line(r.out)) / "manifest.json"));
+  ASSERT_TRUE(manifest.contains("scheduling"));
+  EXPECT_THAT(manifest["scheduling"].get<std::string>(), ::testing::StartsWith("SCHED_OTHER"));
+  EXPECT_THAT(r.out, ::testing::HasSubstr("scheduling: SCHED_OTHER"));
+  // A batch simulation has no deadlines to record the scheduling of.
+  r = run(head);
+  ASSERT_EQ(r.code, 0) << r.err;
+  manifest = nlohmann::json::parse(slurp(fs::path(last_line(r.out)) / "manifest.json"));
+  EXPECT_FALSE(manifest.contains("scheduling"));
+  if (!bws::test::sched_fifo_permitted()) {
+    std::printf("SCHED_FIFO is not permitted here: the --rt-priority 10 run is left out\n");
+    return;
+  }
+  r = run(head + " --realtime --rt-priority 10");
+  ASSERT_EQ(r.code, 0) << r.err;
+  manifest = nlohmann::json::parse(slurp(fs::path(last_line(r.out)) / "manifest.json"));
+  EXPECT_EQ(manifest["scheduling"], "SCHED_FIFO 10");
 }
