@@ -297,6 +297,7 @@ int cmd_run(const std::vector<std::string>& argv) {
     };
   }
   p.scheduling = enter_session_scheduling("run", rt_priority, p.realtime);  // before the session's threads start
+  if (p.realtime) std::printf("scheduling: %s\n", p.scheduling.c_str());
   supervisor::install_shutdown_handlers();  // SIGINT/SIGTERM: hold, then end the session cleanly
   const ProtocolResult r = run_protocol(p);
   print_phases(r.report);

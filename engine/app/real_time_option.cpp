@@ -25,10 +25,7 @@ std::string enter_session_scheduling(const std::string& command, int priority, b
       std::fprintf(stderr, "bws %s: warning: the control thread runs %s; the loop's timing (docs/faults.md "
                            "\"Loop\") needs SCHED_FIFO with memory locked\n", command.c_str(), rt.description.c_str());
   }
-  if (!realtime) return "";
-  const std::string scheduling = describe_scheduling();
-  std::printf("scheduling: %s\n", scheduling.c_str());
-  return scheduling;
+  return realtime ? describe_scheduling() : "";
 }
 
 }  // namespace bws::app

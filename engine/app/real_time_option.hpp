@@ -20,7 +20,8 @@ int real_time_priority(const Args& args, bool realtime, int default_priority, co
 // Enters `priority` (> 0) with memory locked, warning on stderr (as
 // "bws COMMAND: warning: ...") where the machine refuses either, and returns
 // the control thread's scheduling as the manifest records it; empty for a
-// batch session.
+// batch session. Prints nothing else: what a command's stdout begins with
+// is its own (`bws simulate --console` starts with the socket's line).
 std::string enter_session_scheduling(const std::string& command, int priority, bool realtime);
 
 }  // namespace bws::app

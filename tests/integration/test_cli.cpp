@@ -208,7 +208,6 @@ TEST(Cli, SimulateTakesARealTimePriorityWithRealtimeOnly) {
   nlohmann::json manifest = nlohmann::json::parse(slurp(fs::path(last_line(r.out)) / "manifest.json"));
   ASSERT_TRUE(manifest.contains("scheduling"));
   EXPECT_THAT(manifest["scheduling"].get<std::string>(), ::testing::StartsWith("SCHED_OTHER"));
-  EXPECT_THAT(r.out, ::testing::HasSubstr("scheduling: SCHED_OTHER"));
   // A batch simulation has no deadlines to record the scheduling of.
   r = run(head);
   ASSERT_EQ(r.code, 0) << r.err;
