@@ -1,8 +1,8 @@
 // bws simulate: a virtual subject walking through the kinematics pipeline.
 #include "app/cli.hpp"
-#include "app/real_time_option.hpp"
 #include "app/commands.hpp"
 #include "app/console_option.hpp"
+#include "app/real_time_option.hpp"
 #include "core/clock.hpp"
 #include "kinematics/mounting_file.hpp"
 #include "core/device_config.hpp"
@@ -226,10 +226,7 @@ int cmd_simulate(const std::vector<std::string>& argv) {
 
   // Before the session's threads start: they inherit it.
   const std::string scheduling = enter_session_scheduling("simulate", rt_priority, o.realtime);
-  if (!scheduling.empty()) {
-    if (!o.manifest_extra.is_object()) o.manifest_extra = nlohmann::json::object();
-    o.manifest_extra["scheduling"] = scheduling;
-  }
+  if (!scheduling.empty()) o.manifest_extra["scheduling"] = scheduling;  // null becomes an object
   SimClock sim_clock;
   SteadyClock wall_clock;
   Clock& clock = o.realtime ? static_cast<Clock&>(wall_clock) : static_cast<Clock&>(sim_clock);
