@@ -41,8 +41,9 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
   const Args args("kinematics",
                   "Reads an IMU recording (OpenSense .sto quaternion table, or the CSV\n"
                   "time_s,pelvis_qw..qz,thigh_r_qw..,shank_r_qw..,thigh_l_qw..,shank_l_qw..qz),\n"
-                  "or one file per sensor (--pelvis ... --shank-l: Xsens MT Manager or DOT exports,\n"
-                  "gaittoolbox files), calibrates on a standing window, and writes one row per sample:\n"
+                  "or one file per sensor (--pelvis ... --shank-l: Xsens MT Manager or DOT exports with\n"
+                  "quaternion, rotation-matrix or Euler columns, gaittoolbox files), calibrates on a\n"
+                  "standing window, and writes one row per sample:\n"
                   "time_s,hip_flexion_r_deg,knee_flexion_r_deg,hip_flexion_l_deg,knee_flexion_l_deg,cycle_r,cycle_l,...\n"
                   "Unusable samples have empty angle fields; cycle_* is -1 before the first hip peak.",
                   {

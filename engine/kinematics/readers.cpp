@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 namespace bws::kinematics {
@@ -30,6 +31,7 @@ struct Table {
   long header_line = 0;
   std::vector<Row> rows;
   std::vector<std::string> comments;  // the comment lines before the header, prefix removed
+  std::vector<long> comment_lines;    // ... and their line numbers
 };
 
 std::vector<std::string> split(const std::string& s, char delim) {
@@ -80,7 +82,10 @@ Table read_table(const std::string& path, char delim, const std::string& comment
       continue;
     }
     if (!comment_prefix.empty() && s.compare(0, comment_prefix.size(), comment_prefix) == 0) {
-      if (t.header.empty()) t.comments.push_back(s.substr(comment_prefix.size()));
+      if (t.header.empty()) {
+        t.comments.push_back(s.substr(comment_prefix.size()));
+        t.comment_lines.push_back(line);
+      }
       continue;
     }
     if (s.empty()) continue;
@@ -216,13 +221,24 @@ ImuRecording read_imu_file(const std::string& path) {
 
 namespace {
 
+// How a per-sensor file gives the orientation: an export holds one of these,
+// in whichever the recording software was set to (Xsens MT Manager offers all
+// three; OpenSim's own Xsens reader takes only the matrix).
+enum class OrientationForm { Quaternion, Matrix, Euler };
+
 // One per-sensor file as read_sensor_files takes it.
 struct SensorTable {
   Table table;
-  std::array<int, 4> q{};  // w, x, y, z columns
-  int time_col = -1;       // time_s
-  int counter_col = -1;    // PacketCounter
-  double rate_hz = 0;      // from the file's comments; 0 = none given
+  OrientationForm form = OrientationForm::Quaternion;
+  // Quaternion: w, x, y, z. Matrix: R11, R12, R13, R21, ... R33 (row by row).
+  // Euler: roll, pitch, yaw [deg]. The first 4, 9 or 3 are used.
+  std::array<int, 9> orientation_cols{};
+  // The file's world frame to the bws world (z up), for NWU and NED files
+  // (Xsens "Coordinate system"); none for ENU and files that do not say.
+  std::optional<Eigen::Quaterniond> world_to_bws;
+  int time_col = -1;     // time_s
+  int counter_col = -1;  // PacketCounter
+  double rate_hz = 0;    // from the file's comments; 0 = none given
 };
 
 // The quaternion columns of an export, scalar first.
@@ -232,11 +248,48 @@ constexpr std::array<std::array<const char*, 4>, 4> kQuaternionColumns{{
     {"ori_1", "ori_2", "ori_3", "ori_4"},          // gaittoolbox
     {"qw", "qx", "qy", "qz"},
 }};
+// Xsens Euler angles in degrees: roll about x, pitch about y, yaw about z,
+// R_GS = Rz(yaw) * Ry(pitch) * Rx(roll) (the MTi/MTw and DOT manuals).
+constexpr std::array<std::array<const char*, 3>, 2> kEulerColumns{{
+    {"Roll", "Pitch", "Yaw"},           // Xsens MT Manager
+    {"Euler_X", "Euler_Y", "Euler_Z"},  // Xsens DOT
+}};
+// An orientation matrix is taken as orthonormal when no entry of R^T R - I
+// is further from 0 than this: exports print 6 decimals (~1e-6), and a
+// matrix this far off is not a rotation that was rounded.
+constexpr double kOrthonormalTolerance = 1e-3;
+// An Euler angle beyond a full turn is not one an exporter writes.
+constexpr double kMaxEulerDeg = 360.0;
 
 int find_column(const Table& t, const char* name) {
   for (size_t i = 0; i < t.header.size(); ++i)
     if (t.header[i] == name) return static_cast<int>(i);
   return -1;
+}
+
+// Xsens MT Manager's "Coordinate system: ENU" comment (ENU, NED or NWU; files
+// without it are taken as z up, as the Xsens default and the gaittoolbox
+// are). The bws world is z up; its heading does not matter (calibration and
+// joint angles use relative rotations and the vertical), so ENU and NWU only
+// turn about z while NED turns the vertical over.
+std::optional<Eigen::Quaterniond> world_frame_turn(const Table& t) {
+  for (size_t i = 0; i < t.comments.size(); ++i) {
+    const std::string& c = t.comments[i];
+    const size_t at = c.find("Coordinate system:");
+    if (at == std::string::npos) continue;
+    std::string v = c.substr(at + std::strlen("Coordinate system:"));
+    v.erase(0, v.find_first_not_of(" \t"));
+    v.erase(v.find_last_not_of(" \t") + 1);
+    Eigen::Matrix3d R;  // columns: the file's x, y, z axes in ENU
+    if (v == "ENU") return std::nullopt;
+    if (v == "NWU") R << 0, -1, 0, 1, 0, 0, 0, 0, 1;        // north, west, up
+    else if (v == "NED") R << 0, 1, 0, 1, 0, 0, 0, 0, -1;   // north, east, down
+    else
+      throw Error(where(t.path, t.comment_lines[i],
+                        "coordinate system '" + v + "' is not one of ENU, NED, NWU"));
+    return Eigen::Quaterniond(R);
+  }
+  return std::nullopt;
 }
 
 // "Update Rate: 100.0Hz" (Xsens) or "fs=100" (gaittoolbox) in a comment line.
@@ -257,20 +310,29 @@ SensorTable read_sensor_table(const std::string& path, Segment segment) {
   SensorTable st;
   st.table = read_table(path, 0, "//", "");
   const Table& t = st.table;
+  // The first complete set of columns, the most exact form first.
+  auto take = [&](OrientationForm form, const auto& names) {
+    std::array<int, 9> c{};
+    for (size_t k = 0; k < names.size(); ++k)
+      if ((c[k] = find_column(t, names[k])) < 0) return false;
+    st.form = form;
+    st.orientation_cols = c;
+    return true;
+  };
+  static constexpr std::array<const char*, 9> kMatrixColumns{"Mat[1][1]", "Mat[1][2]", "Mat[1][3]",
+                                                             "Mat[2][1]", "Mat[2][2]", "Mat[2][3]",
+                                                             "Mat[3][1]", "Mat[3][2]", "Mat[3][3]"};
   bool found = false;
-  for (const auto& names : kQuaternionColumns) {
-    std::array<int, 4> c{};
-    for (int k = 0; k < 4; ++k) c[k] = find_column(t, names[k]);
-    if (c[0] >= 0 && c[1] >= 0 && c[2] >= 0 && c[3] >= 0) {
-      st.q = c;
-      found = true;
-      break;
-    }
-  }
+  for (const auto& names : kQuaternionColumns) found = found || take(OrientationForm::Quaternion, names);
+  found = found || take(OrientationForm::Matrix, kMatrixColumns);
+  for (const auto& names : kEulerColumns) found = found || take(OrientationForm::Euler, names);
   if (!found)
     throw Error(where(path, t.header_line, std::string("sensor ") + segment_name(segment) +
-                                               ": no quaternion columns (Quat_q0..Quat_q3, Quat_W..Quat_Z, "
-                                               "ori_1..ori_4 or qw,qx,qy,qz)"));
+                                               ": no orientation columns (a quaternion: Quat_q0..Quat_q3, "
+                                               "Quat_W..Quat_Z, ori_1..ori_4 or qw,qx,qy,qz; a rotation matrix: "
+                                               "Mat[1][1]..Mat[3][3]; Euler angles: Roll,Pitch,Yaw or "
+                                               "Euler_X..Euler_Z)"));
+  st.world_to_bws = world_frame_turn(t);
   if (t.rows.empty()) throw Error(where(path, t.header_line, "no data rows"));
   st.time_col = find_column(t, "time_s");
   st.counter_col = find_column(t, "PacketCounter");
@@ -309,6 +371,53 @@ Counters unwrap_counters(const SensorTable& st, std::vector<std::string>& warnin
     out.rel[i] = last = rel;
   }
   return out;
+}
+
+// One row's sensor-to-world orientation in the bws world, and whether the
+// sample is usable; an unusable one is flagged with a warning naming the
+// file, line and sensor, as a bad quaternion is.
+bool row_orientation(const SensorTable& st, const Row& r, Segment s, Eigen::Quaterniond& q,
+                     std::vector<std::string>& warnings) {
+  const Table& t = st.table;
+  auto cell = [&](int k) {
+    const int c = st.orientation_cols[static_cast<size_t>(k)];
+    return number(r.cells[static_cast<size_t>(c)], t.path, r.line, t.header[static_cast<size_t>(c)]);
+  };
+  auto flag = [&](const std::string& why) {
+    warnings.push_back(where(t.path, r.line, std::string("sensor ") + segment_name(s) + ": " + why + "; sample flagged"));
+    q = Eigen::Quaterniond::Identity();
+    return false;
+  };
+  switch (st.form) {
+    case OrientationForm::Quaternion:
+      q = quat_wxyz(cell(0), cell(1), cell(2), cell(3));
+      if (!accept_quaternion(q, t.path, r.line, s, warnings)) return false;
+      break;
+    case OrientationForm::Matrix: {
+      Eigen::Matrix3d R;
+      for (int k = 0; k < 9; ++k) R(k / 3, k % 3) = cell(k);
+      if (!R.allFinite()) return flag("rotation matrix is not a number");
+      const double off = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+      if (off > kOrthonormalTolerance || R.determinant() < 0) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "max |R^T R - I| %.3g, det %.3g", off, R.determinant());
+        return flag(std::string("rotation matrix is not a rotation (") + buf + ")");
+      }
+      q = Eigen::Quaterniond(R).normalized();
+      break;
+    }
+    case OrientationForm::Euler: {
+      const double roll = cell(0), pitch = cell(1), yaw = cell(2);
+      if (!std::isfinite(roll) || !std::isfinite(pitch) || !std::isfinite(yaw))
+        return flag("Euler angles are not numbers");
+      if (std::abs(roll) > kMaxEulerDeg || std::abs(pitch) > kMaxEulerDeg || std::abs(yaw) > kMaxEulerDeg)
+        return flag("Euler angles are not angles in degrees (beyond +-360)");
+      q = Eigen::Quaterniond(rotation_from_euler_zyx({rad(roll), rad(pitch), rad(yaw)})).normalized();
+      break;
+    }
+  }
+  if (st.world_to_bws) q = *st.world_to_bws * q;
+  return true;
 }
 
 }  // namespace
@@ -420,10 +529,7 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
       const Row& r = t.rows[static_cast<size_t>(at)];
       require_cells(t, r);
       if (s == Segment::Pelvis || line == 0) line = r.line;
-      double v[4];
-      for (int k = 0; k < 4; ++k) v[k] = number(r.cells[st[index(s)].q[k]], t.path, r.line, t.header[st[index(s)].q[k]]);
-      f.q_ws[index(s)] = quat_wxyz(v[0], v[1], v[2], v[3]);
-      f.valid[index(s)] = accept_quaternion(f.q_ws[index(s)], t.path, r.line, s, rec.warnings);
+      f.valid[index(s)] = row_orientation(st[index(s)], r, s, f.q_ws[index(s)], rec.warnings);
     }
     rec.line.push_back(line);
   }

@@ -37,8 +37,13 @@ ImuRecording read_imu_file(const std::string& path);
 // One file per sensor, as Xsens MT Manager and Xsens DOT export them and the
 // gaittoolbox keeps them: `//` comment lines, then a header row and rows
 // separated by commas, tabs or semicolons (detected from the header). The
-// quaternion (sensor to world, scalar first) is the first complete set of
-// Quat_q0..Quat_q3, Quat_W..Quat_Z, ori_1..ori_4 or qw,qx,qy,qz. Time, the
+// orientation (sensor to world) is the first complete set of, in this order:
+// a quaternion, scalar first (Quat_q0..Quat_q3, Quat_W..Quat_Z, ori_1..ori_4
+// or qw,qx,qy,qz); a rotation matrix (Mat[1][1]..Mat[3][3], Mat[r][c] =
+// R_GS(r,c)); Xsens Euler angles in degrees (Roll,Pitch,Yaw or
+// Euler_X..Euler_Z; R_GS = Rz(yaw) Ry(pitch) Rx(roll)). A "Coordinate
+// system: ENU|NED|NWU" comment names the file's world, which is turned to
+// the bws world (z up); without one it is taken as z up. Time, the
 // same way in all five files:
 //   - a time_s column [s]: the files go row for row, at the same times;
 //   - a PacketCounter column (16-bit, wraps): the sensors of one recording

@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <random>
+
 namespace bws::kinematics {
 namespace {
 
@@ -274,12 +277,139 @@ TEST(SensorFiles, BadCountersAndMissingColumnsNameFileAndLine) {
   expect_error([&] { read_sensor_files(files); }, {files[1] + ":5: PacketCounter: '70000' is not a 16-bit counter"});
   files[1] = test::write_temp("noq.txt", "PacketCounter,Acc_X\n1,0\n");
   expect_error([&] { read_sensor_files(files); },
-               {files[1] + ":1: sensor thigh_r: no quaternion columns (Quat_q0..Quat_q3, Quat_W..Quat_Z, ori_1..ori_4 "
-                           "or qw,qx,qy,qz)"});
+               {files[1] + ":1: sensor thigh_r: no orientation columns (a quaternion: Quat_q0..Quat_q3, "
+                           "Quat_W..Quat_Z, ori_1..ori_4 or qw,qx,qy,qz; a rotation matrix: Mat[1][1]..Mat[3][3]; "
+                           "Euler angles: Roll,Pitch,Yaw or Euler_X..Euler_Z)"});
   files[1] = test::write_temp("empty_rows.txt", "// Update Rate: 100.0Hz\nPacketCounter,Quat_q0,Quat_q1,Quat_q2,Quat_q3\n");
   expect_error([&] { read_sensor_files(files); }, {files[1] + ":2: no data rows"});
   expect_error([&] { read_sensor_files({::testing::TempDir(), files[1], files[2], files[3], files[4]}); },
                {": is a folder, not a recording"});
+}
+
+// The same orientations as MT Manager writes them in each of its three
+// orientation forms (6 decimals, tab-separated, the empty date and UTC cells
+// and zero-padded counters of its exports, as in OpenSim's Xsens test file),
+// and in its three world frames.
+enum class Form { Quaternion, Matrix, Euler };
+
+std::string xsens_orientation_file(const std::string& name, const std::vector<Eigen::Quaterniond>& q_enu, Form form,
+                                   const char* world) {
+  // The file's world from ENU: the inverse of the reader's turn.
+  Eigen::Matrix3d file_from_enu = Eigen::Matrix3d::Identity();
+  if (std::string(world) == "NED") file_from_enu << 0, 1, 0, 1, 0, 0, 0, 0, -1;
+  if (std::string(world) == "NWU") file_from_enu << 0, 1, 0, -1, 0, 0, 0, 0, 1;
+  std::string text = std::string("// Update Rate: 100.0Hz\n// Coordinate system: ") + world +
+                     "\nPacketCounter\tSampleTimeFine\tYear\tUTC_Nano\tAcc_X\tAcc_Y\tAcc_Z";
+  if (form == Form::Quaternion) text += "\tQuat_q0\tQuat_q1\tQuat_q2\tQuat_q3";
+  // MT Manager's column order: down each column of R.
+  if (form == Form::Matrix) text += "\tMat[1][1]\tMat[2][1]\tMat[3][1]\tMat[1][2]\tMat[2][2]\tMat[3][2]\tMat[1][3]\tMat[2][3]\tMat[3][3]";
+  if (form == Form::Euler) text += "\tRoll\tPitch\tYaw";
+  text += "\n";
+  char cell[64];
+  auto put = [&](double v) {
+    std::snprintf(cell, sizeof cell, "\t%.6f", v);
+    text += cell;
+  };
+  for (size_t i = 0; i < q_enu.size(); ++i) {
+    std::snprintf(cell, sizeof cell, "%05zu\t\t\t\t0.1\t0.2\t9.8", 3583 + i);
+    text += cell;
+    const Eigen::Matrix3d R = file_from_enu * q_enu[i].toRotationMatrix();
+    if (form == Form::Quaternion) {
+      const Eigen::Quaterniond q(R);
+      for (double v : {q.w(), q.x(), q.y(), q.z()}) put(v);
+    }
+    if (form == Form::Matrix)
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) put(R(r, c));
+    if (form == Form::Euler) {
+      const EulerZYX e = euler_zyx_from_rotation(R);
+      for (double v : {e.x, e.y, e.z}) put(deg(v));
+    }
+    text += "\n";
+  }
+  return test::write_temp(name, text);
+}
+
+TEST(SensorFiles, MatrixAndEulerExportsInAnyXsensWorldGiveTheSameOrientations) {
+  // Seeded orientations of every kind, within the Euler angles' pitch range.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> roll_yaw(-179.0, 179.0), pitch(-85.0, 85.0);
+  std::array<std::vector<Eigen::Quaterniond>, kNumSegments> truth;
+  for (auto& sensor : truth)
+    for (int i = 0; i < 40; ++i) {
+      const double r = roll_yaw(rng), p = pitch(rng), y = roll_yaw(rng);
+      sensor.emplace_back(rotation_from_euler_zyx({rad(r), rad(p), rad(y)}));
+    }
+  auto read = [&](Form form, const char* world) {
+    std::array<std::string, kNumSegments> files;
+    for (int k = 0; k < kNumSegments; ++k)
+      files[k] = xsens_orientation_file(std::string("form") + std::to_string(static_cast<int>(form)) + world +
+                                            std::to_string(k) + ".txt",
+                                        truth[k], form, world);
+    return read_sensor_files(files);
+  };
+  for (const char* world : {"ENU", "NED", "NWU"})
+    for (Form form : {Form::Quaternion, Form::Matrix, Form::Euler}) {
+      const ImuRecording r = read(form, world);
+      ASSERT_EQ(r.frames.size(), 40u);
+      EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+      // In the ENU world all three forms are the orientation itself; in the
+      // others it is a turn of the world away (the same for every sensor,
+      // so relative rotations are unchanged): ENU and NWU share the
+      // vertical, and NED's down becomes up.
+      for (int k = 0; k < kNumSegments; ++k)
+        for (size_t i = 0; i < 40; ++i) {
+          ASSERT_TRUE(r.frames[i].valid[k]);
+          // 6 printed decimals: 1e-6 per entry, a few 1e-6 rad; Euler
+          // degrees to 6 decimals are 2e-8 rad.
+          EXPECT_LT(angle_between(r.frames[i].q_ws[k], truth[k][i]), 2e-5)
+              << world << " form " << static_cast<int>(form) << " sensor " << k << " row " << i;
+        }
+    }
+}
+
+TEST(SensorFiles, ABadMatrixOrEulerRowIsFlaggedAndAnUnknownWorldRefused) {
+  const std::vector<Eigen::Quaterniond> one(3, Eigen::Quaterniond::Identity());
+  std::array<std::string, kNumSegments> files;
+  for (int k = 0; k < kNumSegments; ++k)
+    files[k] = xsens_orientation_file("m" + std::to_string(k) + ".txt", one, Form::Matrix, "ENU");
+  // A scaled matrix, a reflection and a NaN entry.
+  files[1] = test::write_temp("badmat.txt",
+                              "// Update Rate: 100.0Hz\nPacketCounter\tMat[1][1]\tMat[2][1]\tMat[3][1]\tMat[1][2]\t"
+                              "Mat[2][2]\tMat[3][2]\tMat[1][3]\tMat[2][3]\tMat[3][3]\n"
+                              "3583\t1.1\t0\t0\t0\t1.1\t0\t0\t0\t1.1\n"
+                              "3584\t-1\t0\t0\t0\t1\t0\t0\t0\t1\n"
+                              "3585\tNaN\t0\t0\t0\t1\t0\t0\t0\t1\n");
+  const ImuRecording r = read_sensor_files(files);
+  ASSERT_EQ(r.frames.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_FALSE(r.frames[i].valid[index(Segment::ThighR)]) << i;
+  EXPECT_TRUE(r.frames[0].valid[index(Segment::Pelvis)]);
+  EXPECT_TRUE(any_contains(r.warnings, files[1] + ":3: sensor thigh_r: rotation matrix is not a rotation "
+                                                    "(max |R^T R - I| 0.21, det 1.33); sample flagged"));
+  EXPECT_TRUE(any_contains(r.warnings, files[1] + ":4: sensor thigh_r: rotation matrix is not a rotation "
+                                                    "(max |R^T R - I| 0, det -1); sample flagged"));
+  EXPECT_TRUE(any_contains(r.warnings, files[1] + ":5: sensor thigh_r: rotation matrix is not a number; sample flagged"));
+
+  files[1] = test::write_temp("badeuler.txt",
+                              "// Update Rate: 100.0Hz\nPacketCounter,Euler_X,Euler_Y,Euler_Z\n"
+                              "3583,10,20,30\n3584,nan,0,0\n3585,0,0,1e6\n");
+  const ImuRecording e = read_sensor_files(files);
+  EXPECT_TRUE(e.frames[0].valid[index(Segment::ThighR)]);
+  EXPECT_FALSE(e.frames[1].valid[index(Segment::ThighR)]);
+  EXPECT_FALSE(e.frames[2].valid[index(Segment::ThighR)]);
+  EXPECT_TRUE(any_contains(e.warnings, files[1] + ":4: sensor thigh_r: Euler angles are not numbers; sample flagged"));
+  EXPECT_TRUE(any_contains(e.warnings, files[1] + ":5: sensor thigh_r: Euler angles are not angles in degrees "
+                                                   "(beyond +-360); sample flagged"));
+  // Xsens DOT's Euler_X..Z are roll, pitch, yaw as MT Manager's.
+  EXPECT_LT(angle_between(e.frames[0].q_ws[index(Segment::ThighR)],
+                          Eigen::Quaterniond(rotation_from_euler_zyx({rad(10), rad(20), rad(30)}))),
+            1e-12);
+
+  files[1] = test::write_temp("world.txt",
+                              "// Update Rate: 100.0Hz\n\n// Coordinate system: XYZ\nPacketCounter,Roll,Pitch,Yaw\n"
+                              "3583,0,0,0\n");
+  expect_error([&] { read_sensor_files(files); },
+               {files[1] + ":3: coordinate system 'XYZ' is not one of ENU, NED, NWU"});
 }
 
 }  // namespace
