@@ -21,13 +21,23 @@ target_precompile_headers(bws_test_pch PRIVATE
   <algorithm> <array> <cmath> <cstdint> <cstdio> <cstdlib> <cstring> <filesystem> <fstream>
   <functional> <map> <memory> <sstream> <string> <vector>)
 
+# The main() of every test binary, so that a failed SetUpTestSuite fails its
+# tests instead of passing as skipped (support/test_main.cpp says why).
+add_library(bws_test_main STATIC support/test_main.cpp)
+target_link_libraries(bws_test_main PUBLIC GTest::gtest)
+target_compile_options(bws_test_main PRIVATE ${BWS_TEST_COMPILE_OPTIONS})
+add_executable(test_main_selfcheck support/test_main_selfcheck.cpp)
+target_link_libraries(test_main_selfcheck PRIVATE bws_test_main)
+add_test(NAME test_main.a_failed_suite_setup_fails_the_run
+  COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:test_main_selfcheck> -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_test_main.cmake)
+
 # bws_add_test(NAME [SERIAL] SOURCES... LIBS ...): one gtest binary registered
 # with ctest. SERIAL: its tests run alone (ctest RUN_SERIAL), for tests whose
 # real-time sessions would starve, or be starved by, tests running beside them.
 function(bws_add_test name)
   cmake_parse_arguments(T "SERIAL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest bws_test_main)
   target_compile_options(${name} PRIVATE ${BWS_TEST_COMPILE_OPTIONS})
   target_precompile_headers(${name} REUSE_FROM bws_test_pch)
   # tests/support/: helpers shared by test binaries (e.g. the counting allocator).

@@ -365,7 +365,18 @@ Split split_by_subject(const Dataset& d, uint64_t seed, double train_fraction, d
   const size_t n = subj.size();
   size_t n_train = std::max<size_t>(1, static_cast<size_t>(std::lround(train_fraction * double(n))));
   n_train = std::min(n_train, n);
-  const size_t n_val = std::min(n - n_train, static_cast<size_t>(std::lround(validation_fraction * double(n))));
+  size_t n_val = std::min(n - n_train, static_cast<size_t>(std::lround(validation_fraction * double(n))));
+  // From three subjects on, each set the fractions give a share gets at
+  // least one, taken from training: early stopping needs a validation
+  // subject and the test report a test subject, and rounding alone left one
+  // of them empty up to five subjects (3 -> 2/0/1, 4 -> 3/1/0, 5 -> 4/1/0).
+  if (n >= 3) {
+    if (validation_fraction > 0 && n_val == 0) {
+      n_val = 1;
+      if (n_train + n_val > n) --n_train;
+    }
+    if (train_fraction + validation_fraction < 1.0 && n_train + n_val == n) --n_train;
+  }
   Split s;
   s.train = pairs_of(d, {subj.begin(), subj.begin() + static_cast<long>(n_train)});
   s.validation = pairs_of(d, {subj.begin() + static_cast<long>(n_train), subj.begin() + static_cast<long>(n_train + n_val)});

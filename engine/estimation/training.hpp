@@ -72,7 +72,8 @@ struct Split {
   std::vector<size_t> train, validation, test;  // pair indices
 };
 // Subjects shuffled with Rng(seed) and cut train/validation/test (default
-// 70/15/15 of the subjects, at least one training subject).
+// 70/15/15 of the subjects, rounded; at least one training subject, and from
+// three subjects on at least one validation and one test subject).
 Split split_by_subject(const Dataset& d, uint64_t seed, double train_fraction = 0.70,
                        double validation_fraction = 0.15);
 // Subject ids of the pairs in `idx`, sorted, unique.

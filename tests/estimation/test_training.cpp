@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <functional>
@@ -92,7 +93,7 @@ TEST(Training, SameSeedSameBitsOnOneOrTwoThreads) {
 }
 
 void interrupt_and_resume_gives_the_same_model(bool linear_skip) {
-  const Dataset d = test::synthetic_dataset(4, 11, 3);  // 44 pairs: ragged last batch
+  const Dataset d = test::synthetic_dataset(5, 11, 3);  // 3 training subjects, 33 pairs: ragged last batch
   const Split s = split_by_subject(d, 2);
   TrainOptions o = small_options();
   o.epochs = 5;
@@ -228,6 +229,21 @@ TEST(Training, SplitsNeverShareASubject) {
   }
   std::sort(all.begin(), all.end());
   EXPECT_EQ(all, (std::vector<int32_t>{0, 1, 2, 3, 4, 5}));  // every subject tested exactly once
+}
+
+// Rounding 70/15/15 alone left a set empty up to five subjects; from three
+// on, each set has a subject, and from six on the split is the rounding's.
+TEST(Training, FromThreeSubjectsEverySetHasOne) {
+  const std::vector<std::array<size_t, 3>> expected{
+      {1, 0, 0}, {1, 0, 1}, {1, 1, 1}, {2, 1, 1}, {3, 1, 1}, {4, 1, 1}, {5, 1, 1}, {6, 1, 1}, {8, 2, 1}, {28, 6, 6}};
+  for (const auto& [n_train, n_val, n_test] : expected) {
+    const size_t n = n_train + n_val + n_test;
+    const Dataset d = test::synthetic_dataset(static_cast<int>(n), 2, 9);
+    const Split s = split_by_subject(d, 3);
+    EXPECT_EQ(subjects_of(d, s.train).size(), n_train) << n << " subjects";
+    EXPECT_EQ(subjects_of(d, s.validation).size(), n_val) << n << " subjects";
+    EXPECT_EQ(subjects_of(d, s.test).size(), n_test) << n << " subjects";
+  }
 }
 
 TEST(Training, BadInput) {
