@@ -248,6 +248,11 @@ constexpr std::array<std::array<const char*, 4>, 4> kQuaternionColumns{{
     {"ori_1", "ori_2", "ori_3", "ori_4"},          // gaittoolbox
     {"qw", "qx", "qy", "qz"},
 }};
+// The rotation matrix R_GS by entry, row by row (MT Manager writes them down
+// each column: Mat[1][1], Mat[2][1], ...; they are found by name).
+constexpr std::array<const char*, 9> kMatrixColumns{"Mat[1][1]", "Mat[1][2]", "Mat[1][3]",
+                                                    "Mat[2][1]", "Mat[2][2]", "Mat[2][3]",
+                                                    "Mat[3][1]", "Mat[3][2]", "Mat[3][3]"};
 // Xsens Euler angles in degrees: roll about x, pitch about y, yaw about z,
 // R_GS = Rz(yaw) * Ry(pitch) * Rx(roll) (the MTi/MTw and DOT manuals).
 constexpr std::array<std::array<const char*, 3>, 2> kEulerColumns{{
@@ -319,9 +324,6 @@ SensorTable read_sensor_table(const std::string& path, Segment segment) {
     st.orientation_cols = c;
     return true;
   };
-  static constexpr std::array<const char*, 9> kMatrixColumns{"Mat[1][1]", "Mat[1][2]", "Mat[1][3]",
-                                                             "Mat[2][1]", "Mat[2][2]", "Mat[2][3]",
-                                                             "Mat[3][1]", "Mat[3][2]", "Mat[3][3]"};
   bool found = false;
   for (const auto& names : kQuaternionColumns) found = found || take(OrientationForm::Quaternion, names);
   found = found || take(OrientationForm::Matrix, kMatrixColumns);
