@@ -63,7 +63,7 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
                       {"thigh-l", "FILE", "the left thigh sensor's file", ""},
                       {"shank-l", "FILE", "the left shank sensor's file", ""},
                       {"rate", "HZ", "per-sensor files without time_s: their sampling rate (default: from an "
-                                     "'Update Rate:' or 'fs=' comment line)", ""},
+                                     "Xsens 'Update Rate:' or 'OutputRate:' line, or 'fs=')", ""},
                   },
                   per_sensor_files ? std::vector<std::string>{} : std::vector<std::string>{"FILE"}, argv);
   if (args.print_help_if_requested()) return 0;

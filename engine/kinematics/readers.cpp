@@ -57,9 +57,13 @@ char detect_delimiter(const std::string& header) {
 
 // Reads a delimited table. Lines before the header are skipped while they
 // start with comment_prefix, or (for .sto) up to and including `end_marker`.
-// delim 0: detected from the header line.
+// delim 0: detected from the header line. With is_header, a line before the
+// header that it refuses (given the line's cells) is kept as a comment too:
+// a preamble without a comment prefix, as Xsens DOT writes ("sep=,",
+// "DeviceTag:,bei", ...).
+using HeaderTest = bool (*)(const std::vector<std::string>& cells);
 Table read_table(const std::string& path, char delim, const std::string& comment_prefix,
-                 const std::string& end_marker) {
+                 const std::string& end_marker, HeaderTest is_header = nullptr) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
     throw Error(path + ": is a folder, not a recording (per-sensor files: bws kinematics --pelvis F --thigh-r F "
@@ -90,8 +94,15 @@ Table read_table(const std::string& path, char delim, const std::string& comment
     }
     if (s.empty()) continue;
     if (t.header.empty()) {
-      if (delim == 0) delim = detect_delimiter(s);
-      t.header = split(s, delim);
+      const char d = delim != 0 ? delim : detect_delimiter(s);
+      std::vector<std::string> cells = split(s, d);
+      if (is_header != nullptr && !is_header(cells)) {
+        t.comments.push_back(s);
+        t.comment_lines.push_back(line);
+        continue;
+      }
+      delim = d;
+      t.header = std::move(cells);
       t.header_line = line;
       continue;
     }
@@ -99,7 +110,8 @@ Table read_table(const std::string& path, char delim, const std::string& comment
   }
   if (!saw_anything) throw Error(where(path, 0, "file is empty"));
   if (in_header) throw Error(where(path, line, "header has no '" + end_marker + "' line (truncated file?)"));
-  if (t.header.empty()) throw Error(where(path, line, "no column header line"));
+  // With is_header the caller says what its header lacks.
+  if (t.header.empty() && is_header == nullptr) throw Error(where(path, line, "no column header line"));
   return t;
 }
 
@@ -297,13 +309,15 @@ std::optional<Eigen::Quaterniond> world_frame_turn(const Table& t) {
   return std::nullopt;
 }
 
-// "Update Rate: 100.0Hz" (Xsens) or "fs=100" (gaittoolbox) in a comment line.
+// "Update Rate: 100.0Hz" (Xsens MT Manager), "OutputRate:,60Hz" (Xsens DOT's
+// preamble) or "fs=100" (gaittoolbox) in a comment line.
 double rate_from_comments(const std::vector<std::string>& comments) {
   for (const std::string& c : comments)
-    for (const char* key : {"Update Rate:", "fs="}) {
+    for (const char* key : {"Update Rate:", "OutputRate:", "fs="}) {
       const size_t at = c.find(key);
       if (at == std::string::npos) continue;
       const char* b = c.c_str() + at + std::strlen(key);
+      while (*b == ',' || *b == ';' || *b == '\t') ++b;  // a preamble line's cell separator
       char* e = nullptr;
       const double v = std::strtod(b, &e);
       if (e != b && std::isfinite(v) && v > 0) return v;
@@ -311,9 +325,26 @@ double rate_from_comments(const std::vector<std::string>& comments) {
   return 0;
 }
 
+// A per-sensor file's header: the first line with a time, counter or
+// orientation column. What comes before it is the exporter's preamble.
+bool is_sensor_header(const std::vector<std::string>& cells) {
+  for (const std::string& c : cells) {
+    if (c == "time_s" || c == "PacketCounter") return true;
+    for (const auto& names : kQuaternionColumns)
+      if (std::find(names.begin(), names.end(), c) != names.end()) return true;
+    for (const auto& names : kEulerColumns)
+      if (std::find(names.begin(), names.end(), c) != names.end()) return true;
+    if (std::find(kMatrixColumns.begin(), kMatrixColumns.end(), c) != kMatrixColumns.end()) return true;
+  }
+  return false;
+}
+
 SensorTable read_sensor_table(const std::string& path, Segment segment) {
   SensorTable st;
-  st.table = read_table(path, 0, "//", "");
+  st.table = read_table(path, 0, "//", "", is_sensor_header);
+  if (st.table.header.empty())
+    throw Error(where(path, 0, std::string("sensor ") + segment_name(segment) +
+                                   ": no header line with a time, PacketCounter or orientation column"));
   const Table& t = st.table;
   // The first complete set of columns, the most exact form first.
   auto take = [&](OrientationForm form, const auto& names) {
@@ -444,7 +475,7 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
     };
     for (Segment s : kSegments)
       if (st[index(s)].rate_hz <= 0)
-        throw Error(files[index(s)] + ": sampling rate not given (an Xsens 'Update Rate:' or 'fs=' comment line); "
+        throw Error(files[index(s)] + ": sampling rate not given (an Xsens 'Update Rate:' or 'OutputRate:' line, or 'fs='); "
                                       "give --rate HZ");
     rate_hz = pelvis.rate_hz;
     for (Segment s : kSegments)

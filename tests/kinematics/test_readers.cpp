@@ -233,7 +233,7 @@ TEST(SensorFiles, TheRateComesFromTheFilesOrIsAskedFor) {
   std::array<std::string, kNumSegments> files;
   for (int k = 0; k < kNumSegments; ++k) files[k] = xsens_file("n" + std::to_string(k) + ".txt", packets(7, 5), nullptr);
   expect_error([&] { read_sensor_files(files); },
-               {files[0] + ": sampling rate not given (an Xsens 'Update Rate:' or 'fs=' comment line); give --rate HZ"});
+               {files[0] + ": sampling rate not given (an Xsens 'Update Rate:' or 'OutputRate:' line, or 'fs='); give --rate HZ"});
   const ImuRecording r = read_sensor_files(files, 60.0);
   ASSERT_EQ(r.frames.size(), 5u);
   EXPECT_DOUBLE_EQ(r.frames[3].t_s, 3.0 / 60.0);
@@ -366,6 +366,41 @@ TEST(SensorFiles, MatrixAndEulerExportsInAnyXsensWorldGiveTheSameOrientations) {
               << world << " form " << static_cast<int>(form) << " sensor " << k << " row " << i;
         }
     }
+}
+
+// Xsens DOT's CSV export starts with a preamble that has no comment prefix
+// (as its app writes it, 2021), then the header; its Euler_X..Z are roll,
+// pitch and yaw; it names no rate.
+TEST(SensorFiles, DotExportsWithTheirPreambleAreRead) {
+  auto dot = [](const std::string& name, double yaw_deg, const char* rate_line = "") {
+    std::string text =
+        std::string("sep=,\nDeviceTag:,bei\nFirmwareVersion:,1.6.0\nAppVersion:,2021.0\n") + rate_line +
+        "StartTime: ,2021-08-30_17:05:05_000 GMT+8\n\xc2\xa9 Xsens Technologies B. V. 2005-2021\n\n"
+        "PacketCounter,SampleTimeFine,Euler_X,Euler_Y,Euler_Z,Acc_X,Acc_Y,Acc_Z,Gyr_X,Gyr_Y,Gyr_Z\n";
+    for (int i = 0; i < 4; ++i)
+      text += std::to_string(i) + "," + std::to_string(2974023062L + 8333L * i) + ",-179.98799133300781,"
+              "-0.25218504667282," + std::to_string(yaw_deg) + ",0,0,-9.65,0,0,0\n";
+    return test::write_temp(name, text);
+  };
+  std::array<std::string, kNumSegments> files;
+  for (int k = 0; k < kNumSegments; ++k) files[k] = dot("dot" + std::to_string(k) + ".csv", -136.0 + 10 * k);
+  expect_error([&] { read_sensor_files(files); }, {files[0] + ": sampling rate not given"});
+  const ImuRecording r = read_sensor_files(files, 120.0);
+  ASSERT_EQ(r.frames.size(), 4u);
+  EXPECT_TRUE(r.warnings.empty());
+  EXPECT_EQ(r.line[0], 9) << "the first data row, after the 7 preamble lines and the header";
+  EXPECT_DOUBLE_EQ(r.frames[3].t_s, 3.0 / 120.0);
+  EXPECT_LT(angle_between(r.frames[0].q_ws[index(Segment::ThighL)],
+                          Eigen::Quaterniond(rotation_from_euler_zyx({rad(-179.98799133300781), rad(-0.25218504667282),
+                                                                      rad(-106.0)}))),
+            1e-9);
+  // Later app versions name the rate in the preamble.
+  for (int k = 0; k < kNumSegments; ++k) files[k] = dot("dotr" + std::to_string(k) + ".csv", 0, "OutputRate:,60Hz\n");
+  const ImuRecording at60 = read_sensor_files(files);
+  EXPECT_DOUBLE_EQ(at60.frames[3].t_s, 3.0 / 60.0);
+  files[2] = test::write_temp("noheader.csv", "sep=,\nDeviceTag:,x\nAcc_X,Acc_Y,Acc_Z\n0,0,9.8\n");
+  expect_error([&] { read_sensor_files(files, 120.0); },
+               {files[2] + ": sensor shank_r: no header line with a time, PacketCounter or orientation column"});
 }
 
 TEST(SensorFiles, ABadMatrixOrEulerRowIsFlaggedAndAnUnknownWorldRefused) {
