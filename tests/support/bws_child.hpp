@@ -60,15 +60,19 @@ class BwsChild {
   // A peer started before that may lose its first datagrams.
   bool printed_within(const std::string& text, std::chrono::milliseconds limit) {
     const auto deadline = std::chrono::steady_clock::now() + limit;
-    do {
+    auto logged = [&] {
       std::ifstream in(log_);
       std::stringstream all;
       all << in.rdbuf();
-      if (all.str().find(text) != std::string::npos) return true;
-      if (exited_within(std::chrono::milliseconds(0))) return false;
+      return all.str().find(text) != std::string::npos;
+    };
+    do {
+      if (logged()) return true;
+      // Read once more after an exit: the text may be its last line.
+      if (exited_within(std::chrono::milliseconds(0))) return logged();
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     } while (std::chrono::steady_clock::now() < deadline);
-    return false;
+    return logged();
   }
   // SIGTERM and wait (SIGKILL after 5 s): the child ends as an operator ends it.
   void stop() {
