@@ -114,8 +114,9 @@ int from_session(const std::vector<std::string>& argv) {
 
 int from_kinematics(const std::vector<std::string>& argv) {
   const Args args("dataset from-kinematics",
-                  "Pairs the cycles of a `bws kinematics` output CSV with a reference CoM / pelvis height\n"
-                  "CSV (time_s,com_height_m) on the same clock.",
+                  "Pairs the cycles of a `bws kinematics` output CSV (or an OpenSim .mot/.sto of joint angles:\n"
+                  "time, hip_flexion_r, knee_angle_r) with a reference CoM / pelvis height CSV\n"
+                  "(time_s,com_height_m) on the same clock.",
                   {{"reference", "REF.csv", "time_s,com_height_m (required)", ""},
                    {"out", "FILE.bwsds", "output dataset (required)", ""},
                    {"height", "M", "body height (required)", ""},
@@ -136,7 +137,9 @@ int from_kinematics(const std::vector<std::string>& argv) {
   if (side != "r" && side != "l") throw UsageError("dataset from-kinematics: --side must be r or l");
   s.side = side == "r" ? Side::Right : Side::Left;
   s.validate();
-  const estimation::Dataset d = datasets::dataset_from_kinematics_csv(args.positional(0), args.str("reference"), s);
+  std::vector<std::string> notes;
+  const estimation::Dataset d = datasets::dataset_from_kinematics_csv(args.positional(0), args.str("reference"), s, &notes);
+  for (const std::string& note : notes) std::fprintf(stderr, "bws dataset from-kinematics: %s\n", note.c_str());
   estimation::save_dataset(args.str("out"), d);
   print_summary(d, args.str("out"));
   return 0;

@@ -11,7 +11,8 @@
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "core/rotation.hpp"
-#include "datasets/csv_table.hpp"
+#include "datasets/flexion_table.hpp"
+#include "datasets/pairing.hpp"
 #include "estimation/model_file.hpp"
 #include "estimation/predictor.hpp"
 #include "motion/prediction_check.hpp"
@@ -26,46 +27,6 @@
 namespace bws::app {
 namespace {
 
-struct AngleSeries {
-  std::vector<double> t, hip_deg, knee_deg;  // NaN = unusable sample
-  std::string hip_column, knee_column;
-};
-
-AngleSeries read_angles(const std::string& path, Side side) {
-  const datasets::CsvTable table = datasets::read_csv(path);
-  AngleSeries a;
-  const std::string s(1, side_letter(side));
-  if (table.has_column("hip_flexion_deg") && table.has_column("knee_flexion_deg")) {
-    a.hip_column = "hip_flexion_deg";
-    a.knee_column = "knee_flexion_deg";
-  } else if (table.has_column("hip_flexion_" + s + "_deg")) {
-    a.hip_column = "hip_flexion_" + s + "_deg";  // `bws kinematics` output
-    a.knee_column = "knee_flexion_" + s + "_deg";
-  } else {
-    throw Error(path + ": needs columns time_s,hip_flexion_deg,knee_flexion_deg (or the `bws kinematics` "
-                       "columns hip_flexion_" + s + "_deg,knee_flexion_" + s + "_deg)");
-  }
-  a.t = table.numbers("time_s");
-  datasets::require_increasing(table, "time_s", a.t);
-  a.hip_deg = table.joint_angles_deg(a.hip_column);
-  a.knee_deg = table.joint_angles_deg(a.knee_column);
-  if (a.t.size() < 2) throw Error(path + ": needs at least two samples");
-  return a;
-}
-
-double sampling_rate(const std::string& path, const std::vector<double>& t) {
-  std::vector<double> dt(t.size() - 1);
-  for (size_t i = 1; i < t.size(); ++i) dt[i - 1] = t[i] - t[i - 1];
-  std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
-  const double rate = 1.0 / dt[dt.size() / 2];
-  if (rate < 50.0) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, ": sampling rate %.1f Hz is below the 50 Hz the segmentation needs", rate);
-    throw Error(path + buf);
-  }
-  return rate;
-}
-
 // A prediction covers one cycle: start time, the duration it assumes, 100 points.
 struct Prediction {
   int cycle = 0;
@@ -79,7 +40,9 @@ int cmd_estimate(const std::vector<std::string>& argv) {
   const Args args("estimate",
                   "Predicts the CoM height of each next gait cycle from the previous one (VCHA LSTM).\n"
                   "FILE: CSV with time_s,hip_flexion_deg,knee_flexion_deg of the non-paretic side (flexion\n"
-                  "positive, >= 50 Hz), or the output of `bws kinematics` with --side choosing the columns.\n"
+                  "positive, >= 50 Hz), the output of `bws kinematics`, or an OpenSim .mot/.sto of joint angles\n"
+                  "(time, hip_flexion_r, knee_angle_r; inverse kinematics output, `bws export --mot`), with --side\n"
+                  "choosing the columns.\n"
                   "Output: time_s,cycle,com_height_m, one row per input sample from cycle 1 on.",
                   {
                       {"speed", "M/S", "walking (belt) speed", ""},
@@ -104,8 +67,9 @@ int cmd_estimate(const std::vector<std::string>& argv) {
 
   const estimation::LstmModel model = estimation::load_model(args.str("model"));
   estimation::LstmPredictor predictor(model);
-  const AngleSeries a = read_angles(path, side);
-  const double rate = sampling_rate(path, a.t);
+  const datasets::FlexionSeries a = datasets::read_flexion(path, side);
+  for (const std::string& note : a.notes) std::fprintf(stderr, "bws estimate: %s\n", note.c_str());
+  const double rate = datasets::series_rate_hz(a.t_s, path);
 
   // Segment with the online segmenter, one sample at a time (as `bws kinematics`).
   kinematics::GaitSegmenter segmenter(rate);
@@ -114,8 +78,8 @@ int cmd_estimate(const std::vector<std::string>& argv) {
   std::vector<float> features(estimation::kCyclePoints * estimation::kInputFeatures);
   bool warned_speed = false;
   const int si = index(side);
-  for (size_t i = 0; i < a.t.size(); ++i) {
-    sample.t_s = a.t[i];
+  for (size_t i = 0; i < a.t_s.size(); ++i) {
+    sample.t_s = a.t_s[i];
     const bool hip_ok = std::isfinite(a.hip_deg[i]), knee_ok = std::isfinite(a.knee_deg[i]);
     sample.hip_valid = {false, false};
     sample.knee_valid = {false, false};
@@ -169,8 +133,8 @@ int cmd_estimate(const std::vector<std::string>& argv) {
   size_t p = 0;
   long rows = 0;
   char line[96];
-  for (size_t i = 0; i < a.t.size(); ++i) {
-    const double t = a.t[i];
+  for (size_t i = 0; i < a.t_s.size(); ++i) {
+    const double t = a.t_s[i];
     if (t < predictions.front().start_s) continue;
     while (p + 1 < predictions.size() && t >= predictions[p + 1].start_s) ++p;
     const Prediction& pr = predictions[p];

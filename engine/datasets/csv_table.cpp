@@ -23,11 +23,37 @@ std::vector<std::string> split(const std::string& s) {
   }
 }
 
-std::string trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r");
+std::string trim(const std::string& s, const char* blanks = " \t\r") {
+  const size_t a = s.find_first_not_of(blanks);
   if (a == std::string::npos) return {};
-  const size_t b = s.find_last_not_of(" \t\r");
+  const size_t b = s.find_last_not_of(blanks);
   return s.substr(a, b - a + 1);
+}
+
+// One line of an OpenSim table: cells between tabs (OpenSim 4 pads numbers
+// with spaces inside them), or, for a file whose names line has no tab,
+// between runs of blanks. Trailing empty cells (a tab at the end of a line)
+// are dropped.
+std::vector<std::string> opensim_cells(const std::string& line, bool tabs) {
+  std::vector<std::string> out;
+  if (tabs) {
+    size_t start = 0;
+    for (;;) {
+      const size_t tab = line.find('\t', start);
+      out.push_back(trim(line.substr(start, tab == std::string::npos ? std::string::npos : tab - start)));
+      if (tab == std::string::npos) break;
+      start = tab + 1;
+    }
+    while (!out.empty() && out.back().empty()) out.pop_back();
+  } else {
+    size_t i = 0;
+    while ((i = line.find_first_not_of(" \t", i)) != std::string::npos) {
+      const size_t end = line.find_first_of(" \t", i);
+      out.push_back(line.substr(i, end == std::string::npos ? std::string::npos : end - i));
+      i = end;
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -35,16 +61,22 @@ std::string trim(const std::string& s) {
 size_t CsvTable::column(const std::string& name) const {
   for (size_t i = 0; i < header.size(); ++i)
     if (header[i] == name) return i;
+  throw Error(where(path, header_line, "missing column '" + name + "' (header: " + header_summary() + ")"));
+}
+
+std::string CsvTable::header_summary() const {
   std::string have;
   for (size_t i = 0; i < header.size() && i < 12; ++i) have += (i ? "," : "") + header[i];
   if (header.size() > 12) have += ",...";
-  throw Error(where(path, header_line, "missing column '" + name + "' (header: " + have + ")"));
+  return have;
 }
 
-bool CsvTable::has_column(const std::string& name) const {
-  for (const auto& h : header)
-    if (h == name) return true;
-  return false;
+bool CsvTable::has_column(const std::string& name) const { return count(name) > 0; }
+
+size_t CsvTable::count(const std::string& name) const {
+  size_t n = 0;
+  for (const auto& h : header) n += h == name ? 1 : 0;
+  return n;
 }
 
 double CsvTable::number(size_t row, size_t col, bool allow_empty) const {
@@ -105,6 +137,59 @@ CsvTable read_csv(const std::string& path, const std::string& comment_prefix) {
   return t;
 }
 
+bool is_opensim_table(const std::string& path) {
+  std::ifstream in(path);
+  std::string s;
+  for (int n = 0; n < 200 && std::getline(in, s); ++n)
+    if (trim(s) == "endheader") return true;
+  return false;
+}
+
+OpenSimTable read_opensim_table(const std::string& path) {
+  require_regular_file(path, path);
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open (missing or unreadable)");
+  OpenSimTable o;
+  CsvTable& t = o.table;
+  t.path = path;
+  std::string s;
+  long n = 0;
+  bool in_header = true, tabs = true;
+  while (std::getline(in, s)) {
+    ++n;
+    const std::string line = trim(s, " \r");
+    if (in_header) {
+      const std::string l = trim(line);
+      if (l == "endheader") {
+        in_header = false;
+        continue;
+      }
+      // OpenSim 4 writes key=value; the SIMM layout "datacolumns 165".
+      const size_t eq = l.find('='), blank = l.find_first_of(" \t");
+      if (eq != std::string::npos) o.keys[trim(l.substr(0, eq))] = trim(l.substr(eq + 1));
+      else if (blank != std::string::npos) o.keys[l.substr(0, blank)] = trim(l.substr(blank + 1));
+      continue;
+    }
+    if (trim(line).empty()) continue;
+    if (t.header.empty()) {
+      tabs = line.find('\t') != std::string::npos;
+      t.header = opensim_cells(line, tabs);
+      t.header_line = n;
+      continue;
+    }
+    std::vector<std::string> cells = opensim_cells(line, tabs);
+    if (cells.size() != t.header.size())
+      throw Error(where(path, n, "row has " + std::to_string(cells.size()) + " cells, the names line (line " +
+                                     std::to_string(t.header_line) + ") has " + std::to_string(t.header.size())));
+    t.rows.push_back(std::move(cells));
+    t.line.push_back(n);
+  }
+  if (in_header) throw Error(path + ": no 'endheader' line: not an OpenSim .sto/.mot table");
+  if (t.header.empty()) throw Error(where(path, n, "no line of column names after 'endheader'"));
+  if (t.rows.empty()) throw Error(where(path, t.header_line, "column names only, no data rows"));
+  return o;
+}
+
 void require_increasing(const CsvTable& t, const std::string& name, const std::vector<double>& v) {
   for (size_t i = 1; i < v.size(); ++i)
     if (!(v[i] > v[i - 1]))
@@ -112,15 +197,21 @@ void require_increasing(const CsvTable& t, const std::string& name, const std::v
                                                " then " + std::to_string(v[i]) + ")"));
 }
 
-std::vector<double> CsvTable::joint_angles_deg(const std::string& name) const {
+std::vector<double> CsvTable::joint_angles_deg(const std::string& name, double to_degrees) const {
   std::vector<double> deg = numbers(name, true);
-  for (size_t i = 0; i < deg.size(); ++i)
+  for (size_t i = 0; i < deg.size(); ++i) {
+    deg[i] *= to_degrees;
     if (std::abs(deg[i]) > 180.0) {  // NaN (an unusable sample) passes
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "column '%s': %g is not a joint angle in degrees (outside -180..180)",
-                    name.c_str(), deg[i]);
+      char buf[200];
+      if (to_degrees == 1.0)
+        std::snprintf(buf, sizeof buf, "column '%s': %g is not a joint angle in degrees (outside -180..180)",
+                      name.c_str(), deg[i]);
+      else
+        std::snprintf(buf, sizeof buf, "column '%s': %g (%g deg) is not a joint angle (outside -180..180 deg)",
+                      name.c_str(), deg[i] / to_degrees, deg[i]);
       throw Error(where(path, line[i], buf));
     }
+  }
   return deg;
 }
 

@@ -95,6 +95,20 @@ std::vector<estimation::CyclePair> pair_cycles(const std::vector<kinematics::Gai
   return out;
 }
 
+double series_rate_hz(const std::vector<double>& t, const std::string& source) {
+  BWS_DEMAND(t.size() >= 2);
+  std::vector<double> dt(t.size() - 1);
+  for (size_t i = 1; i < t.size(); ++i) dt[i - 1] = t[i] - t[i - 1];
+  std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
+  const double rate = 1.0 / dt[dt.size() / 2];
+  if (rate < 50.0 * (1.0 - 1e-6)) {
+    char buf[120];
+    std::snprintf(buf, sizeof buf, ": sampling rate %.1f Hz is below the 50 Hz the segmentation needs", rate);
+    throw Error(source + buf);
+  }
+  return rate;
+}
+
 std::vector<kinematics::GaitCycle> segment_angle_series(const std::vector<double>& t,
                                                         const std::vector<LegAngles>& angles,
                                                         const std::vector<bool>& valid, const std::string& source) {
@@ -107,9 +121,7 @@ std::vector<kinematics::GaitCycle> segment_angle_series(const std::vector<double
       throw Error(source + ": time is not increasing at sample " + std::to_string(i) + " (" + num(t[i - 1]) +
                   " then " + num(t[i]) + " s)");
   }
-  std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
-  const double rate = 1.0 / dt[dt.size() / 2];
-  if (rate < 50.0) throw Error(source + ": sampling rate " + num(rate) + " Hz is below the 50 Hz the segmenter needs");
+  const double rate = series_rate_hz(t, source);
   std::vector<kinematics::AngleSample> s(t.size());
   for (size_t i = 0; i < t.size(); ++i) {
     s[i].t_s = t[i];

@@ -59,6 +59,12 @@ struct PairContext {
 std::vector<estimation::CyclePair> pair_cycles(const std::vector<kinematics::GaitCycle>& cycles, const Series& com_m,
                                                const PairContext& ctx, size_t max_pairs = SIZE_MAX);
 
+// The sampling rate of a series of times (increasing): 1 / the median step.
+// Throws "source: sampling rate 25.0 Hz is below the 50 Hz the segmentation
+// needs". A file at exactly 50 Hz passes: its steps, parsed from text like
+// 0.02 and 0.04, differ from 1/50 s by rounding (the check allows 1e-6).
+double series_rate_hz(const std::vector<double>& t, const std::string& source);
+
 // Joint-angle time series (e.g. read from a CSV) run through the same online
 // segmenter `bws kinematics` uses. Only hip flexion drives the cycle
 // boundaries, so the missing segment orientations (identity) do not matter;

@@ -6,6 +6,7 @@
 #include "core/rotation.hpp"
 #include "core/version.hpp"
 #include "datasets/csv_table.hpp"
+#include "datasets/flexion_table.hpp"
 #include "datasets/pairing.hpp"
 #include "kinematics/angles.hpp"
 #include "kinematics/readers.hpp"
@@ -85,14 +86,13 @@ void RecordedSubject::validate() const {
 }
 
 Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::string& reference_csv,
-                                    const RecordedSubject& subject) {
+                                    const RecordedSubject& subject, std::vector<std::string>* notes) {
   subject.validate();
-  const CsvTable a = read_csv(angles_csv);
   const std::string sd = side_code(subject.side);
-  const std::vector<double> t = a.numbers("time_s");
-  require_increasing(a, "time_s", t);
-  const SideAngles sa = side_angles(a.joint_angles_deg("hip_flexion_" + sd + "_deg"),
-                                    a.joint_angles_deg("knee_flexion_" + sd + "_deg"), subject.side);
+  const FlexionSeries a = read_flexion(angles_csv, subject.side);
+  const std::vector<double>& t = a.t_s;
+  const SideAngles sa = side_angles(a.hip_deg, a.knee_deg, subject.side);
+  if (notes != nullptr) notes->insert(notes->end(), a.notes.begin(), a.notes.end());
   const CsvTable r = read_csv(reference_csv);
   const Series com = reference_series(r, "time_s", 1.0, "com_height_m");
 
@@ -110,6 +110,8 @@ Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::st
   d.header_json = json{{"generator", "bws kinematics CSV + reference CSV"},
                        {"software", {{"version", kVersion}}},
                        {"angles_csv", angles_csv},
+                       {"angles_columns", {{"time", a.time_column}, {"hip", a.hip_column}, {"knee", a.knee_column}}},
+                       {"angles_notes", a.notes},
                        {"reference_csv", reference_csv},
                        {"subject",
                         {{"id", subject.subject},

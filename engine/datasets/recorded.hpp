@@ -3,7 +3,8 @@
 // kinematics pipeline's cycles plus a reference CoM / pelvis-height channel,
 // paired by pair_cycles() exactly as the cohort is.
 //
-//  (a) a `bws kinematics` output CSV (time_s, hip/knee flexion per side, deg)
+//  (a) a `bws kinematics` output CSV (time_s, hip/knee flexion per side, deg),
+//      or an OpenSim .mot of joint angles (flexion_table.hpp),
 //      + a reference CSV `time_s,com_height_m`, with the subject's height,
 //      leg length, speed and side given;
 //  (b) a session folder written by `bws simulate`: cycles recomputed from
@@ -21,6 +22,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace bws::datasets {
 
@@ -35,8 +37,12 @@ struct RecordedSubject {
   void validate() const;  // throws naming the bad field and value
 };
 
+// angles_csv: any file read_flexion() reads (flexion_table.hpp: the
+// kinematics CSV, or an OpenSim .mot of joint angles); how its units and
+// knee sign were read is appended to *notes, and recorded in the header.
 estimation::Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::string& reference_csv,
-                                                const RecordedSubject& subject);
+                                                const RecordedSubject& subject,
+                                                std::vector<std::string>* notes = nullptr);
 
 struct SessionOptions {
   int32_t subject = 0;

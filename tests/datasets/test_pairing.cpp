@@ -215,3 +215,23 @@ TEST(Recorded, KinematicsCsvPlusReference) {
 
 }  // namespace
 }  // namespace bws::datasets
+
+namespace bws::datasets {
+namespace {
+
+// OpenSim's gait2392 example motion is sampled at exactly 50 Hz; its times,
+// parsed from "0.02", "0.04", ..., step by a hair more than 1/50 s. Such a
+// file is at 50 Hz, not below it; 49.9 Hz is.
+TEST(SeriesRate, ExactlyFiftyHertzFromTextPassesAndBelowIsRefused) {
+  std::vector<double> t;
+  for (const char* s : {"0.02", "0.04", "0.06", "0.08", "0.1", "0.12", "0.14"}) t.push_back(std::stod(s));
+  ASSERT_LT(1.0 / (t[4] - t[3]), 50.0);  // the median step, as parsed
+  EXPECT_NEAR(series_rate_hz(t, "f.mot"), 50.0, 1e-6);
+  std::vector<double> slow;
+  for (int i = 0; i < 7; ++i) slow.push_back(i / 49.9);
+  EXPECT_EQ(test::message([&] { series_rate_hz(slow, "g.csv"); }),
+            "g.csv: sampling rate 49.9 Hz is below the 50 Hz the segmentation needs");
+}
+
+}  // namespace
+}  // namespace bws::datasets

@@ -145,6 +145,55 @@ TEST_F(EstimationCli, EstimateFollowsTheKinematicsCycles) {
   }
 }
 
+// The same angles as an OpenSim .mot (the SIMM layout of OpenSim's gait2392
+// examples: no inDegrees line, knee flexion negative) give the same output
+// byte for byte, and say how they were read; `bws export --mot` of a session
+// is read as it is written.
+TEST_F(EstimationCli, EstimateReadsOpenSimMotionFilesAsTheSameAngles) {
+  const fs::path imu = dir_ / "mot_imu.csv", angles = dir_ / "mot_angles.csv", mot = dir_ / "angles.mot";
+  const fs::path sessions = dir_ / "mot_sessions";
+  const CliResult sim = run("simulate --duration 20 --no-estimation --seed 5 --imu-csv " + imu.string() + " --out " +
+                            sessions.string());
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  ASSERT_EQ(run("kinematics " + imu.string() + " --out " + angles.string()).code, 0);
+  std::vector<std::string> kh;
+  const auto krows = read_rows(angles, kh);
+  const size_t t = col(kh, "time_s"), hip = col(kh, "hip_flexion_l_deg"), knee = col(kh, "knee_flexion_l_deg");
+  {
+    std::ofstream m(mot);
+    m << "walk\nnRows=" << krows.size() << "\nnColumns=3\n# SIMM Motion File Header:\nendheader\n"
+      << "time\thip_flexion_l\tknee_angle_l\n";
+    for (const auto& r : krows) {
+      if (r[hip].empty() || r[knee].empty()) continue;  // .mot has no empty cell; the CSV's are none here
+      m << "  " << r[t] << "\t" << r[hip] << "\t" << (r[knee][0] == '-' ? r[knee].substr(1) : "-" + r[knee]) << "\n";
+    }
+  }
+  const std::string tail = " --side l --speed 1.0 --height 1.70 --leg-length 0.901 --model " + (dir_ / "m.bwsm").string();
+  const CliResult from_csv = run("estimate " + angles.string() + tail + " --out " + (dir_ / "from_csv.csv").string());
+  ASSERT_EQ(from_csv.code, 0) << from_csv.err;
+  const CliResult from_mot = run("estimate " + mot.string() + tail + " --out " + (dir_ / "from_mot.csv").string());
+  ASSERT_EQ(from_mot.code, 0) << from_mot.err;
+  EXPECT_EQ(slurp(dir_ / "from_mot.csv"), slurp(dir_ / "from_csv.csv"));
+  EXPECT_NE(from_mot.err.find(mot.string() + ": no inDegrees line; hip_flexion_l and knee_angle_l reach "), std::string::npos)
+      << from_mot.err;
+  EXPECT_NE(from_mot.err.find(mot.string() + ": knee_angle_l lies within "), std::string::npos) << from_mot.err;
+  EXPECT_NE(from_mot.err.find("flexion negative, as in OpenSim's gait2392 family of models; negated to flexion positive"),
+            std::string::npos)
+      << from_mot.err;
+  EXPECT_EQ(from_csv.err.find("inDegrees"), std::string::npos) << from_csv.err;
+
+  fs::path session;
+  for (const auto& e : fs::directory_iterator(sessions)) session = e.path();
+  const fs::path exported = dir_ / "exported.mot";
+  ASSERT_EQ(run("export " + session.string() + " --mot --out " + exported.string()).code, 0);
+  const CliResult from_export = run("estimate " + exported.string() + tail + " --out " + (dir_ / "from_export.csv").string());
+  ASSERT_EQ(from_export.code, 0) << from_export.err;
+  EXPECT_EQ(from_export.err.find("negated"), std::string::npos) << "bws writes flexion positive: " << from_export.err;
+  std::vector<std::string> eh;
+  EXPECT_GT(read_rows(dir_ / "from_export.csv", eh).size(), 1000u);
+  EXPECT_EQ(eh, (std::vector<std::string>{"time_s", "cycle", "com_height_m"}));
+}
+
 TEST_F(EstimationCli, EstimateRefusesBadInputNamingTheFile) {
   const fs::path bad = dir_ / "bad.csv";
   std::ofstream(bad) << "time_s,hip_deg\n0,1\n0.01,2\n";
@@ -153,7 +202,7 @@ TEST_F(EstimationCli, EstimateRefusesBadInputNamingTheFile) {
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(r.err, "bws estimate: " + bad.string() +
                        ": needs columns time_s,hip_flexion_deg,knee_flexion_deg (or the `bws kinematics` columns "
-                       "hip_flexion_r_deg,knee_flexion_r_deg)\n");
+                       "hip_flexion_r_deg,knee_flexion_r_deg, or an OpenSim .mot with time,hip_flexion_r,knee_angle_r)\n");
   std::ofstream(bad) << "time_s,hip_flexion_deg,knee_flexion_deg\n0,1,2\n0.01,2,3\n0.005,2,3\n";
   r = run("estimate " + bad.string() + " --speed 1 --height 1.7 --leg-length 0.9 --model " +
           (dir_ / "m.bwsm").string() + " --out " + (dir_ / "x.csv").string());

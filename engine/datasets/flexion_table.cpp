@@ -1,0 +1,122 @@
+#include "datasets/flexion_table.hpp"
+
+#include "core/error.hpp"
+#include "core/input_file.hpp"
+#include "core/rotation.hpp"
+#include "datasets/csv_table.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace bws::datasets {
+namespace {
+
+std::string number_text(const char* fmt, double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+// The q-quantile of the finite values (NaN if there are none).
+double quantile(std::vector<double> v, double q) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return NAN;
+  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[static_cast<size_t>(k)];
+}
+
+void read_time(const CsvTable& t, FlexionSeries& f) {
+  f.t_s = t.numbers(f.time_column);
+  require_increasing(t, f.time_column, f.t_s);
+}
+
+FlexionSeries from_csv(const std::string& path, Side side) {
+  const CsvTable t = read_csv(path);
+  FlexionSeries f;
+  f.path = path;
+  const std::string s(1, side_letter(side));
+  if (t.has_column("hip_flexion_deg") && t.has_column("knee_flexion_deg")) {
+    f.hip_column = "hip_flexion_deg";
+    f.knee_column = "knee_flexion_deg";
+  } else if (t.has_column("hip_flexion_" + s + "_deg")) {
+    f.hip_column = "hip_flexion_" + s + "_deg";  // `bws kinematics` output
+    f.knee_column = "knee_flexion_" + s + "_deg";
+  } else {
+    throw Error(path + ": needs columns time_s,hip_flexion_deg,knee_flexion_deg (or the `bws kinematics` columns hip_flexion_" +
+                s + "_deg,knee_flexion_" + s + "_deg, or an OpenSim .mot with time,hip_flexion_" + s + ",knee_angle_" + s +
+                ")");
+  }
+  f.time_column = "time_s";
+  read_time(t, f);
+  f.hip_deg = t.joint_angles_deg(f.hip_column);
+  f.knee_deg = t.joint_angles_deg(f.knee_column);
+  return f;
+}
+
+// Degrees per unit of the table's angles: its inDegrees line, or without one
+// (the SIMM layout) what the values say.
+double opensim_to_degrees(const OpenSimTable& o, const FlexionSeries& f, std::vector<std::string>& notes) {
+  const CsvTable& t = o.table;
+  if (const auto k = o.keys.find("inDegrees"); k != o.keys.end()) {
+    if (k->second == "yes") return 1.0;
+    if (k->second == "no") return kDegPerRad;
+    throw Error(t.path + ": inDegrees=" + k->second + ": expected yes or no");
+  }
+  double largest = 0;
+  for (const std::string& c : {f.hip_column, f.knee_column})
+    for (double v : t.numbers(c, true))
+      if (std::isfinite(v)) largest = std::max(largest, std::abs(v));
+  const bool degrees = largest > kPi;
+  notes.push_back(t.path + ": no inDegrees line; " + f.hip_column + " and " + f.knee_column + " reach " +
+                  number_text("%.3g", largest) + ", so they are read as " +
+                  (degrees ? "degrees (radians stay within 3.14)" : "radians (no walking knee stays within 3.14 degrees)"));
+  return degrees ? 1.0 : kDegPerRad;
+}
+
+FlexionSeries from_opensim(const std::string& path, Side side) {
+  const OpenSimTable o = read_opensim_table(path);
+  const CsvTable& t = o.table;
+  FlexionSeries f;
+  f.path = path;
+  const std::string s(1, side_letter(side));
+  f.time_column = "time";
+  f.hip_column = "hip_flexion_" + s;
+  f.knee_column = "knee_angle_" + s;
+  for (const std::string& c : {f.time_column, f.hip_column, f.knee_column}) {
+    if (t.count(c) == 0) {
+      std::string hint;
+      if (const auto d = o.keys.find("DataType"); d != o.keys.end() && d->second != "double")
+        hint = "; this table holds " + d->second + " data (IMU orientations go through `bws kinematics` first)";
+      throw Error(where(path, t.header_line,
+                        "an OpenSim table needs columns time, hip_flexion_" + s + " and knee_angle_" + s +
+                            "; missing '" + c + "' (names: " + t.header_summary() + ")" + hint));
+    }
+    if (t.count(c) > 1)
+      throw Error(where(path, t.header_line, "column '" + c + "' appears " + std::to_string(t.count(c)) + " times"));
+  }
+  read_time(t, f);
+  const double to_degrees = opensim_to_degrees(o, f, f.notes);
+  f.hip_deg = t.joint_angles_deg(f.hip_column, to_degrees);
+  f.knee_deg = t.joint_angles_deg(f.knee_column, to_degrees);
+  const double p5 = quantile(f.knee_deg, 0.05), p95 = quantile(f.knee_deg, 0.95);
+  if (p95 < 10.0 && p5 < -20.0) {
+    for (double& k : f.knee_deg) k = -k;
+    f.notes.push_back(path + ": " + f.knee_column + " lies within " + number_text("%.1f", p5) + ".." + number_text("%.1f", p95) +
+                      " deg (5th-95th percentile): flexion negative, as in OpenSim's gait2392 family of models; "
+                      "negated to flexion positive");
+  }
+  return f;
+}
+
+}  // namespace
+
+FlexionSeries read_flexion(const std::string& path, Side side) {
+  require_regular_file(path, path);  // before the format sniffing opens it (a FIFO would block)
+  FlexionSeries f = is_opensim_table(path) ? from_opensim(path, side) : from_csv(path, side);
+  if (f.t_s.size() < 2) throw Error(path + ": needs at least two samples");
+  return f;
+}
+
+}  // namespace bws::datasets

@@ -1,0 +1,180 @@
+// read_flexion: one side's hip and knee flexion from every angle file the
+// estimation commands take (bws estimate's CSV, a bws kinematics CSV, OpenSim
+// .mot/.sto in OpenSim 4 and SIMM layouts, degrees or radians, either knee
+// sign), checked to give the same series; and the refusals, by their text.
+#include "core/error.hpp"
+#include "core/rotation.hpp"
+#include "datasets/flexion_table.hpp"
+
+#include "error_text.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace bws::datasets {
+namespace {
+
+using test::message;
+
+constexpr int kRows = 600;  // 6 s at 100 Hz
+double hip_at(int i) { return 10.0 + 20.0 * std::sin(2 * kPi * i * 0.01 / 1.1); }
+double knee_at(int i) { return 32.0 + 30.0 * std::sin(2 * kPi * i * 0.01 / 1.1 - 1.0); }
+
+std::string path_of(const std::string& name) { return ::testing::TempDir() + "bws_flexion_" + name; }
+
+// Writes a header, then kRows rows made by row(i).
+std::string write(const std::string& name, const std::string& header, const std::function<std::string(int)>& row) {
+  const std::string p = path_of(name);
+  std::ofstream f(p);
+  f << header;
+  for (int i = 0; i < kRows; ++i) f << row(i);
+  return p;
+}
+
+std::string cells(const char* fmt, double a, double b, double c) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, fmt, a, b, c);
+  return buf;
+}
+
+const char* kOpenSim4 =
+    "Coordinates\nversion=1\nnRows=600\nnColumns=5\ninDegrees=%s\n\n"
+    "Units are S.I. units (second, meters, Newtons, ...)\n"
+    "If the header above contains a line with 'inDegrees', this indicates whether rotational values are in degrees "
+    "(yes) or radians (no).\n\nendheader\ntime\thip_flexion_r\tknee_angle_r\thip_flexion_l\tknee_angle_l\n";
+
+std::string opensim4(const std::string& name, bool degrees) {
+  char header[600];
+  std::snprintf(header, sizeof header, kOpenSim4, degrees ? "yes" : "no");
+  const double u = degrees ? 1.0 : 1.0 / kDegPerRad;
+  return write(name, header, [u](int i) {
+    return cells("      %.8f\t     %.12f\t     %.12f", i * 0.01, hip_at(i) * u, knee_at(i) * u) + "\t0\t0\n";
+  });
+}
+
+void expect_walk(const FlexionSeries& f, double tolerance_deg) {
+  ASSERT_EQ(f.t_s.size(), static_cast<size_t>(kRows));
+  for (int i = 0; i < kRows; ++i) {
+    ASSERT_NEAR(f.t_s[i], i * 0.01, 1e-9) << f.path << " row " << i;
+    ASSERT_NEAR(f.hip_deg[i], hip_at(i), tolerance_deg) << f.path << " row " << i;
+    ASSERT_NEAR(f.knee_deg[i], knee_at(i), tolerance_deg) << f.path << " row " << i;
+  }
+}
+
+TEST(FlexionTable, EveryAngleFileFormGivesTheSameSeries) {
+  const FlexionSeries own = read_flexion(write("own.csv", "time_s,hip_flexion_deg,knee_flexion_deg\n", [](int i) {
+                                           return cells("%.2f,%.12f,%.12f\n", i * 0.01, hip_at(i), knee_at(i));
+                                         }),
+                                         Side::Right);
+  expect_walk(own, 1e-9);
+  EXPECT_EQ(own.hip_column, "hip_flexion_deg");
+  EXPECT_TRUE(own.notes.empty());
+
+  const FlexionSeries kin =
+      read_flexion(write("kin.csv", "time_s,hip_flexion_r_deg,knee_flexion_r_deg,hip_flexion_l_deg,knee_flexion_l_deg\n",
+                         [](int i) { return cells("%.2f,0,0,%.12f,%.12f\n", i * 0.01, hip_at(i), knee_at(i)); }),
+                   Side::Left);
+  expect_walk(kin, 1e-9);
+  EXPECT_EQ(kin.knee_column, "knee_flexion_l_deg");
+
+  const FlexionSeries deg = read_flexion(opensim4("deg.mot", true), Side::Right);
+  expect_walk(deg, 1e-9);
+  EXPECT_EQ(deg.time_column, "time");
+  EXPECT_EQ(deg.knee_column, "knee_angle_r");
+  EXPECT_TRUE(deg.notes.empty());
+  const FlexionSeries rad = read_flexion(opensim4("rad.sto", false), Side::Right);
+  expect_walk(rad, 1e-9);
+  EXPECT_TRUE(rad.notes.empty());
+
+  // The SIMM layout of OpenSim's own gait2392 examples: no inDegrees line,
+  // cells between blanks, a column named twice (two force plates), and the
+  // knee flexion negative.
+  const std::string simm = write("simm.mot",
+                                 "first trial\nnRows=600\nnColumns=5\n\n# SIMM Motion File Header:\nname first trial\n"
+                                 "datacolumns 5\ndatarows 600\notherdata 1\nrange 0 6\nendheader\n"
+                                 "time   hip_flexion_r   knee_angle_r   ground_force_vx   ground_force_vx\n",
+                                 [](int i) {
+                                   return cells("  %.5f   %.10f   %.10f", i * 0.01, hip_at(i), -knee_at(i)) + "  0  0\n";
+                                 });
+  const FlexionSeries s = read_flexion(simm, Side::Right);
+  expect_walk(s, 1e-9);
+  ASSERT_EQ(s.notes.size(), 2u);
+  EXPECT_EQ(s.notes[0], simm + ": no inDegrees line; hip_flexion_r and knee_angle_r reach 62, so they are read as "
+                               "degrees (radians stay within 3.14)");
+  EXPECT_EQ(s.notes[1], simm + ": knee_angle_r lies within -61.6..-2.4 deg (5th-95th percentile): flexion negative, "
+                               "as in OpenSim's gait2392 family of models; negated to flexion positive");
+  // The same without inDegrees, in radians.
+  const std::string simm_rad =
+      write("simm_rad.mot", "endheader\ntime hip_flexion_r knee_angle_r\n", [](int i) {
+        return cells("%.5f %.14f %.14f\n", i * 0.01, hip_at(i) / kDegPerRad, knee_at(i) / kDegPerRad);
+      });
+  const FlexionSeries sr = read_flexion(simm_rad, Side::Right);
+  expect_walk(sr, 1e-9);
+  ASSERT_EQ(sr.notes.size(), 1u);
+  EXPECT_NE(sr.notes[0].find("reach 1.08, so they are read as radians"), std::string::npos) << sr.notes[0];
+}
+
+TEST(FlexionTable, BadOpenSimTablesAreRefusedNamingFileAndLine) {
+  auto refused = [](const std::string& name, const std::string& text) {
+    const std::string p = path_of(name);
+    std::ofstream(p) << text;
+    return message([&] { read_flexion(p, Side::Right); });
+  };
+  const std::string head = "inDegrees=yes\nendheader\n";
+  std::string p = path_of("missing.mot");
+  EXPECT_EQ(refused("missing.mot", head + "time\thip_flexion_r\n0\t1\n0.01\t2\n"),
+            p + ":3: an OpenSim table needs columns time, hip_flexion_r and knee_angle_r; missing 'knee_angle_r' "
+                "(names: time,hip_flexion_r)");
+  // IMU orientations are not joint angles: the message says where they go.
+  p = path_of("quat.sto");
+  EXPECT_EQ(refused("quat.sto", "DataType=Quaternion\nendheader\ntime\tpelvis_imu\n0\t1,0,0,0\n"),
+            p + ":3: an OpenSim table needs columns time, hip_flexion_r and knee_angle_r; missing 'hip_flexion_r' "
+                "(names: time,pelvis_imu); this table holds Quaternion data (IMU orientations go through "
+                "`bws kinematics` first)");
+  p = path_of("twice.mot");
+  EXPECT_EQ(refused("twice.mot", head + "time\thip_flexion_r\tknee_angle_r\thip_flexion_r\n0\t1\t2\t3\n"),
+            p + ":3: column 'hip_flexion_r' appears 2 times");
+  p = path_of("units.mot");
+  EXPECT_EQ(refused("units.mot", "inDegrees=maybe\nendheader\ntime\thip_flexion_r\tknee_angle_r\n0\t1\t2\n0.01\t1\t2\n"),
+            p + ": inDegrees=maybe: expected yes or no");
+  p = path_of("short.mot");
+  EXPECT_EQ(refused("short.mot", head + "time\thip_flexion_r\tknee_angle_r\n0\t1\t2\n0.01\t2\n"),
+            p + ":5: row has 2 cells, the names line (line 3) has 3");
+  p = path_of("nan.mot");
+  EXPECT_EQ(refused("nan.mot", head + "time\thip_flexion_r\tknee_angle_r\n0\t1\t2\n0.01\t2\tabc\n"),
+            p + ":5: column 'knee_angle_r': 'abc' is not a number");
+  p = path_of("order.mot");
+  EXPECT_EQ(refused("order.mot", head + "time\thip_flexion_r\tknee_angle_r\n0\t1\t2\n0.02\t2\t3\n0.01\t2\t3\n"),
+            p + ":6: column 'time' is not increasing (0.020000 then 0.010000)");
+  p = path_of("radians.mot");
+  EXPECT_EQ(refused("radians.mot", "inDegrees=no\nendheader\ntime\thip_flexion_r\tknee_angle_r\n0\t1\t0.5\n0.01\t10\t0.5\n"),
+            p + ":5: column 'hip_flexion_r': 10 (572.958 deg) is not a joint angle (outside -180..180 deg)");
+  p = path_of("names.mot");
+  EXPECT_EQ(refused("names.mot", head + "\n\n"), p + ":4: no line of column names after 'endheader'");
+  p = path_of("rows.mot");
+  EXPECT_EQ(refused("rows.mot", head + "time\thip_flexion_r\tknee_angle_r\n"), p + ":3: column names only, no data rows");
+  p = path_of("one.mot");
+  EXPECT_EQ(refused("one.mot", head + "time\thip_flexion_r\tknee_angle_r\n0\t1\t2\n"), p + ": needs at least two samples");
+  // A CSV without the columns names every form it could have been.
+  p = path_of("other.csv");
+  EXPECT_EQ(refused("other.csv", "time_s,hip\n0,1\n0.01,2\n"),
+            p + ": needs columns time_s,hip_flexion_deg,knee_flexion_deg (or the `bws kinematics` columns "
+                "hip_flexion_r_deg,knee_flexion_r_deg, or an OpenSim .mot with time,hip_flexion_r,knee_angle_r)");
+  // A pipe is refused before the format is sniffed (opening it would block).
+  p = path_of("fifo.mot");
+  std::remove(p.c_str());
+  ASSERT_EQ(::mkfifo(p.c_str(), 0600), 0);
+  EXPECT_EQ(message([&] { read_flexion(p, Side::Right); }), p + ": not a regular file (a device or a pipe)");
+  std::remove(p.c_str());
+}
+
+}  // namespace
+}  // namespace bws::datasets
