@@ -11,6 +11,7 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "lua/api.hpp"
 #include "session/console/unix_address.hpp"
 #include "session/console/wire.hpp"
@@ -262,7 +263,7 @@ int run_console(const std::string& path, bool interactive) {
   link.start_heartbeat();
   if (interactive)
     std::printf("bws console: %s\n(Lua; bws.* has the protocol API; tab completes; 'quit' or Ctrl-D leaves)\n",
-                console::unescape(hello.substr(std::strlen(console::kHello))).c_str() + 1);
+                terminal_safe(console::unescape(hello.substr(std::strlen(console::kHello)))).c_str() + 1);
   Input input(interactive);
   bool more = false;
   std::string line;
@@ -271,7 +272,7 @@ int run_console(const std::string& path, bool interactive) {
     if (link.pending(&unasked)) {
       console::split_verb(unasked, &verb, &rest);
       std::fprintf(stderr, "bws console: %s\n",
-                   verb == "bye" ? ("the session closed the console: " + console::unescape(rest)).c_str()
+                   verb == "bye" ? ("the session closed the console: " + terminal_safe(console::unescape(rest))).c_str()
                                  : ("the connection to " + path + " was lost").c_str());
       return verb == "bye" ? 0 : 1;
     }
@@ -283,11 +284,14 @@ int run_console(const std::string& path, bool interactive) {
     console::split_verb(reply, &verb, &rest);
     more = verb == "more";
     if (verb == "ok" || verb == "error") {
-      const std::string text = console::unescape(rest);
+      // Results can hold any string a script made: its lines and tabs are
+      // kept, its control characters shown escaped.
+      const std::string text = terminal_safe(console::unescape(rest), true);
       if (!text.empty()) std::printf("%s\n", text.c_str());
       std::fflush(stdout);
     } else if (verb == "bye") {
-      std::fprintf(stderr, "bws console: the session closed the console: %s\n", console::unescape(rest).c_str());
+      std::fprintf(stderr, "bws console: the session closed the console: %s\n",
+                   terminal_safe(console::unescape(rest)).c_str());
       return 0;
     } else if (!more) {
       throw ConsoleFailure{path + ": unexpected reply '" + reply + "'"};

@@ -24,6 +24,7 @@
 #include "session/simulation/simulate.hpp"
 #include "session/supervisor/shutdown.hpp"
 #include "core/sha256.hpp"
+#include "core/text.hpp"
 
 #include <cstdio>
 #include <cstdlib>
@@ -215,7 +216,7 @@ int default_rt_priority(bool hw) {
 
 void print_phases(const nlohmann::json& report) {
   for (const auto& ph : report["phases"])
-    std::printf("  phase %-24s start %8.1f s  %7.1f s  %4d cycles\n", ph["name"].get<std::string>().c_str(),
+    std::printf("  phase %-24s start %8.1f s  %7.1f s  %4d cycles\n", terminal_safe(ph["name"].get<std::string>()).c_str(),
                 ph["start_s"].get<double>(), ph["duration_s"].get<double>(), ph["cycles"].get<int>());
   for (const auto& c : report["clipped"])
     std::printf("  clipped at %.1f s: %s %g -> %g (%s)\n", c["t_s"].get<double>(), c["command"].get<std::string>().c_str(),
@@ -288,7 +289,8 @@ int cmd_run(const std::vector<std::string>& argv) {
     const fs::path root = approval::find_repo_root(p.protocol);
     const approval::ClinicCheck c = approval::check_for_clinic(root, p.protocol, p.model_path, p.device_path);
     if (!c.allowed) {
-      std::fprintf(stderr, "bws run: clinic mode refuses %s: %s\n", p.protocol.c_str(), c.message.c_str());
+      std::fprintf(stderr, "bws run: clinic mode refuses %s: %s\n", terminal_safe(p.protocol).c_str(),
+                   terminal_safe(c.message).c_str());
       return static_cast<int>(c.status) == 0 ? 2 : static_cast<int>(c.status);
     }
     const auto modules = c.modules;
@@ -301,7 +303,8 @@ int cmd_run(const std::vector<std::string>& argv) {
   supervisor::install_shutdown_handlers();  // SIGINT/SIGTERM: hold, then end the session cleanly
   const ProtocolResult r = run_protocol(p);
   print_phases(r.report);
-  if (!r.error.empty()) std::fprintf(stderr, "bws run: script error: %s (the lift held, the session ended)\n", r.error.c_str());
+  if (!r.error.empty())
+    std::fprintf(stderr, "bws run: script error: %s (the lift held, the session ended)\n", terminal_safe(r.error).c_str());
   if (r.summary.outcome == "max_duration")
     std::fprintf(stderr, "bws run: the protocol was still running after --max-duration %s s; the session ended\n",
                  args.str("max-duration").c_str());
@@ -355,7 +358,7 @@ int cmd_check(const std::vector<std::string>& argv) {
     print_phases(r.report);
   }
   if (!r.error.empty()) {
-    std::fprintf(stderr, "%s\n", r.error.c_str());
+    std::fprintf(stderr, "%s\n", terminal_safe(r.error).c_str());
     return 1;
   }
   if (cut) {

@@ -5,6 +5,7 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "core/version.hpp"
 
 #include <cstdio>
@@ -59,11 +60,13 @@ void print_usage(std::FILE* out) {
   std::fprintf(out, "  %-12s %s\n", "version", "print the software version");
 }
 
-// Error messages are one line: the first line of what() only.
+// Error messages are one line: the first line of what() only, with any
+// control character in it escaped (a message can quote a script's error text
+// or a file's cell, which can hold terminal escape sequences).
 std::string one_line(const char* what) {
   std::string s(what);
   const auto nl = s.find('\n');
-  return nl == std::string::npos ? s : s.substr(0, nl);
+  return bws::terminal_safe(nl == std::string::npos ? s : s.substr(0, nl));
 }
 
 }  // namespace

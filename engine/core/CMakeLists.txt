@@ -1,5 +1,5 @@
 # core: vocabulary types, rotation maths, seeded randomness, errors, SHA-256.
-add_library(bws_core types.cpp rotation.cpp rng.cpp error.cpp mounting.cpp clock.cpp devices.cpp device_config.cpp subject_file.cpp strict_json.cpp sha256.cpp thread_role.cpp input_file.cpp)
+add_library(bws_core types.cpp rotation.cpp rng.cpp error.cpp mounting.cpp clock.cpp devices.cpp device_config.cpp subject_file.cpp strict_json.cpp sha256.cpp thread_role.cpp input_file.cpp text.cpp)
 target_include_directories(bws_core PUBLIC ${PROJECT_SOURCE_DIR}/engine)
 find_package(OpenSSL REQUIRED)  # libcrypto: SHA-256 (core/sha256.hpp)
 target_link_libraries(bws_core PUBLIC Eigen3::Eigen PRIVATE OpenSSL::Crypto)

@@ -2,6 +2,7 @@
 #include "core/input_file.hpp"
 
 #include "core/error.hpp"
+#include "core/text.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -89,11 +90,11 @@ double CsvTable::number(size_t row, size_t col, bool allow_empty) const {
   char* end = nullptr;
   const double v = std::strtod(cell.c_str(), &end);
   if (end == cell.c_str() || *end != '\0' || errno == ERANGE)
-    throw Error(where(path, line[row], "column '" + header[col] + "': '" + cell + "' is not a number"));
+    throw Error(where(path, line[row], "column '" + header[col] + "': '" + excerpt(cell) + "' is not a number"));
   // No quantity these tables carry is infinite; an "inf" is damage, and
   // downstream it would pass every ordering and range check (inf > t).
   if (std::isinf(v))
-    throw Error(where(path, line[row], "column '" + header[col] + "': '" + cell + "' is not a finite number"));
+    throw Error(where(path, line[row], "column '" + header[col] + "': '" + excerpt(cell) + "' is not a finite number"));
   return v;
 }
 

@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 #include "core/input_file.hpp"
 #include "core/rotation.hpp"
+#include "core/text.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -128,7 +129,7 @@ double number(const std::string& cell, const std::string& path, long line, const
   const double v = std::strtod(b, &e);
   while (e && (*e == ' ' || *e == '\t')) ++e;
   if (cell.empty() || e == b || *e != '\0' || errno == ERANGE)
-    throw Error(where(path, line, what + ": '" + cell + "' is not a number"));
+    throw Error(where(path, line, what + ": '" + excerpt(cell) + "' is not a number"));
   return v;
 }
 

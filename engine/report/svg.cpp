@@ -1,5 +1,7 @@
 #include "report/svg.hpp"
 
+#include "core/text.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -219,25 +221,6 @@ std::string lines(const PlotSpec& spec, const std::vector<Series>& series, bool 
   return s + "</svg>\n";
 }
 
-// Length of the well-formed UTF-8 sequence at in[i], or 0 (RFC 3629: no
-// overlong forms, no surrogates, nothing above U+10FFFF).
-size_t utf8_sequence(std::string_view in, size_t i) {
-  const auto b = [&](size_t k) { return i + k < in.size() ? static_cast<unsigned char>(in[i + k]) : 0u; };
-  const auto cont = [&](size_t k) { return (b(k) & 0xC0u) == 0x80u; };
-  const unsigned c = b(0);
-  if (c < 0x80) return 1;
-  if (c >= 0xC2 && c <= 0xDF) return cont(1) ? 2 : 0;
-  if (c >= 0xE0 && c <= 0xEF) {
-    const unsigned lo = c == 0xE0 ? 0xA0 : 0x80, hi = c == 0xED ? 0x9F : 0xBF;
-    return b(1) >= lo && b(1) <= hi && cont(2) ? 3 : 0;
-  }
-  if (c >= 0xF0 && c <= 0xF4) {
-    const unsigned lo = c == 0xF0 ? 0x90 : 0x80, hi = c == 0xF4 ? 0x8F : 0xBF;
-    return b(1) >= lo && b(1) <= hi && cont(2) && cont(3) ? 4 : 0;
-  }
-  return 0;
-}
-
 }  // namespace
 
 std::string escape(std::string_view in) {
@@ -246,13 +229,11 @@ std::string escape(std::string_view in) {
   out.reserve(in.size());
   for (size_t i = 0; i < in.size();) {
     const char c = in[i];
-    const size_t n = utf8_sequence(in, i);
-    const auto u = static_cast<unsigned char>(c);
+    const size_t n = utf8_sequence_length(in, i);
     // Not UTF-8, or a control character other than tab, LF and CR (C0, DEL,
     // C1): XML forbids them and HTML parses them as errors. Labels come from
     // sessions and scripts, which can hold any bytes.
-    const bool c1 = n == 2 && u == 0xC2 && static_cast<unsigned char>(in[i + 1]) < 0xA0;
-    if (n == 0 || (u < 0x20 && c != '\t' && c != '\n' && c != '\r') || u == 0x7F || c1) {
+    if (n == 0 || (is_control_character(in, i, n) && c != '\t' && c != '\n' && c != '\r')) {
       out += kReplacement;
       i += n == 0 ? 1 : n;
       continue;

@@ -25,7 +25,7 @@ target_link_libraries(bws_replay PUBLIC bws_simulation bws_capture_read bws_msgs
 # monitor: what `bws monitor` shows of a live session, fed decoded messages (no LCM here).
 add_library(bws_monitor monitor/monitor_state.cpp monitor/monitor_render.cpp)
 target_include_directories(bws_monitor PUBLIC ${PROJECT_SOURCE_DIR}/engine)
-target_link_libraries(bws_monitor PUBLIC bws_msgs)
+target_link_libraries(bws_monitor PUBLIC bws_msgs bws_core)
 
 # console: `bws console`'s server side: the owner-only local socket, the REPL in
 # the session's sandbox, the link-loss watch (engine/session/console, docs/console.md).

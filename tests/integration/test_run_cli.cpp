@@ -202,6 +202,10 @@ TEST(RunCli, HostileScriptsAreContainedWithTheirLine) {
       // Instructions that each do much C work on big strings: the CPU-time backstop.
       {"local a, b = ('x'):rep(2e7) .. 'a', ('x'):rep(2e7) .. 'b'\nwhile true do local _ = a == b end",
        ":2: the script used more than 5.0 s of CPU time in one step"},
+      // Terminal escape sequences in an error text reach the terminal escaped
+      // (the raw "\27[2J" cleared the operator's screen), a C1 CSI and a
+      // byte that is not UTF-8 too; the rest of the text is kept.
+      {"error('a\\27[2Jb\\xc2\\x9bc\\xffd\\ne')", ":1: a\\x1b[2Jb\\xc2\\x9bc\\xffd\\ne"},
   };
   int i = 0;
   for (const auto& c : cases) {
@@ -209,6 +213,7 @@ TEST(RunCli, HostileScriptsAreContainedWithTheirLine) {
     const CliResult r = run("check " + p.string() + " --max-duration 30");
     EXPECT_EQ(r.code, 1) << c.code << ": " << r.err;
     EXPECT_THAT(r.err, HasSubstr(c.message)) << c.code;
+    EXPECT_EQ(r.err.find('\x1b'), std::string::npos) << c.code;
   }
   EXPECT_FALSE(fs::exists("/tmp/pwned"));
   const fs::path p = write(dir / "fine.lua", "bws.wait.seconds(1)\n");

@@ -3,6 +3,8 @@
 // Missing values (null in the JSON, NaN in memory) print as "-".
 #include "session/monitor/monitor_state.hpp"
 
+#include "core/text.hpp"
+
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -18,9 +20,12 @@ std::string f(const json& j, const char* key, const char* fmt = "%.2f") {
   return num(j[key].get<double>(), fmt);
 }
 
+// A text from the view, "-" if there is none. Texts come from the session
+// (a script's log and phase names, safety texts): control characters in
+// them are shown escaped, never sent to the operator's terminal.
 std::string s(const json& j, const char* key) {
   if (!j.is_object() || !j.contains(key) || !j[key].is_string()) return "-";
-  return j[key].get<std::string>();
+  return terminal_safe(j[key].get<std::string>());
 }
 
 std::string clock_of(const json& j, const char* key) {

@@ -89,6 +89,20 @@ TEST(MonitorState, AnEnvelopeClipIsANoteNotATransition) {
   EXPECT_THAT(st.render(0.6), HasSubstr("last note at 00:00.5: envelope: \"envelope limiting lift speed; treadmill none\""));
 }
 
+// Texts come from the session (a protocol's log and phase names, safety
+// texts); a terminal escape in one is shown escaped, never sent to the
+// operator's terminal. The JSON view keeps the text as it was.
+TEST(MonitorState, ControlCharactersInTextsAreShownEscaped) {
+  using S = safety_state_t;
+  MonitorState st;
+  st.feed(safety(0, S::STATE_NORMAL, S::STATE_NORMAL, S::CAUSE_NONE, "normal"), 0.0);
+  st.feed(safety(500'000, S::STATE_NORMAL, S::STATE_NORMAL, S::CAUSE_ENVELOPE, "clip\x1b[2J\x1b[31mfake"), 0.5);
+  const std::string text = st.render(0.6);
+  EXPECT_THAT(text, HasSubstr("envelope: \"clip\\x1b[2J\\x1b[31mfake\""));
+  EXPECT_EQ(text.find('\x1b'), std::string::npos);
+  EXPECT_EQ(st.to_json(0.6)["safety"]["last_note"]["text"], "clip\x1b[2J\x1b[31mfake");
+}
+
 TEST(MonitorState, ASilentChannelIsFlaggedAfterItsTimeoutOnly) {
   MonitorState st;
   harness_force_t f{};

@@ -1,0 +1,34 @@
+#pragma once
+// Text that comes from outside (a script's error or log text, a cell of a
+// file, a file name) on its way to a terminal or a page: UTF-8 checking, and
+// the control characters that are never text taken out. A protocol script's
+// error("\27[2J") used to clear the operator's terminal, and its log text
+// reached `bws monitor` the same way.
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+namespace bws {
+
+// Length of the well-formed UTF-8 sequence at in[i], or 0 (RFC 3629: no
+// overlong forms, no surrogates, nothing above U+10FFFF).
+size_t utf8_sequence_length(std::string_view in, size_t i);
+
+// True when the well-formed sequence at in[i] (of length n) is a control
+// character: C0 (U+0000..U+001F, tab, LF and CR included), DEL, or C1
+// (U+0080..U+009F, which some terminals obey as escape sequences).
+bool is_control_character(std::string_view in, size_t i, size_t n);
+
+// For a terminal: every control character and every byte that is not part of
+// well-formed UTF-8 written as an escape (\t, \n, \r, else \xNN, one per
+// byte); everything else as it is. keep_layout lets tab and LF through, for
+// multi-line output (the console's results).
+std::string terminal_safe(std::string_view text, bool keep_layout = false);
+
+// A cell or value quoted in a message: at most max_bytes of it (cut where a
+// UTF-8 sequence ends), then "..." and the full length, so that a damaged
+// 100 kB cell does not become a 100 kB message.
+std::string excerpt(std::string_view text, size_t max_bytes = 40);
+
+}  // namespace bws
