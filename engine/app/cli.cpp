@@ -1,5 +1,7 @@
 #include "app/cli.hpp"
 
+#include "core/text.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -141,7 +143,12 @@ size_t count_positionals(const std::vector<std::string>& argv, const std::vector
   return n;
 }
 
-void print_table(const std::vector<std::vector<std::string>>& rows) {
+void print_table(const std::vector<std::vector<std::string>>& raw) {
+  // Cells come from session folders and analysis files (labels, pseudonyms):
+  // control characters in them are shown escaped.
+  std::vector<std::vector<std::string>> rows = raw;
+  for (auto& r : rows)
+    for (auto& cell : r) cell = terminal_safe(cell);
   std::vector<size_t> width;
   for (const auto& r : rows)
     for (size_t i = 0; i < r.size(); ++i) {

@@ -9,6 +9,7 @@
 #include "core/strict_json.hpp"
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "session/capture/log_export.hpp"
 #include "session/capture/session_check.hpp"
 
@@ -48,7 +49,8 @@ int list(const std::vector<std::string>& argv) {
   }
   print_table(rows);
   for (const auto& s : sessions)
-    if (!s.error.empty()) std::printf("%s: no readable manifest: %s\n", s.folder.c_str(), s.error.c_str());
+    if (!s.error.empty())
+      std::printf("%s: no readable manifest: %s\n", terminal_safe(s.folder).c_str(), terminal_safe(s.error).c_str());
   return 0;
 }
 
@@ -66,9 +68,11 @@ int verify(const std::vector<std::string>& argv) {
   for (size_t i = 0; i < n; ++i) {
     const std::string& s = args.positional(i);
     const capture::VerifyResult r = capture::verify_session(s);
-    for (const auto& f : r.failures) std::printf("%s: %s\n", s.c_str(), f.c_str());
-    for (const auto& w : r.warnings) std::printf("%s: warning: %s\n", s.c_str(), w.c_str());
-    for (const auto& note : r.notes) std::printf("%s: note: %s\n", s.c_str(), note.c_str());
+    // What a session folder holds is quoted in these lines: shown with its
+    // control characters escaped.
+    for (const auto& f : r.failures) std::printf("%s: %s\n", s.c_str(), terminal_safe(f).c_str());
+    for (const auto& w : r.warnings) std::printf("%s: warning: %s\n", s.c_str(), terminal_safe(w).c_str());
+    for (const auto& note : r.notes) std::printf("%s: note: %s\n", s.c_str(), terminal_safe(note).c_str());
     if (r.ok()) {
       std::printf("%s: ok (%lld events on %d channels)\n", s.c_str(), static_cast<long long>(r.events), r.channels);
     } else {
@@ -150,8 +154,8 @@ int cmd_export(const std::vector<std::string>& argv) {
     std::printf("%lld rows (%lld samples not valid on both sides left out): %s\n", static_cast<long long>(r.rows),
                 static_cast<long long>(r.skipped_rows), fs::absolute(out).lexically_normal().c_str());
   }
-  for (const auto& note : r.notes) std::fprintf(stderr, "bws export: note: %s, not exported\n", note.c_str());
-  for (const auto& i : r.issues) std::fprintf(stderr, "bws export: %s\n", i.c_str());
+  for (const auto& note : r.notes) std::fprintf(stderr, "bws export: note: %s, not exported\n", terminal_safe(note).c_str());
+  for (const auto& i : r.issues) std::fprintf(stderr, "bws export: %s\n", terminal_safe(i).c_str());
   return r.issues.empty() ? 0 : 1;
 }
 

@@ -103,7 +103,8 @@ TEST_F(SessionsCli, ListShowsSessionsByStartAndUnreadableFoldersWithTheReason) {
   ASSERT_EQ(a.code, 0) << a.err;
   fs::copy(*source_, dir / source_->filename(), fs::copy_options::recursive);
   auto with_subject = manifest(dir / source_->filename());  // as `bws run` records it
-  with_subject["subject"] = {{"pseudonym", "P07"}, {"lovett", 3}};
+  // A terminal escape in a manifest's text is listed escaped, not obeyed.
+  with_subject["subject"] = {{"pseudonym", "P07\x1b[2J"}, {"lovett", 3}};
   write_bytes(dir / source_->filename() / "manifest.json", with_subject.dump(2));
   fs::create_directories(dir / "empty");
   fs::create_directories(dir / "broken");
@@ -112,6 +113,7 @@ TEST_F(SessionsCli, ListShowsSessionsByStartAndUnreadableFoldersWithTheReason) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto out = lines(r.out);
   ASSERT_EQ(out.size(), 5u) << r.out;
+  EXPECT_EQ(r.out.find('\x1b'), std::string::npos);
   EXPECT_THAT(out[0], ::testing::StartsWith("id "));
   // Two readable sessions, sorted by start_utc (the copied one started first).
   std::vector<nlohmann::json> ms = {with_subject, manifest(fs::path(last_line(a.out)))};
@@ -130,7 +132,7 @@ TEST_F(SessionsCli, ListShowsSessionsByStartAndUnreadableFoldersWithTheReason) {
     std::snprintf(d, sizeof d, "%.1f", (ms[i]["last_utime"].get<double>() - ms[i]["first_utime"].get<double>()) * 1e-6);
     EXPECT_EQ(duration, d);
     EXPECT_EQ(outcome, ms[i]["outcome"]);
-    EXPECT_EQ(subject, ms[i].contains("subject") ? "P07" : "-");
+    EXPECT_EQ(subject, ms[i].contains("subject") ? "P07\\x1b[2J" : "-");
     EXPECT_EQ(events, std::to_string(ms[i]["events"].get<int64_t>()));
   }
   EXPECT_EQ(out[3].rfind((dir / "broken").string() + ": no readable manifest: " +
