@@ -106,7 +106,9 @@ int from_session(const std::vector<std::string>& argv) {
     if (s != "r" && s != "l") throw UsageError("dataset from-session: --side must be r or l, got '" + s + "'");
     o.side = s == "r" ? Side::Right : Side::Left;
   }
-  const estimation::Dataset d = datasets::dataset_from_session(args.positional(0), o);
+  std::vector<std::string> notes;
+  const estimation::Dataset d = datasets::dataset_from_session(args.positional(0), o, &notes);
+  for (const std::string& note : notes) std::fprintf(stderr, "bws dataset from-session: warning: %s\n", note.c_str());
   estimation::save_dataset(args.str("out"), d);
   print_summary(d, args.str("out"));
   return 0;

@@ -4,11 +4,13 @@
 #include "core/error.hpp"
 #include "core/text.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <istream>
 
 namespace bws::datasets {
 namespace {
@@ -55,6 +57,22 @@ std::vector<std::string> opensim_cells(const std::string& line, bool tabs) {
     }
   }
   return out;
+}
+
+size_t filled(const std::vector<std::string>& cells) {
+  return static_cast<size_t>(std::count_if(cells.begin(), cells.end(), [](const std::string& c) { return !c.empty(); }));
+}
+
+// The line just read (file line n) is the file's last, without its newline,
+// and shorter than the header or with fewer filled cells than the row before
+// it (cut just after a separator): the file ends inside this row. Noted in
+// t.warnings; the caller leaves the row out.
+bool cut_off(const std::istream& in, const std::vector<std::string>& cells, CsvTable& t, long n) {
+  if (!in.eof()) return false;
+  if (cells.size() >= t.header.size() && (t.rows.empty() || filled(cells) >= filled(t.rows.back()))) return false;
+  t.warnings.push_back(where(t.path, n, "the file ends inside this row (no newline, fewer cells than the rows "
+                                          "before: cut off?); row left out"));
+  return true;
 }
 
 }  // namespace
@@ -127,6 +145,7 @@ CsvTable read_csv(const std::string& path, const std::string& comment_prefix) {
       t.header_line = n;
       continue;
     }
+    if (cut_off(in, cells, t, n)) continue;
     if (cells.size() != t.header.size())
       throw Error(where(path, n, "row has " + std::to_string(cells.size()) + " cells, the header has " +
                                      std::to_string(t.header.size())));
@@ -179,6 +198,7 @@ OpenSimTable read_opensim_table(const std::string& path) {
       continue;
     }
     std::vector<std::string> cells = opensim_cells(line, tabs);
+    if (cut_off(in, cells, t, n)) continue;
     if (cells.size() != t.header.size())
       throw Error(where(path, n, "row has " + std::to_string(cells.size()) + " cells, the names line (line " +
                                      std::to_string(t.header_line) + ") has " + std::to_string(t.header.size())));

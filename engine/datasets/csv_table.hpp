@@ -17,6 +17,10 @@ struct CsvTable {
   std::vector<std::vector<std::string>> rows;
   std::vector<long> line;  // 1-based file line of each row
   long header_line = 0;
+  // A last line without its newline and with fewer cells than the header
+  // (the file was cut off inside a row, e.g. by a crash while writing) is
+  // left out, and said here: "path:line: the file ends inside this row ...".
+  std::vector<std::string> warnings;
 
   // Index of a column; throws "path:line: missing column 'name' (have: ...)".
   size_t column(const std::string& name) const;

@@ -49,6 +49,7 @@ FlexionSeries from_csv(const std::string& path, Side side) {
                 ")");
   }
   f.time_column = "time_s";
+  f.notes = t.warnings;
   read_time(t, f);
   f.hip_deg = t.joint_angles_deg(f.hip_column);
   f.knee_deg = t.joint_angles_deg(f.knee_column);
@@ -81,6 +82,7 @@ FlexionSeries from_opensim(const std::string& path, Side side) {
   FlexionSeries f;
   f.path = path;
   const std::string s(1, side_letter(side));
+  f.notes = t.warnings;
   f.time_column = "time";
   f.hip_column = "hip_flexion_" + s;
   f.knee_column = "knee_angle_" + s;

@@ -95,6 +95,7 @@ Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::st
   if (notes != nullptr) notes->insert(notes->end(), a.notes.begin(), a.notes.end());
   const CsvTable r = read_csv(reference_csv);
   const Series com = reference_series(r, "time_s", 1.0, "com_height_m");
+  if (notes != nullptr) notes->insert(notes->end(), r.warnings.begin(), r.warnings.end());
 
   PairContext ctx;
   ctx.subject = subject.subject;
@@ -124,7 +125,7 @@ Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::st
   return d;
 }
 
-Dataset dataset_from_session(const std::string& dir, const SessionOptions& opt) {
+Dataset dataset_from_session(const std::string& dir, const SessionOptions& opt, std::vector<std::string>* notes) {
   const std::string manifest_path = dir + "/manifest.json";
   require_regular_file(manifest_path, manifest_path);
   std::ifstream in(manifest_path);
@@ -167,7 +168,11 @@ Dataset dataset_from_session(const std::string& dir, const SessionOptions& opt) 
                               j.numbers("knee_deg_" + std::to_string(s) + "_0"), side);
   const std::vector<double> valid = j.numbers("valid_" + std::to_string(s));
   for (size_t i = 0; i < valid.size(); ++i) sa.valid[i] = sa.valid[i] && valid[i] != 0;
-  const Series com = reference_series(read_csv(dir + "/csv/BWS_TRUTH.csv"), "utime", 1e-6, "com_height_m");
+  const CsvTable truth = read_csv(dir + "/csv/BWS_TRUTH.csv");
+  const Series com = reference_series(truth, "utime", 1e-6, "com_height_m");
+  // A session cut off by a crash can end inside a CSV row; it is left out.
+  for (const CsvTable* table : {&j, &truth})
+    if (notes != nullptr) notes->insert(notes->end(), table->warnings.begin(), table->warnings.end());
 
   PairContext ctx;
   ctx.subject = opt.subject;

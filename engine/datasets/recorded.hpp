@@ -39,7 +39,8 @@ struct RecordedSubject {
 
 // angles_csv: any file read_flexion() reads (flexion_table.hpp: the
 // kinematics CSV, or an OpenSim .mot of joint angles); how its units and
-// knee sign were read is appended to *notes, and recorded in the header.
+// knee sign were read, and a cut-off last row of either file, is appended to
+// *notes; the angle notes are also recorded in the header.
 estimation::Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::string& reference_csv,
                                                 const RecordedSubject& subject,
                                                 std::vector<std::string>* notes = nullptr);
@@ -49,7 +50,10 @@ struct SessionOptions {
   std::optional<Side> side;     // default: opposite of the manifest's paretic_side (also for healthy)
   double skip_walking_s = 3.0;  // cycles starting within this of walking onset are not used (start-up ramp)
 };
-estimation::Dataset dataset_from_session(const std::string& session_dir, const SessionOptions& opt = {});
+// *notes (if given) gets a warning for each csv/ file that ends inside a row
+// (a session cut off by a crash); that row is left out.
+estimation::Dataset dataset_from_session(const std::string& session_dir, const SessionOptions& opt = {},
+                                         std::vector<std::string>* notes = nullptr);
 
 // Estimates for S02, which gives no body dimensions and walks overground.
 struct S02Info {

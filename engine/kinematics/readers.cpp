@@ -33,6 +33,7 @@ struct Table {
   std::vector<Row> rows;
   std::vector<std::string> comments;  // the comment lines before the header, prefix removed
   std::vector<long> comment_lines;    // ... and their line numbers
+  std::vector<std::string> warnings;  // a cut-off last row that was left out
 };
 
 std::vector<std::string> split(const std::string& s, char delim) {
@@ -63,6 +64,10 @@ char detect_delimiter(const std::string& header) {
 // a preamble without a comment prefix, as Xsens DOT writes ("sep=,",
 // "DeviceTag:,bei", ...).
 using HeaderTest = bool (*)(const std::vector<std::string>& cells);
+size_t filled(const std::vector<std::string>& cells) {
+  return static_cast<size_t>(std::count_if(cells.begin(), cells.end(), [](const std::string& c) { return !c.empty(); }));
+}
+
 Table read_table(const std::string& path, char delim, const std::string& comment_prefix,
                  const std::string& end_marker, HeaderTest is_header = nullptr) {
   std::error_code ec;
@@ -107,7 +112,20 @@ Table read_table(const std::string& path, char delim, const std::string& comment
       t.header_line = line;
       continue;
     }
-    t.rows.push_back({line, split(s, delim)});
+    std::vector<std::string> cells = split(s, delim);
+    // A last line without its newline and shorter than the header, or with
+    // fewer filled cells than the row before it (cut just after a
+    // separator): the file ends inside a row (an export or a copy that was
+    // cut off). The rows before it are the recording; that one is left out
+    // with a warning instead of refusing the whole file. Short rows elsewhere
+    // stay errors.
+    if (in.eof() && (cells.size() < t.header.size() ||
+                     (!t.rows.empty() && filled(cells) < filled(t.rows.back().cells)))) {
+      t.warnings.push_back(where(path, line, "the file ends inside this row (no newline, fewer cells than the rows "
+                                               "before: cut off?); row left out"));
+      continue;
+    }
+    t.rows.push_back({line, std::move(cells)});
   }
   if (!saw_anything) throw Error(where(path, 0, "file is empty"));
   if (in_header) throw Error(where(path, line, "header has no '" + end_marker + "' line (truncated file?)"));
@@ -153,6 +171,7 @@ ImuRecording read_sto(const std::string& path) {
   for (Segment s : kSegments) col[index(s)] = column(t, names[index(s)]);
   ImuRecording rec;
   rec.source = path;
+  rec.warnings = t.warnings;
   for (const Row& r : t.rows) {
     require_cells(t, r);
     ImuFrame f;
@@ -187,6 +206,7 @@ ImuRecording read_imu_csv(const std::string& path) {
     for (int k = 0; k < 4; ++k) col[index(s)][k] = column(t, std::string(segment_name(s)) + "_" + kComp[k]);
   ImuRecording rec;
   rec.source = path;
+  rec.warnings = t.warnings;
   for (const Row& r : t.rows) {
     require_cells(t, r);
     ImuFrame f;
@@ -486,6 +506,8 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
   }
   ImuRecording rec;
   rec.source = files[0];
+  for (Segment s : kSegments) rec.warnings.insert(rec.warnings.end(), st[index(s)].table.warnings.begin(),
+                                                 st[index(s)].table.warnings.end());
   // Where each output frame's sample of each sensor is: a row index, or -1.
   std::vector<std::array<long, kNumSegments>> rows;
   if (by_counter) {
@@ -602,6 +624,7 @@ ImuRecording read_gaittoolbox_vicon(const std::string& dir) {
   const Eigen::Quaterniond vicon_to_bws(Eigen::AngleAxisd(-kPi / 2, Eigen::Vector3d::UnitZ()));
   ImuRecording rec;
   rec.source = path;
+  rec.warnings = t.warnings;
   long i = 0;
   for (const Row& r : t.rows) {
     require_cells(t, r);

@@ -122,6 +122,43 @@ TEST(FlexionTable, EveryAngleFileFormGivesTheSameSeries) {
   EXPECT_NE(sr.notes[0].find("reach 1.08, so they are read as radians"), std::string::npos) << sr.notes[0];
 }
 
+// A file cut off inside its last row (a crash while writing, an interrupted
+// copy): the rows before it are read, and a note names the line. A short row
+// that ends with a newline is damage inside the file and stays an error.
+TEST(FlexionTable, AFileCutOffInsideItsLastRowKeepsTheRowsBeforeIt) {
+  for (const bool opensim : {false, true}) {
+    const std::string name = opensim ? "cut.mot" : "cut.csv";
+    std::string text = opensim ? "inDegrees=yes\nendheader\ntime\thip_flexion_r\tknee_angle_r\n"
+                               : "time_s,hip_flexion_deg,knee_flexion_deg\n";
+    for (int i = 0; i < kRows; ++i)
+      text += cells(opensim ? "%.2f\t%.12f\t%.12f\n" : "%.2f,%.12f,%.12f\n", i * 0.01, hip_at(i), knee_at(i));
+    const std::string p = path_of(name);
+    std::ofstream(p) << text << (opensim ? "6.00\t12." : "6.00,12.");
+    const FlexionSeries f = read_flexion(p, Side::Right);
+    expect_walk(f, 1e-9);
+    const long last = opensim ? kRows + 4 : kRows + 2;
+    ASSERT_EQ(f.notes.size(), 1u) << name;
+    EXPECT_EQ(f.notes[0], p + ":" + std::to_string(last) + ": the file ends inside this row (no newline, fewer cells than the rows "
+                                                  "before: cut off?); row left out");
+    std::ofstream(p) << text << (opensim ? "6.00\t12.\n" : "6.00,12.\n");
+    EXPECT_NE(message([&] { read_flexion(p, Side::Right); }).find(p + ":" + std::to_string(last) + ": row has 2 cells"),
+              std::string::npos)
+        << name;
+    // Cut just after a separator: as many cells as the header, one empty.
+    std::ofstream(p) << text << (opensim ? "6.00\t12.5\t" : "6.00,12.5,");
+    if (!opensim) {  // (an OpenSim line's trailing tabs are padding, dropped before counting)
+      const FlexionSeries after_separator = read_flexion(p, Side::Right);
+      expect_walk(after_separator, 1e-9);
+      EXPECT_EQ(after_separator.notes.size(), 1u);
+    }
+    // A complete last row without its newline is a row like the others.
+    std::ofstream(p) << text << (opensim ? "6.00\t12\t30" : "6.00,12,30");
+    const FlexionSeries whole = read_flexion(p, Side::Right);
+    EXPECT_EQ(whole.t_s.size(), static_cast<size_t>(kRows + 1)) << name;
+    EXPECT_TRUE(whole.notes.empty()) << name;
+  }
+}
+
 TEST(FlexionTable, BadOpenSimTablesAreRefusedNamingFileAndLine) {
   auto refused = [](const std::string& name, const std::string& text) {
     const std::string p = path_of(name);

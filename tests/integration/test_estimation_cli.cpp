@@ -5,6 +5,7 @@
 #include "core/sha256.hpp"
 
 #include <nlohmann/json.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -192,6 +193,38 @@ TEST_F(EstimationCli, EstimateReadsOpenSimMotionFilesAsTheSameAngles) {
   std::vector<std::string> eh;
   EXPECT_GT(read_rows(dir_ / "from_export.csv", eh).size(), 1000u);
   EXPECT_EQ(eh, (std::vector<std::string>{"time_s", "cycle", "com_height_m"}));
+}
+
+// A session cut off by a crash can end inside a csv/ row: `dataset
+// from-session` leaves that row out, says so, and pairs the cycles before it
+// as it does for the whole file (one cycle fewer at most). The same row cut
+// with its newline is damage inside the file: refused, naming the line.
+TEST_F(EstimationCli, DatasetFromSessionReadsASessionCutOffInsideACsvRow) {
+  const fs::path sessions = dir_ / "cut_sessions";
+  const CliResult sim = run("simulate --duration 30 --seed 3 --out " + sessions.string());
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const fs::path session = last_line(sim.out);
+  const CliResult whole = run("dataset from-session " + session.string() + " --out " + (dir_ / "whole.bwsds").string());
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  const fs::path joints = session / "csv" / "BWS_JOINTS.csv";
+  std::string text = slurp(joints);
+  const size_t rows = static_cast<size_t>(std::count(text.begin(), text.end(), '\n'));
+  text.resize(text.size() - 37);  // inside the last row
+  std::ofstream(joints, std::ios::binary | std::ios::trunc) << text;
+  const CliResult cut = run("dataset from-session " + session.string() + " --out " + (dir_ / "cut.bwsds").string());
+  ASSERT_EQ(cut.code, 0) << cut.err;
+  EXPECT_NE(cut.err.find("bws dataset from-session: warning: " + joints.string() + ":" + std::to_string(rows) +
+                         ": the file ends inside this row (no newline, fewer cells than the rows before: cut off?); "
+                         "row left out"),
+            std::string::npos)
+      << cut.err;
+  const auto pairs = [](const std::string& out) { return std::stoi(out.substr(0, out.find(' '))); };
+  EXPECT_GE(pairs(cut.out), pairs(whole.out) - 1) << cut.out << whole.out;
+  EXPECT_GT(pairs(cut.out), 10);
+  std::ofstream(joints, std::ios::binary | std::ios::app) << "\n";
+  const CliResult damaged = run("dataset from-session " + session.string() + " --out " + (dir_ / "x.bwsds").string());
+  EXPECT_EQ(damaged.code, 1);
+  EXPECT_NE(damaged.err.find(joints.string() + ":" + std::to_string(rows) + ": row has "), std::string::npos) << damaged.err;
 }
 
 TEST_F(EstimationCli, EstimateRefusesBadInputNamingTheFile) {

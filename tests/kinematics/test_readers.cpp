@@ -91,10 +91,18 @@ TEST(Readers, EmptyTruncatedAndHeaderOnlyFiles) {
   expect_error([&] { read_sto(noend); }, {noend + ":2: header has no 'endheader' line"});
   const std::string only = write_temp("only.sto", kStoHeader);
   expect_error([&] { read_sto(only); }, {only + ": no data rows"});
-  std::string cut = kStoHeader + sto_row(0) + sto_row(0.01);
-  cut.resize(cut.size() - 40);  // the last row loses its last columns
+  // A file cut off inside its last row (no newline after it): the rows before
+  // it are read, that one is left out with a warning naming its line.
+  std::string cut = kStoHeader + sto_row(0) + sto_row(0.01) + sto_row(0.02);
+  cut.resize(cut.size() - 40);  // the last row loses its last columns and its newline
   const std::string trunc = write_temp("trunc.sto", cut);
-  expect_error([&] { read_sto(trunc); }, {trunc + ":8: truncated row: expected 8 columns, got"});
+  const ImuRecording r = read_sto(trunc);
+  EXPECT_EQ(r.frames.size(), 2u);
+  EXPECT_TRUE(any_contains(r.warnings, trunc + ":9: the file ends inside this row (")) << ::testing::PrintToString(r.warnings);
+  EXPECT_TRUE(any_contains(r.warnings, "(no newline, fewer cells than the rows before: cut off?); row left out"));
+  // The same short row with its newline is damage inside the file: refused.
+  const std::string shortrow = write_temp("short.sto", cut + "\n" + sto_row(0.02));
+  expect_error([&] { read_sto(shortrow); }, {shortrow + ":9: truncated row: expected 8 columns, got"});
   const std::string bad = write_temp("bad.sto", kStoHeader + sto_row(0, "1,0,x,0") + sto_row(0.01));
   expect_error([&] { read_sto(bad); }, {bad + ":7: pelvis_imu: 'x' is not a number"});
 }
