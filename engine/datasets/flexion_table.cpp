@@ -3,11 +3,13 @@
 #include "core/error.hpp"
 #include "core/input_file.hpp"
 #include "core/rotation.hpp"
+#include "datasets/c3d.hpp"
 #include "datasets/csv_table.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <tuple>
 
 namespace bws::datasets {
 namespace {
@@ -112,11 +114,45 @@ FlexionSeries from_opensim(const std::string& path, Side side) {
   return f;
 }
 
+// Plug-in Gait's angle outputs, stored as 3D points in degrees: X of
+// RHipAngles / RKneeAngles (LHip..., LKnee...) is flexion, positive.
+FlexionSeries from_c3d(const std::string& path, Side side) {
+  const C3dFile c = read_c3d(path);
+  FlexionSeries f;
+  f.path = path;
+  f.notes = c.warnings;
+  const std::string s(1, side == Side::Right ? 'R' : 'L');
+  const int hip = c.find(s + "HipAngles"), knee = c.find(s + "KneeAngles");
+  if (hip < 0 || knee < 0) {
+    std::string names;
+    for (size_t i = 0; i < c.labels.size() && i < 12; ++i) names += (i ? "," : "") + c.labels[i];
+    if (c.labels.size() > 12) names += ",...";
+    throw Error(path + ": no Plug-in Gait angles " + s + "HipAngles and " + s + "KneeAngles among its " +
+                std::to_string(c.labels.size()) + " points (" + names + ")");
+  }
+  f.time_column = "frame";
+  f.hip_column = c.labels[static_cast<size_t>(hip)] + " X";
+  f.knee_column = c.labels[static_cast<size_t>(knee)] + " X";
+  for (size_t i = 0; i < c.frames; ++i) {
+    f.t_s.push_back(static_cast<double>(c.first_frame - 1 + static_cast<long>(i)) / c.rate_hz);
+    for (const auto& [point, column, out] : {std::tuple{hip, &f.hip_column, &f.hip_deg}, std::tuple{knee, &f.knee_column, &f.knee_deg}}) {
+      const double v = c.at(i, static_cast<size_t>(point), 0);
+      if (std::abs(v) > 180.0)  // NaN (a frame the point was not seen) passes
+        throw Error(path + ": frame " + std::to_string(c.first_frame + static_cast<long>(i)) + ": " + *column + " = " +
+                    number_text("%g", v) + " is not a joint angle in degrees (outside -180..180)");
+      out->push_back(v);
+    }
+  }
+  return f;
+}
+
 }  // namespace
 
 FlexionSeries read_flexion(const std::string& path, Side side) {
   require_regular_file(path, path);  // before the format sniffing opens it (a FIFO would block)
-  FlexionSeries f = is_opensim_table(path) ? from_opensim(path, side) : from_csv(path, side);
+  FlexionSeries f = has_c3d_extension(path) ? from_c3d(path, side)
+                    : is_opensim_table(path)   ? from_opensim(path, side)
+                                               : from_csv(path, side);
   if (f.t_s.size() < 2) throw Error(path + ": needs at least two samples");
   return f;
 }

@@ -15,7 +15,12 @@
 //    flexion negative (walking: about -70..0 deg), the Rajagopal model and
 //    bws flexion positive. A knee column whose 95th percentile is below
 //    +10 deg and whose 5th is below -20 deg is the negative kind and is
-//    negated. Each of these choices is reported in `notes`.
+//    negated. Each of these choices is reported in `notes`;
+//  - a C3D file (name ending .c3d; c3d.hpp) with Plug-in Gait's angle
+//    outputs `RHipAngles` / `RKneeAngles` (`LHip...`, `LKnee...`), a
+//    "Subject:" prefix allowed: X is flexion, degrees; t = (header first
+//    frame - 1 + i) / POINT:RATE, so that times match the lab's frame numbers;
+//    a frame where the angle point was not seen is an unusable sample.
 //
 // Flexion positive in the result, degrees, NaN for an unusable sample (an
 // empty cell). Errors name the file and line: a missing or repeated column,
