@@ -40,9 +40,9 @@ int cmd_estimate(const std::vector<std::string>& argv) {
   const Args args("estimate",
                   "Predicts the CoM height of each next gait cycle from the previous one (VCHA LSTM).\n"
                   "FILE: CSV with time_s,hip_flexion_deg,knee_flexion_deg of the non-paretic side (flexion\n"
-                  "positive, >= 50 Hz), the output of `bws kinematics`, or an OpenSim .mot/.sto of joint angles\n"
-                  "(time, hip_flexion_r, knee_angle_r; inverse kinematics output, `bws export --mot`), with --side\n"
-                  "choosing the columns.\n"
+                  "positive, >= 50 Hz), the output of `bws kinematics`, an OpenSim .mot/.sto of joint angles\n"
+                  "(time, hip_flexion_r, knee_angle_r; inverse kinematics output, `bws export --mot`), or a\n"
+                  "C3D file with Plug-in Gait's RHipAngles/RKneeAngles, with --side choosing the columns.\n"
                   "Output: time_s,cycle,com_height_m, one row per input sample from cycle 1 on.",
                   {
                       {"speed", "M/S", "walking (belt) speed", ""},

@@ -5,6 +5,7 @@
 #include "core/error.hpp"
 #include "core/rotation.hpp"
 #include "core/version.hpp"
+#include "datasets/c3d.hpp"
 #include "datasets/csv_table.hpp"
 #include "datasets/flexion_table.hpp"
 #include "datasets/pairing.hpp"
@@ -71,6 +72,40 @@ Series reference_series(const CsvTable& t, const std::string& time_col, double t
   return s;
 }
 
+Series csv_reference(const std::string& path, std::vector<std::string>& notes) {
+  const CsvTable r = read_csv(path);
+  notes.insert(notes.end(), r.warnings.begin(), r.warnings.end());
+  return reference_series(r, "time_s", 1.0, "com_height_m");
+}
+
+// Plug-in Gait's CentreOfMass point in a C3D file, its vertical (Z, the
+// labs' convention) in metres; frames where it was not seen are left out
+// (the pairing interpolates between the others).
+Series c3d_reference(const std::string& path, std::vector<std::string>& notes) {
+  const C3dFile c = read_c3d(path);
+  notes.insert(notes.end(), c.warnings.begin(), c.warnings.end());
+  const int com = c.find("CentreOfMass");
+  if (com < 0)
+    throw Error(path + ": no CentreOfMass point (Plug-in Gait's whole-body centre of mass) among its " +
+                std::to_string(c.labels.size()) + " points, for the reference height");
+  double to_m = 0;
+  if (c.units == "mm") to_m = 1e-3;
+  else if (c.units == "m") to_m = 1.0;
+  else throw Error(path + ": POINT:UNITS is '" + c.units + "', not mm or m: the reference height's unit is unknown");
+  Series s;
+  s.source = path;
+  for (size_t i = 0; i < c.frames; ++i) {
+    const double z = c.at(i, static_cast<size_t>(com), 2);
+    if (!std::isfinite(z)) continue;
+    s.t.push_back(static_cast<double>(c.first_frame - 1 + static_cast<long>(i)) / c.rate_hz);
+    s.v.push_back(z * to_m);
+  }
+  notes.push_back(path + ": reference = " + c.labels[static_cast<size_t>(com)] + " Z in metres, " +
+                  std::to_string(s.t.size()) + " of " + std::to_string(c.frames) + " frames seen");
+  check_series(s);
+  return s;
+}
+
 }  // namespace
 
 void RecordedSubject::validate() const {
@@ -93,9 +128,10 @@ Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::st
   const std::vector<double>& t = a.t_s;
   const SideAngles sa = side_angles(a.hip_deg, a.knee_deg, subject.side);
   if (notes != nullptr) notes->insert(notes->end(), a.notes.begin(), a.notes.end());
-  const CsvTable r = read_csv(reference_csv);
-  const Series com = reference_series(r, "time_s", 1.0, "com_height_m");
-  if (notes != nullptr) notes->insert(notes->end(), r.warnings.begin(), r.warnings.end());
+  std::vector<std::string> reference_notes;
+  const Series com = has_c3d_extension(reference_csv) ? c3d_reference(reference_csv, reference_notes)
+                                                      : csv_reference(reference_csv, reference_notes);
+  if (notes != nullptr) notes->insert(notes->end(), reference_notes.begin(), reference_notes.end());
 
   PairContext ctx;
   ctx.subject = subject.subject;

@@ -9,6 +9,8 @@
 #include "core/rotation.hpp"
 #include "datasets/c3d.hpp"
 #include "datasets/flexion_table.hpp"
+#include "datasets/recorded.hpp"
+#include "subject/walker.hpp"
 
 #include "c3d_writer.hpp"
 #include "error_text.hpp"
@@ -16,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <random>
 #include <string>
@@ -197,6 +200,66 @@ TEST(C3d, DamagedFilesAreRefusedByOffsetOrParameterAndACutOffOneKeepsItsWholeFra
     std::remove(p.c_str());
     EXPECT_EQ(message([&] { read_c3d(p); }), p + ": cannot open (missing or unreadable)");
   }
+}
+
+// A walk recorded as a lab would export it (Plug-in Gait angles and
+// CentreOfMass in a C3D file) gives the pairs the CSV route gives for the
+// same walk, to float precision: `bws dataset from-kinematics T.c3d
+// --reference T.c3d`.
+TEST(C3d, AWalkAsC3dGivesThePairsOfTheSameWalkAsCsv) {
+  subject::WalkerConfig cfg;
+  cfg.stand_s = 1.0;
+  subject::VirtualWalker w(cfg, 3);
+  std::vector<std::array<double, 3>> rows;  // hip, knee, com height [m]
+  const std::string a = ::testing::TempDir() + "bws_c3d_walk_angles.csv", r = ::testing::TempDir() + "bws_c3d_walk_ref.csv";
+  {
+    std::ofstream fa(a), fr(r);
+    fa << "time_s,hip_flexion_r_deg,knee_flexion_r_deg\n";
+    fr << "time_s,com_height_m\n";
+    char line[160];
+    for (int i = 0; i < 2000; ++i) {
+      const auto& st = w.step();
+      // The values a float C3D holds: the CSV route gets them rounded alike.
+      const float hip = static_cast<float>(deg(st.angles.hip[0].flexion)), knee = static_cast<float>(deg(st.angles.knee[0].flexion));
+      const float com_mm = static_cast<float>(st.com_height_m * 1000.0);
+      rows.push_back({hip, knee, com_mm});
+      std::snprintf(line, sizeof line, "%.2f,%.9g,%.9g\n", i * 0.01, static_cast<double>(hip), static_cast<double>(knee));
+      fa << line;
+      std::snprintf(line, sizeof line, "%.2f,%.9g\n", i * 0.01, static_cast<double>(com_mm) / 1000.0);
+      fr << line;
+    }
+  }
+  C3dSpec s;
+  s.frames = rows.size();
+  s.labels = {"Sub:RHipAngles", "Sub:RKneeAngles", "Sub:CentreOfMass"};
+  s.value = [&](size_t f, size_t p) -> std::array<float, 3> {
+    if (p == 2) return {10.0f, 200.0f, static_cast<float>(rows[f][2])};
+    return {static_cast<float>(rows[f][p]), 0.0f, 0.0f};
+  };
+  const std::string c3d = save("walk.c3d", write_c3d(s));
+  RecordedSubject subj;
+  subj.subject = 9;
+  subj.height_m = 1.70;
+  subj.leg_length_m = 0.901;
+  subj.speed_mps = 1.0;
+  subj.side = Side::Right;
+  std::vector<std::string> notes;
+  const estimation::Dataset from_c3d = dataset_from_kinematics_csv(c3d, c3d, subj, &notes);
+  const estimation::Dataset from_csv = dataset_from_kinematics_csv(a, r, subj);
+  ASSERT_GE(from_c3d.pairs.size(), 12u);
+  ASSERT_EQ(from_c3d.pairs.size(), from_csv.pairs.size());
+  for (size_t i = 0; i < from_c3d.pairs.size(); ++i)
+    for (size_t k = 0; k < from_c3d.pairs[i].com_next.size(); ++k)
+      ASSERT_NEAR(from_c3d.pairs[i].com_next[k], from_csv.pairs[i].com_next[k], 1e-6) << "pair " << i << " point " << k;
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_EQ(notes[0], c3d + ": reference = Sub:CentreOfMass Z in metres, 2000 of 2000 frames seen");
+  // A file without the point, or in a unit that is not a length it knows.
+  C3dSpec no_com = s;
+  no_com.labels[2] = "Sub:LASI";
+  const std::string p = save("nocom.c3d", write_c3d(no_com));
+  EXPECT_EQ(message([&] { dataset_from_kinematics_csv(c3d, p, subj); }),
+            p + ": no CentreOfMass point (Plug-in Gait's whole-body centre of mass) among its 3 points, for the "
+                "reference height");
 }
 
 // Seeded damage of a valid file: every result is a read or a bws::Error,
