@@ -70,7 +70,7 @@ std::string upper(std::string s) {
   return s;
 }
 
-std::string trim(const std::string& s) {
+std::string trim_label(const std::string& s) {
   const size_t a = s.find_first_not_of(" \t\r\n");
   if (a == std::string::npos) return {};
   const size_t b = s.find_last_not_of(" \t\r\n");
@@ -118,7 +118,7 @@ class Parameters {
     size_t n = 1;
     for (size_t i = 1; i < p->dims.size(); ++i) n *= p->dims[i];
     std::vector<std::string> out;
-    for (size_t i = 0; i < n && len > 0; ++i) out.push_back(trim(b_.text(p->data_at + i * len, len, "parameter " + key)));
+    for (size_t i = 0; i < n && len > 0; ++i) out.push_back(trim_label(b_.text(p->data_at + i * len, len, "parameter " + key)));
     return out;
   }
 
