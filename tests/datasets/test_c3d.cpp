@@ -237,12 +237,7 @@ TEST(C3d, AWalkAsC3dGivesThePairsOfTheSameWalkAsCsv) {
     return {static_cast<float>(rows[f][p]), 0.0f, 0.0f};
   };
   const std::string c3d = save("walk.c3d", write_c3d(s));
-  RecordedSubject subj;
-  subj.subject = 9;
-  subj.height_m = 1.70;
-  subj.leg_length_m = 0.901;
-  subj.speed_mps = 1.0;
-  subj.side = Side::Right;
+  const RecordedSubject subj{/*subject*/ 9, /*height_m*/ 1.70, /*leg_length_m*/ 0.901, /*speed_mps*/ 1.0, Side::Right};
   std::vector<std::string> notes;
   const estimation::Dataset from_c3d = dataset_from_kinematics_csv(c3d, c3d, subj, &notes);
   const estimation::Dataset from_csv = dataset_from_kinematics_csv(a, r, subj);

@@ -166,40 +166,36 @@ TEST(FlexionTable, BadOpenSimTablesAreRefusedNamingFileAndLine) {
     return message([&] { read_flexion(p, Side::Right); });
   };
   const std::string head = "inDegrees=yes\nendheader\n";
-  std::string p = path_of("missing.mot");
-  EXPECT_EQ(refused("missing.mot", head + "time\thip_flexion_r\n0\t1\n0.01\t2\n"),
-            p + ":3: an OpenSim table needs columns time, hip_flexion_r and knee_angle_r; missing 'knee_angle_r' "
-                "(names: time,hip_flexion_r)");
-  // IMU orientations are not joint angles: the message says where they go.
-  p = path_of("quat.sto");
-  EXPECT_EQ(refused("quat.sto", "DataType=Quaternion\nendheader\ntime\tpelvis_imu\n0\t1,0,0,0\n"),
-            p + ":3: an OpenSim table needs columns time, hip_flexion_r and knee_angle_r; missing 'hip_flexion_r' "
-                "(names: time,pelvis_imu); this table holds Quaternion data (IMU orientations go through "
-                "`bws kinematics` first)");
-  p = path_of("twice.mot");
-  EXPECT_EQ(refused("twice.mot", head + "time\thip_flexion_r\tknee_angle_r\thip_flexion_r\n0\t1\t2\t3\n"),
-            p + ":3: column 'hip_flexion_r' appears 2 times");
-  p = path_of("units.mot");
-  EXPECT_EQ(refused("units.mot", "inDegrees=maybe\nendheader\ntime\thip_flexion_r\tknee_angle_r\n0\t1\t2\n0.01\t1\t2\n"),
-            p + ": inDegrees=maybe: expected yes or no");
-  p = path_of("short.mot");
-  EXPECT_EQ(refused("short.mot", head + "time\thip_flexion_r\tknee_angle_r\n0\t1\t2\n0.01\t2\n"),
-            p + ":5: row has 2 cells, the names line (line 3) has 3");
-  p = path_of("nan.mot");
-  EXPECT_EQ(refused("nan.mot", head + "time\thip_flexion_r\tknee_angle_r\n0\t1\t2\n0.01\t2\tabc\n"),
-            p + ":5: column 'knee_angle_r': 'abc' is not a number");
-  p = path_of("order.mot");
-  EXPECT_EQ(refused("order.mot", head + "time\thip_flexion_r\tknee_angle_r\n0\t1\t2\n0.02\t2\t3\n0.01\t2\t3\n"),
-            p + ":6: column 'time' is not increasing (0.020000 then 0.010000)");
-  p = path_of("radians.mot");
-  EXPECT_EQ(refused("radians.mot", "inDegrees=no\nendheader\ntime\thip_flexion_r\tknee_angle_r\n0\t1\t0.5\n0.01\t10\t0.5\n"),
-            p + ":5: column 'hip_flexion_r': 10 (572.958 deg) is not a joint angle (outside -180..180 deg)");
-  p = path_of("names.mot");
-  EXPECT_EQ(refused("names.mot", head + "\n\n"), p + ":4: no line of column names after 'endheader'");
-  p = path_of("rows.mot");
-  EXPECT_EQ(refused("rows.mot", head + "time\thip_flexion_r\tknee_angle_r\n"), p + ":3: column names only, no data rows");
-  p = path_of("one.mot");
-  EXPECT_EQ(refused("one.mot", head + "time\thip_flexion_r\tknee_angle_r\n0\t1\t2\n"), p + ": needs at least two samples");
+  const std::string names = "time\thip_flexion_r\tknee_angle_r\n";
+  // Each file's text and the message after "<path>".
+  const std::vector<std::pair<std::string, std::pair<std::string, std::string>>> cases = {
+      {"missing.mot",
+       {head + "time\thip_flexion_r\n0\t1\n0.01\t2\n",
+        ":3: an OpenSim table needs columns time, hip_flexion_r and knee_angle_r; missing 'knee_angle_r' "
+        "(names: time,hip_flexion_r)"}},
+      // IMU orientations are not joint angles: the message says where they go.
+      {"quat.sto",
+       {"DataType=Quaternion\nendheader\ntime\tpelvis_imu\n0\t1,0,0,0\n",
+        ":3: an OpenSim table needs columns time, hip_flexion_r and knee_angle_r; missing 'hip_flexion_r' "
+        "(names: time,pelvis_imu); this table holds Quaternion data (IMU orientations go through "
+        "`bws kinematics` first)"}},
+      {"twice.mot",
+       {head + "time\thip_flexion_r\tknee_angle_r\thip_flexion_r\n0\t1\t2\t3\n",
+        ":3: column 'hip_flexion_r' appears 2 times"}},
+      {"units.mot", {"inDegrees=maybe\nendheader\n" + names + "0\t1\t2\n0.01\t1\t2\n", ": inDegrees=maybe: expected yes or no"}},
+      {"short.mot", {head + names + "0\t1\t2\n0.01\t2\n", ":5: row has 2 cells, the names line (line 3) has 3"}},
+      {"nan.mot", {head + names + "0\t1\t2\n0.01\t2\tabc\n", ":5: column 'knee_angle_r': 'abc' is not a number"}},
+      {"order.mot",
+       {head + names + "0\t1\t2\n0.02\t2\t3\n0.01\t2\t3\n", ":6: column 'time' is not increasing (0.020000 then 0.010000)"}},
+      {"radians.mot",
+       {"inDegrees=no\nendheader\n" + names + "0\t1\t0.5\n0.01\t10\t0.5\n",
+        ":5: column 'hip_flexion_r': 10 (572.958 deg) is not a joint angle (outside -180..180 deg)"}},
+      {"names.mot", {head + "\n\n", ":4: no line of column names after 'endheader'"}},
+      {"rows.mot", {head + names, ":3: column names only, no data rows"}},
+      {"one.mot", {head + names + "0\t1\t2\n", ": needs at least two samples"}},
+  };
+  for (const auto& [name, c] : cases) EXPECT_EQ(refused(name, c.first), path_of(name) + c.second) << name;
+  std::string p;
   // A CSV without the columns names every form it could have been.
   p = path_of("other.csv");
   EXPECT_EQ(refused("other.csv", "time_s,hip\n0,1\n0.01,2\n"),
