@@ -103,7 +103,14 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
         return k;
       }()
                        : kinematics::run_kinematics_file(args.positional(0), args.str("out"), opt);
-  for (const auto& w : r.warnings) std::fprintf(stderr, "bws kinematics: warning: %s\n", w.c_str());
+  // A damaged recording can carry thousands (one per skipped or flagged
+  // row): the first ones name where, the count says how many.
+  constexpr size_t kShownWarnings = 20;
+  for (size_t i = 0; i < r.warnings.size() && i < kShownWarnings; ++i)
+    std::fprintf(stderr, "bws kinematics: warning: %s\n", r.warnings[i].c_str());
+  if (r.warnings.size() > kShownWarnings)
+    std::fprintf(stderr, "bws kinematics: warning: ... and %zu more warnings (%zu in all)\n",
+                 r.warnings.size() - kShownWarnings, r.warnings.size());
   std::printf("calibration window: %.3f:%.3f s (%s), heading from %s\n", r.calibration.window.t0,
               r.calibration.window.t1, r.window_found_automatically ? "found automatically" : "as given",
               r.heading_source.c_str());

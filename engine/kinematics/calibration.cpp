@@ -154,6 +154,12 @@ Calibration calibrate_static(const std::vector<ImuFrame>& frames, const TimeWind
   if (window.t1 - window.t0 < opt.min_duration_s - 1e-9)
     throw Error(source + ": calibration window " + fmt("[%.3f, %.3f) s is %.3f s long", window.t0, window.t1, window.t1 - window.t0) +
                 fmt(", shorter than the %.3f s required", opt.min_duration_s));
+  // A window beyond the recording is the user's window or a short file, not
+  // a sensor without samples: say which.
+  if (frames.empty() || window.t1 <= frames.front().t_s || window.t0 > frames.back().t_s)
+    throw Error(source + ": calibration window " + fmt("[%.3f, %.3f) s", window.t0, window.t1) + " lies outside the recording" +
+                (frames.empty() ? std::string(" (no frames)")
+                                : fmt(" (%.3f", frames.front().t_s) + fmt(" .. %.3f s)", frames.back().t_s)));
   Calibration cal;
   cal.window = window;
   std::array<Eigen::Quaterniond, kNumSegments> mean{};

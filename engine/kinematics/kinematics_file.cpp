@@ -9,9 +9,32 @@
 
 namespace bws::kinematics {
 
+namespace {
+// Calibration and the window search fail on a recording shorter than it
+// should be; when one sensor's file is what shortened it, the message says so.
+[[noreturn]] void rethrow_with_span_limits(const Error& e, const ImuRecording& rec) {
+  std::string m = e.what();
+  for (const std::string& l : rec.span_limits) m += "; " + l;
+  throw Error(m);
+}
+
+KinematicsResult process_recording_as_read(const ImuRecording& rec, const KinematicsOptions& opt);
+}  // namespace
+
 KinematicsResult process_recording(const ImuRecording& rec, const KinematicsOptions& opt) {
+  try {
+    return process_recording_as_read(rec, opt);
+  } catch (const Error& e) {
+    if (rec.span_limits.empty()) throw;
+    rethrow_with_span_limits(e, rec);
+  }
+}
+
+namespace {
+KinematicsResult process_recording_as_read(const ImuRecording& rec, const KinematicsOptions& opt) {
   KinematicsResult r;
   r.warnings = rec.warnings;
+  r.warnings.insert(r.warnings.end(), rec.span_limits.begin(), rec.span_limits.end());
   TimeWindow win;
   if (opt.calibration_window) {
     win = *opt.calibration_window;
@@ -50,6 +73,7 @@ KinematicsResult process_recording(const ImuRecording& rec, const KinematicsOpti
   r.segmentation = segment_offline(r.samples, rec.rate_hz, opt.segmenter);
   return r;
 }
+}  // namespace
 
 void write_angles_csv(const std::string& path, const KinematicsResult& r) {
   std::FILE* f = std::fopen(path.c_str(), "w");

@@ -405,23 +405,59 @@ Counters unwrap_counters(const SensorTable& st, std::vector<std::string>& warnin
   const Table& t = st.table;
   Counters out;
   out.rel.assign(t.rows.size(), -1);
-  long previous_raw = -1, wraps = 0, last = -1;
-  for (size_t i = 0; i < t.rows.size(); ++i) {
+  auto raw_of = [&](size_t i) {
     const Row& r = t.rows[i];
     require_cells(t, r);
     const double c = number(r.cells[st.counter_col], t.path, r.line, "PacketCounter");
     if (!(c >= 0 && c < 65536 && c == std::floor(c)))
-      throw Error(where(t.path, r.line, "PacketCounter: '" + r.cells[st.counter_col] + "' is not a 16-bit counter"));
-    const long raw = static_cast<long>(c);
+      throw Error(where(t.path, r.line, "PacketCounter: '" + excerpt(r.cells[st.counter_col]) + "' is not a 16-bit counter"));
+    return static_cast<long>(c);
+  };
+  // The counter relative to the first, given the previous accepted row's raw
+  // counter and the wraps so far (a drop of more than half the range is a wrap).
+  auto relative = [&](long raw, long previous_raw, long& wraps) {
+    if (previous_raw >= 0 && raw < previous_raw && previous_raw - raw > 32768) wraps += 65536;
+    return raw - out.first_raw + wraps;
+  };
+  long previous_raw = -1, wraps = 0, last = -1;
+  size_t start = 0;
+  // The first row's counter is the origin; if it is the damaged one (the
+  // next two rows run on from each other but not from it), start at the next.
+  if (t.rows.size() >= 3) {
+    const auto ahead = [](long from, long to) { return ((to - from) % 65536 + 65536) % 65536; };
+    const long r0 = raw_of(0), r1 = raw_of(1), r2 = raw_of(2);
+    if (ahead(r0, r1) > 32768 && ahead(r1, r2) > 0 && ahead(r1, r2) < 32768) {
+      warnings.push_back(where(t.path, t.rows[0].line, "PacketCounter " + t.rows[0].cells[st.counter_col] +
+                                                           " jumps ahead of the rows after it; row skipped"));
+      start = 1;
+    }
+  }
+  for (size_t i = start; i < t.rows.size(); ++i) {
+    const Row& r = t.rows[i];
+    const long raw = raw_of(i);
     if (previous_raw < 0) out.first_raw = raw;
-    else if (raw < previous_raw && previous_raw - raw > 32768) wraps += 65536;
-    previous_raw = raw;
-    const long rel = raw - out.first_raw + wraps;
+    long w = wraps;
+    const long rel = relative(raw, previous_raw, w);
     if (rel <= last) {
       warnings.push_back(where(t.path, r.line, "PacketCounter " + r.cells[st.counter_col] +
                                                    " repeats or goes back; row skipped"));
       continue;
     }
+    // A counter that jumps ahead while the next row's comes in between is
+    // the damaged one (a changed digit): taking it would make every row
+    // after it "go back" and be skipped. A real gap is followed by counters
+    // after it.
+    if (rel > last + 1 && last >= 0 && i + 1 < t.rows.size()) {
+      long w_next = wraps;
+      const long next = relative(raw_of(i + 1), previous_raw, w_next);
+      if (next > last && next < rel) {
+        warnings.push_back(where(t.path, r.line, "PacketCounter " + r.cells[st.counter_col] +
+                                                     " jumps ahead of the rows around it; row skipped"));
+        continue;
+      }
+    }
+    wraps = w;
+    previous_raw = raw;
     out.rel[i] = last = rel;
   }
   return out;
@@ -527,6 +563,29 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
       to = std::min(to, shift[index(s)] + last);
     }
     if (to < from) throw Error(files[0] + ": the five files share no packet (PacketCounter ranges do not overlap)");
+    // Frames cover the packets all five files share: a file that starts late
+    // or ends early (cut short) limits them. Say which, when it costs more
+    // than a second.
+    // (Kept in span_limits, which an error about the time range quotes.)
+    long earliest = LONG_MAX, latest = LONG_MIN;
+    for (Segment s : kSegments) {
+      const Counters& c = counters[index(s)];
+      earliest = std::min(earliest, shift[index(s)]);
+      latest = std::max(latest, shift[index(s)] + *std::max_element(c.rel.begin(), c.rel.end()));
+    }
+    for (Segment s : kSegments) {
+      const Counters& c = counters[index(s)];
+      const long first = shift[index(s)], end = first + *std::max_element(c.rel.begin(), c.rel.end());
+      char buf[200];
+      if (end == to && latest - to > rate_hz) {
+        std::snprintf(buf, sizeof buf, ": its samples end %.2f s before the other files'; the frames end with it", (latest - to) / rate_hz);
+        rec.span_limits.push_back(files[index(s)] + buf);
+      }
+      if (first == from && from - earliest > rate_hz) {
+        std::snprintf(buf, sizeof buf, ": its samples start %.2f s after the other files'; the frames start with it", (from - earliest) / rate_hz);
+        rec.span_limits.push_back(files[index(s)] + buf);
+      }
+    }
     rows.assign(static_cast<size_t>(to - from + 1), {-1, -1, -1, -1, -1});
     for (Segment s : kSegments) {
       const std::vector<long>& rel = counters[index(s)].rel;

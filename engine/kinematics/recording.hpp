@@ -19,6 +19,10 @@ struct ImuRecording {
   std::vector<ImuFrame> frames;       // one per data row, in file order
   std::vector<long> line;             // file line of each frame (1-based)
   std::vector<std::string> warnings;  // flagged samples, gaps, duplicates
+  // Why the frames span what they do when one sensor's file limits them
+  // (it starts late or ends early): also added to any error about the
+  // recording's time range, which it explains.
+  std::vector<std::string> span_limits;
   double rate_hz = 0.0;               // nominal rate from the median time step
 };
 

@@ -144,6 +144,21 @@ TEST(Cli, KinematicsOfPerSensorFilesMatchesTheSameRecordingInOneFile) {
   r = run("kinematics " + dir.string() + " --out " + (dir / "x.csv").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, ::testing::HasSubstr(dir.string() + ": is a folder, not a recording"));
+  // 300 flagged samples in one file (while walking, after the standing
+  // window): the first 20 warnings and the count, not 300 lines.
+  {
+    std::string text = slurp(dir / "shank_l.txt");
+    size_t at = 0;
+    for (int line = 0; line < 902; ++line) {
+      at = text.find('\n', at) + 1;
+      if (line >= 602) text.replace(text.find('\t', text.find('\t', at) + 1) + 1, 1, "7");  // Quat_q0 7.x: not unit
+    }
+    std::ofstream(dir / "shank_l.txt", std::ios::trunc) << text;
+  }
+  r = run("kinematics" + by_packet + " --out " + (dir / "x.csv").string());
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("bws kinematics: warning: ... and 280 more warnings (300 in all)"));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 21) << r.err;
   fs::remove_all(dir);
 }
 

@@ -1,5 +1,6 @@
 // Readers on well-formed and malformed files: every bad input names the file
 // and line (or sensor) and never yields a silently wrong orientation.
+#include "kinematics/kinematics_file.hpp"
 #include "kinematics/readers.hpp"
 #include "synthetic.hpp"
 #include "test_util.hpp"
@@ -217,6 +218,56 @@ std::vector<long> packets(long first, int n, long skip = -1) {
     if (c != skip) out.push_back(c);
   }
   return out;
+}
+
+// One damaged PacketCounter that jumps ahead (a changed digit) used to be
+// taken as the sensor's time, so every row after it "went back" and was
+// skipped: most of a recording lost to one byte. Now that row alone is
+// skipped, also when it is the first row; a real gap is kept as a gap.
+TEST(SensorFiles, ACounterThatJumpsAheadOfItsNeighboursLosesOnlyItsRow) {
+  std::vector<long> damaged = packets(100, 400);
+  damaged[50] = 30150;  // "150" with a digit in front
+  std::vector<long> first_damaged = packets(100, 400);
+  first_damaged[0] = 20100;  // behind the next row by less than half the range: not a wrap
+  std::vector<long> gap = packets(100, 400);
+  gap.erase(gap.begin() + 200, gap.begin() + 250);  // 50 packets lost for real
+  const ImuRecording r = read_sensor_files({xsens_file("jp.txt", damaged, "Update Rate: 100.0Hz"),
+                                            xsens_file("jtr.txt", first_damaged, "Update Rate: 100.0Hz"),
+                                            xsens_file("jsr.txt", gap, "Update Rate: 100.0Hz"),
+                                            xsens_file("jtl.txt", packets(100, 400), "Update Rate: 100.0Hz"),
+                                            xsens_file("jsl.txt", packets(100, 400), "Update Rate: 100.0Hz")});
+  ASSERT_EQ(r.frames.size(), 399u) << "packets 101 .. 499: the thigh's first row is the damaged one";
+  size_t valid_pelvis = 0, valid_shank = 0;
+  for (const ImuFrame& f : r.frames) {
+    valid_pelvis += f.valid[index(Segment::Pelvis)] ? 1 : 0;
+    valid_shank += f.valid[index(Segment::ShankR)] ? 1 : 0;
+  }
+  EXPECT_EQ(valid_pelvis, 398u) << "one packet (150) missing from the pelvis file, flagged";
+  EXPECT_EQ(valid_shank, 349u) << "the real gap of 50 packets flagged";
+  const std::string jp = test::temp_path("jp.txt"), jtr = test::temp_path("jtr.txt");
+  EXPECT_TRUE(any_contains(r.warnings, jp + ":54: PacketCounter 30150 jumps ahead of the rows around it; row skipped"))
+      << ::testing::PrintToString(r.warnings);
+  EXPECT_TRUE(any_contains(r.warnings, jtr + ":4: PacketCounter 20100 jumps ahead of the rows after it; row skipped"));
+  for (const std::string& w : r.warnings) EXPECT_EQ(w.find("goes back"), std::string::npos) << w;
+}
+
+// A file cut short limits the frames to the packets all five share; when a
+// calibration window then lies beyond them, the error says which file did it.
+TEST(SensorFiles, AFileThatEndsEarlyIsNamedWhenTheWindowLiesBeyondTheRecording) {
+  const ImuRecording r = read_sensor_files({xsens_file("ep.txt", packets(100, 600), "Update Rate: 100.0Hz"),
+                                            xsens_file("etr.txt", packets(100, 600), "Update Rate: 100.0Hz"),
+                                            xsens_file("esr.txt", packets(100, 150), "Update Rate: 100.0Hz"),
+                                            xsens_file("etl.txt", packets(100, 600), "Update Rate: 100.0Hz"),
+                                            xsens_file("esl.txt", packets(100, 600), "Update Rate: 100.0Hz")});
+  ASSERT_EQ(r.frames.size(), 150u);
+  ASSERT_EQ(r.span_limits.size(), 1u);
+  const std::string esr = test::temp_path("esr.txt");
+  EXPECT_EQ(r.span_limits[0], esr + ": its samples end 4.50 s before the other files'; the frames end with it");
+  KinematicsOptions opt;
+  opt.calibration_window = TimeWindow{2.0, 4.0};
+  expect_error([&] { process_recording(r, opt); },
+               {test::temp_path("ep.txt") + ": calibration window [2.000, 4.000) s lies outside the recording (0.000 .. "
+                                            "1.490 s); " + esr + ": its samples end 4.50 s before the other files'"});
 }
 
 TEST(SensorFiles, XsensExportsAreMatchedByPacketAcrossTheCounterWrap) {
