@@ -80,13 +80,13 @@ bool cut_off(const std::istream& in, const std::vector<std::string>& cells, CsvT
 size_t CsvTable::column(const std::string& name) const {
   for (size_t i = 0; i < header.size(); ++i)
     if (header[i] == name) return i;
-  throw Error(where(path, header_line, "missing column '" + name + "' (header: " + header_summary() + ")"));
+  throw Error(where(path, header_line, "missing column '" + name + "' (header: " + names_summary(header) + ")"));
 }
 
-std::string CsvTable::header_summary() const {
+std::string names_summary(const std::vector<std::string>& names) {
   std::string have;
-  for (size_t i = 0; i < header.size() && i < 12; ++i) have += (i ? "," : "") + header[i];
-  if (header.size() > 12) have += ",...";
+  for (size_t i = 0; i < names.size() && i < 12; ++i) have += (i ? "," : "") + names[i];
+  if (names.size() > 12) have += ",...";
   return have;
 }
 

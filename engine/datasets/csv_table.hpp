@@ -25,8 +25,6 @@ struct CsvTable {
   // Index of a column; throws "path:line: missing column 'name' (have: ...)".
   size_t column(const std::string& name) const;
   bool has_column(const std::string& name) const;
-  // The first 12 column names, comma-separated ("..." after them), for messages.
-  std::string header_summary() const;
   // The cell as a number; an empty cell is NaN when allow_empty, else an
   // error. Throws "path:line: column 'name': 'cell' is not a number", and
   // "... is not a finite number" for an infinity.
@@ -43,6 +41,9 @@ struct CsvTable {
   // refused by whoever reads it).
   size_t count(const std::string& name) const;
 };
+
+// The first 12 of `names`, comma-separated ("..." after them), for messages.
+std::string names_summary(const std::vector<std::string>& names);
 
 // Lines starting with comment_prefix (and blank lines) are skipped; the first
 // other line is the header. Throws for a missing or header-only file and for

@@ -95,7 +95,7 @@ FlexionSeries from_opensim(const std::string& path, Side side) {
         hint = "; this table holds " + d->second + " data (IMU orientations go through `bws kinematics` first)";
       throw Error(where(path, t.header_line,
                         "an OpenSim table needs columns time, hip_flexion_" + s + " and knee_angle_" + s +
-                            "; missing '" + c + "' (names: " + t.header_summary() + ")" + hint));
+                            "; missing '" + c + "' (names: " + names_summary(t.header) + ")" + hint));
     }
     if (t.count(c) > 1)
       throw Error(where(path, t.header_line, "column '" + c + "' appears " + std::to_string(t.count(c)) + " times"));
@@ -123,13 +123,9 @@ FlexionSeries from_c3d(const std::string& path, Side side) {
   f.notes = c.warnings;
   const std::string s(1, side == Side::Right ? 'R' : 'L');
   const int hip = c.find(s + "HipAngles"), knee = c.find(s + "KneeAngles");
-  if (hip < 0 || knee < 0) {
-    std::string names;
-    for (size_t i = 0; i < c.labels.size() && i < 12; ++i) names += (i ? "," : "") + c.labels[i];
-    if (c.labels.size() > 12) names += ",...";
+  if (hip < 0 || knee < 0)
     throw Error(path + ": no Plug-in Gait angles " + s + "HipAngles and " + s + "KneeAngles among its " +
-                std::to_string(c.labels.size()) + " points (" + names + ")");
-  }
+                std::to_string(c.labels.size()) + " points (" + names_summary(c.labels) + ")");
   f.time_column = "frame";
   f.hip_column = c.labels[static_cast<size_t>(hip)] + " X";
   f.knee_column = c.labels[static_cast<size_t>(knee)] + " X";
