@@ -3,6 +3,7 @@
 #include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "datasets/cohort.hpp"
 #include "datasets/recorded.hpp"
 #include "estimation/dataset.hpp"
@@ -108,7 +109,7 @@ int from_session(const std::vector<std::string>& argv) {
   }
   std::vector<std::string> notes;
   const estimation::Dataset d = datasets::dataset_from_session(args.positional(0), o, &notes);
-  for (const std::string& note : notes) std::fprintf(stderr, "bws dataset from-session: warning: %s\n", note.c_str());
+  for (const std::string& note : notes) std::fprintf(stderr, "bws dataset from-session: warning: %s\n", terminal_safe(note).c_str());
   estimation::save_dataset(args.str("out"), d);
   print_summary(d, args.str("out"));
   return 0;
@@ -142,7 +143,7 @@ int from_kinematics(const std::vector<std::string>& argv) {
   s.validate();
   std::vector<std::string> notes;
   const estimation::Dataset d = datasets::dataset_from_kinematics_csv(args.positional(0), args.str("reference"), s, &notes);
-  for (const std::string& note : notes) std::fprintf(stderr, "bws dataset from-kinematics: %s\n", note.c_str());
+  for (const std::string& note : notes) std::fprintf(stderr, "bws dataset from-kinematics: %s\n", terminal_safe(note).c_str());
   estimation::save_dataset(args.str("out"), d);
   print_summary(d, args.str("out"));
   return 0;

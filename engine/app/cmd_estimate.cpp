@@ -10,6 +10,7 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "core/rotation.hpp"
 #include "datasets/flexion_table.hpp"
 #include "datasets/pairing.hpp"
@@ -68,7 +69,7 @@ int cmd_estimate(const std::vector<std::string>& argv) {
   const estimation::LstmModel model = estimation::load_model(args.str("model"));
   estimation::LstmPredictor predictor(model);
   const datasets::FlexionSeries a = datasets::read_flexion(path, side);
-  for (const std::string& note : a.notes) std::fprintf(stderr, "bws estimate: %s\n", note.c_str());
+  for (const std::string& note : a.notes) std::fprintf(stderr, "bws estimate: %s\n", terminal_safe(note).c_str());
   const double rate = datasets::series_rate_hz(a.t_s, path);
 
   // Segment with the online segmenter, one sample at a time (as `bws kinematics`).

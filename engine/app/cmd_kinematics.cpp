@@ -1,6 +1,7 @@
 // bws kinematics: joint angles and gait cycles from a recorded IMU file.
 #include "app/cli.hpp"
 #include "app/commands.hpp"
+#include "core/text.hpp"
 #include "kinematics/kinematics_file.hpp"
 #include "kinematics/mounting_file.hpp"
 #include "kinematics/readers.hpp"
@@ -107,7 +108,7 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
   // row): the first ones name where, the count says how many.
   constexpr size_t kShownWarnings = 20;
   for (size_t i = 0; i < r.warnings.size() && i < kShownWarnings; ++i)
-    std::fprintf(stderr, "bws kinematics: warning: %s\n", r.warnings[i].c_str());
+    std::fprintf(stderr, "bws kinematics: warning: %s\n", terminal_safe(r.warnings[i]).c_str());
   if (r.warnings.size() > kShownWarnings)
     std::fprintf(stderr, "bws kinematics: warning: ... and %zu more warnings (%zu in all)\n",
                  r.warnings.size() - kShownWarnings, r.warnings.size());
