@@ -80,7 +80,7 @@ std::string trim_label(const std::string& s) {
 struct Parameter {
   int type = 0;               // -1 char, 1 byte, 2 int16, 4 float
   std::vector<size_t> dims;   // as stored: the first dimension varies fastest
-  size_t data_at = 0, bytes = 0;
+  size_t data_at = 0;
   size_t count() const {
     size_t n = 1;
     for (size_t d : dims) n *= d;
@@ -108,6 +108,15 @@ class Parameters {
       case 4: return b_.f32(p->data_at, what);
       default: throw Error(b_.path() + ": parameter " + key + " is not a number (type " + std::to_string(p->type) + ")");
     }
+  }
+  // A count or block number (POINT:USED, FRAMES, DATA_START): the
+  // specification's int16 words are unsigned, so one is read as such (a
+  // float, as some writers store FRAMES, as it is); nullopt if absent.
+  std::optional<double> count(const std::string& key) const {
+    const Parameter* p = find(key);
+    if (p == nullptr || p->count() == 0) return std::nullopt;
+    if (p->type == 2) return b_.u16(p->data_at, "parameter " + key);
+    return number(key);
   }
   // A CHAR parameter of [length, count] (or one string of [length]).
   std::vector<std::string> strings(const std::string& key) const {
@@ -151,9 +160,9 @@ class Parameters {
         const size_t ndim = b_.u8(next_field + 3, where + " (its number of dimensions)");
         for (size_t d = 0; d < ndim; ++d) p.dims.push_back(b_.u8(next_field + 4 + d, where + " (its dimensions)"));
         p.data_at = next_field + 4 + ndim;
-        p.bytes = static_cast<size_t>(std::abs(p.type)) * p.count();
-        if (p.data_at + p.bytes > end)
-          throw Error(b_.path() + ": " + where + " (" + name + ", " + std::to_string(p.bytes) +
+        const size_t bytes = static_cast<size_t>(std::abs(p.type)) * p.count();
+        if (p.data_at + bytes > end)
+          throw Error(b_.path() + ": " + where + " (" + name + ", " + std::to_string(bytes) +
                       " bytes of data) runs past the parameter section");
         params.push_back({id, {name, p}});
       }
@@ -178,9 +187,9 @@ class Parameters {
 // (each two unsigned words, low word first) if the file has them; without
 // POINT:FRAMES, the header's first..last frame.
 size_t frame_count(const Bytes& b, const Parameters& params, long first, long last) {
-  const Parameter* p = params.find("POINT:FRAMES");
-  if (p == nullptr || p->count() == 0) return last >= first ? static_cast<size_t>(last - first + 1) : 0;
-  double v = p->type == 2 ? static_cast<double>(b.u16(p->data_at, "POINT:FRAMES")) : *params.number("POINT:FRAMES");
+  const std::optional<double> frames = params.count("POINT:FRAMES");
+  if (!frames) return last >= first ? static_cast<size_t>(last - first + 1) : 0;
+  double v = *frames;
   if (v == 65535) {
     const Parameter* s = params.find("TRIAL:ACTUAL_START_FIELD");
     const Parameter* e = params.find("TRIAL:ACTUAL_END_FIELD");
@@ -252,7 +261,7 @@ C3dFile read_c3d(const std::string& path) {
   const size_t header_data_block = b.u16(16, "header: data start");
   const double header_rate = b.f32(20, "header: frame rate");
 
-  const double used = params.number("POINT:USED").value_or(static_cast<double>(header_points));
+  const double used = params.count("POINT:USED").value_or(static_cast<double>(header_points));
   if (!(used >= 0 && used <= 65535)) throw Error(path + ": POINT:USED is " + std::to_string(used));
   const size_t points = static_cast<size_t>(used);
   const double scale = params.number("POINT:SCALE").value_or(header_scale);
@@ -260,9 +269,9 @@ C3dFile read_c3d(const std::string& path) {
   if (!(std::isfinite(f.rate_hz) && f.rate_hz > 0 && f.rate_hz < 1e6))
     throw Error(path + ": point rate " + std::to_string(f.rate_hz) + " Hz is not a sampling rate");
   if (!std::isfinite(scale) || scale == 0) throw Error(path + ": POINT:SCALE is " + std::to_string(scale));
-  f.frames = frame_count(b, params, f.first_frame, last_frame);
+  const size_t frames = frame_count(b, params, f.first_frame, last_frame);
   size_t data_block = header_data_block;
-  if (const auto d = params.number("POINT:DATA_START"); d && *d >= 1) data_block = static_cast<size_t>(*d);
+  if (const auto d = params.count("POINT:DATA_START"); d && *d >= 1 && *d <= 65535) data_block = static_cast<size_t>(*d);
   if (data_block <= param_block)
     throw Error(path + ": the data section starts at block " + std::to_string(data_block) +
                 ", not after the parameter section (block " + std::to_string(param_block) + ")");
@@ -286,12 +295,12 @@ C3dFile read_c3d(const std::string& path) {
   const size_t word = floats ? 4 : 2;
   const size_t frame_bytes = (points * 4 + analog_per_frame) * word;
   const size_t data_at = (data_block - 1) * kBlock;
-  size_t readable = frame_bytes == 0 ? 0 : f.frames;  // no point or analog values: nothing to read
+  size_t readable = frame_bytes == 0 ? 0 : frames;  // no point or analog values: nothing to read
   if (frame_bytes > 0) {
     const size_t available = b.size() > data_at ? (b.size() - data_at) / frame_bytes : 0;
-    if (available < f.frames) {
+    if (available < frames) {
       f.warnings.push_back(path + ": the data section ends inside frame " + std::to_string(available + 1) + " of " +
-                           std::to_string(f.frames) + " (the file is cut off?); " + std::to_string(available) +
+                           std::to_string(frames) + " (the file is cut off?); " + std::to_string(available) +
                            " whole frames read");
       readable = available;
     }

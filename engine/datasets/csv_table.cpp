@@ -59,19 +59,11 @@ std::vector<std::string> opensim_cells(const std::string& line, bool tabs) {
   return out;
 }
 
-size_t filled(const std::vector<std::string>& cells) {
-  return static_cast<size_t>(std::count_if(cells.begin(), cells.end(), [](const std::string& c) { return !c.empty(); }));
-}
-
-// The line just read (file line n) is the file's last, without its newline,
-// and shorter than the header or with fewer filled cells than the row before
-// it (cut just after a separator): the file ends inside this row. Noted in
-// t.warnings; the caller leaves the row out.
+// A file cut off inside its last row (file line n): noted in t.warnings, and
+// the caller leaves the row out (core/input_file.hpp).
 bool cut_off(const std::istream& in, const std::vector<std::string>& cells, CsvTable& t, long n) {
-  if (!in.eof()) return false;
-  if (cells.size() >= t.header.size() && (t.rows.empty() || filled(cells) >= filled(t.rows.back()))) return false;
-  t.warnings.push_back(where(t.path, n, "the file ends inside this row (no newline, fewer cells than the rows "
-                                          "before: cut off?); row left out"));
+  if (!is_cut_off_last_row(in.eof(), cells, t.header.size(), t.rows.empty() ? nullptr : &t.rows.back())) return false;
+  t.warnings.push_back(cut_off_row_warning(t.path, n));
   return true;
 }
 

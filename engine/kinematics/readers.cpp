@@ -64,10 +64,6 @@ char detect_delimiter(const std::string& header) {
 // a preamble without a comment prefix, as Xsens DOT writes ("sep=,",
 // "DeviceTag:,bei", ...).
 using HeaderTest = bool (*)(const std::vector<std::string>& cells);
-size_t filled(const std::vector<std::string>& cells) {
-  return static_cast<size_t>(std::count_if(cells.begin(), cells.end(), [](const std::string& c) { return !c.empty(); }));
-}
-
 Table read_table(const std::string& path, char delim, const std::string& comment_prefix,
                  const std::string& end_marker, HeaderTest is_header = nullptr) {
   std::error_code ec;
@@ -113,16 +109,10 @@ Table read_table(const std::string& path, char delim, const std::string& comment
       continue;
     }
     std::vector<std::string> cells = split(s, delim);
-    // A last line without its newline and shorter than the header, or with
-    // fewer filled cells than the row before it (cut just after a
-    // separator): the file ends inside a row (an export or a copy that was
-    // cut off). The rows before it are the recording; that one is left out
-    // with a warning instead of refusing the whole file. Short rows elsewhere
-    // stay errors.
-    if (in.eof() && (cells.size() < t.header.size() ||
-                     (!t.rows.empty() && filled(cells) < filled(t.rows.back().cells)))) {
-      t.warnings.push_back(where(path, line, "the file ends inside this row (no newline, fewer cells than the rows "
-                                               "before: cut off?); row left out"));
+    // A file cut off inside its last row keeps the rows before it
+    // (core/input_file.hpp); a short row elsewhere stays an error.
+    if (is_cut_off_last_row(in.eof(), cells, t.header.size(), t.rows.empty() ? nullptr : &t.rows.back().cells)) {
+      t.warnings.push_back(cut_off_row_warning(path, line));
       continue;
     }
     t.rows.push_back({line, std::move(cells)});
