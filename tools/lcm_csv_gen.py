@@ -17,6 +17,8 @@ Outputs (into --out, normally <build>/engine/msgs/include/bws):
   channels.hpp  channel-name constants, Msg -> channel trait, X-macro list
   csv.hpp/.cpp  bws::csv::Csv<Msg>::header()/row()
   pattern.hpp   bws::msgs_pattern::fill(Msg&, k): distinct values in every field (tests)
+  texts.hpp     bws::texts::encodable(msg, copy): the message with a NUL in any string
+                field written as the four characters \\x00 (see there why)
 """
 import argparse
 import os
@@ -272,6 +274,42 @@ def gen_pattern(msgs):
     return "\n".join(o)
 
 
+def gen_texts(msgs):
+    o = ["#pragma once", HEADER_NOTE.rstrip(),
+         "// Why: lcm-gen's C++ encoder sizes a string field by size() but writes it only",
+         "// up to its first NUL, so a text holding a NUL (a script's error(\"a\\0b\"), a",
+         "// console line) gave a message that does not decode, and the capture failed.",
+         "// Every message passes through encodable() before it is encoded: one whose",
+         "// string fields hold a NUL is copied with each NUL written as the four",
+         "// characters \\x00 (how bws shows control characters anyway). Messages",
+         "// without string fields are returned as they are, at no cost.",
+         "", "#include <optional>", "#include <string>", "", '#include "bws/channels.hpp"', "",
+         "namespace bws {", "namespace texts {", "",
+         "inline bool holds_nul(const std::string& s) { return s.find('\\0') != std::string::npos; }",
+         "inline void escape_nul(std::string& s) {",
+         "  for (std::size_t at = s.find('\\0'); at != std::string::npos; at = s.find('\\0', at + 4))",
+         "    s.replace(at, 1, \"\\\\x00\");",
+         "}", "",
+         "// The string fields of each message type (none: nothing to do).",
+         "template <class Msg>", "inline bool any_text_holds_nul(const Msg&) { return false; }",
+         "template <class Msg>", "inline void escape_nul_in_texts(Msg&) {}"]
+    for m in msgs:
+        texts = [f"m.{f.name}{idx}" for f in m.fields if f.lcm_type == "string" for _, idx in _elements(f)]
+        if not texts:
+            continue
+        o += ["template <>", f"inline bool any_text_holds_nul(const {m.name}& m) {{",
+              "  return " + " || ".join(f"holds_nul({t})" for t in texts) + ";", "}",
+              "template <>", f"inline void escape_nul_in_texts({m.name}& m) {{"]
+        o += [f"  escape_nul({t});" for t in texts]
+        o += ["}"]
+    o += ["", "// msg itself, or (when a text holds a NUL) *copy made from it with the NULs escaped.",
+          "template <class Msg>", "const Msg& encodable(const Msg& msg, std::optional<Msg>& copy) {",
+          "  if (!any_text_holds_nul(msg)) return msg;", "  copy.emplace(msg);",
+          "  escape_nul_in_texts(*copy);", "  return *copy;", "}", "",
+          "}  // namespace texts", "}  // namespace bws", ""]
+    return "\n".join(o)
+
+
 def write_if_changed(path, text):
     """Leaves an unchanged file alone so dependants are not rebuilt needlessly."""
     if os.path.exists(path):
@@ -302,6 +340,7 @@ def main(argv):
     write_if_changed(os.path.join(args.out, "csv.hpp"), gen_csv_hpp(msgs))
     write_if_changed(os.path.join(args.out, "csv.cpp"), gen_csv_cpp(msgs))
     write_if_changed(os.path.join(args.out, "pattern.hpp"), gen_pattern(msgs))
+    write_if_changed(os.path.join(args.out, "texts.hpp"), gen_texts(msgs))
     return 0
 
 

@@ -51,7 +51,15 @@ const char* check_string(lua_State* L, int i) {
     lua_pushfstring(L, "string expected, got %s", luaL_typename(L, i));
     arg_error_top(L, i);
   }
-  return lua_tostring(L, i);
+  // Names, labels, log texts and paths travel on as C strings (and as LCM
+  // strings, which end at a NUL): a NUL inside would silently cut them.
+  std::size_t n = 0;
+  const char* s = lua_tolstring(L, i, &n);
+  if (std::strlen(s) != n) {
+    lua_pushfstring(L, "string holds a NUL byte at position %I", static_cast<lua_Integer>(std::strlen(s) + 1));
+    arg_error_top(L, i);
+  }
+  return s;
 }
 
 // Pushes 'text', cut short as 'first 40 bytes...' (N bytes): a script's

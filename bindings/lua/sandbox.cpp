@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 #include <lua.hpp>
 
@@ -401,17 +402,22 @@ int msg_handler(lua_State* L) {
   innermost_where(L, 1, where, sizeof where);
   std::size_t len = 0;
   const char* s = lua_tolstring(L, 1, &len);
-  // Keep messages that already carry a position.
-  const char* colon = std::strchr(s, ':');
-  const char* nl = std::strchr(s, '\n');
+  // Keep messages that already carry a position. Measured by length, not up
+  // to a NUL: error("a\0b") keeps its whole text.
+  const std::string_view text(s, len);
+  const std::size_t nl = text.find('\n');
   bool positioned = false;
-  while (colon != nullptr && (nl == nullptr || colon < nl)) {
-    const char* p = colon + 1;
-    while (*p >= '0' && *p <= '9') ++p;
-    if (p > colon + 1 && *p == ':') positioned = true;
-    colon = std::strchr(colon + 1, ':');
+  for (std::size_t colon = text.find(':'); colon != std::string_view::npos && colon < nl;
+       colon = text.find(':', colon + 1)) {
+    std::size_t p = colon + 1;
+    while (p < text.size() && text[p] >= '0' && text[p] <= '9') ++p;
+    if (p > colon + 1 && p < text.size() && text[p] == ':') positioned = true;
   }
-  if (!positioned && where[0] != '\0') lua_pushfstring(L, "%s%s", where, s);
+  if (!positioned && where[0] != '\0') {
+    lua_pushstring(L, where);
+    lua_pushvalue(L, 1);
+    lua_concat(L, 2);
+  }
   return 1;
 }
 
@@ -616,7 +622,9 @@ std::string LuaSandbox::format_error(lua_State* thread, int status, const std::s
   std::string msg;
   const int t = lua_type(thread, -1);
   if (t == LUA_TSTRING || t == LUA_TNUMBER) {
-    msg = lua_tostring(thread, -1);
+    std::size_t len = 0;
+    const char* s = lua_tolstring(thread, -1, &len);
+    msg.assign(s, len);  // all of it: an error text may hold a NUL
   } else {
     msg = std::string("(error object is a ") + lua_typename(thread, t) + " value)";
   }

@@ -2,7 +2,7 @@
 # bws), generated at build time into the build tree:
 #   C++    include/bws/<type>.hpp       (lcm-gen -x)
 #   Python ${CMAKE_BINARY_DIR}/python/bws/<type>.py   (lcm-gen -p)
-#   C++    include/bws/{channels,csv,pattern}.hpp, csv.cpp   (tools/lcm_csv_gen.py)
+#   C++    include/bws/{channels,csv,pattern,texts}.hpp, csv.cpp   (tools/lcm_csv_gen.py)
 # All three read the same .lcm files, so nothing is written twice by hand.
 
 file(GLOB bws_msg_lcm CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
@@ -33,7 +33,7 @@ add_custom_command(
   VERBATIM)
 
 set(csv_gen ${PROJECT_SOURCE_DIR}/tools/lcm_csv_gen.py)
-set(csv_out ${gen_dir}/channels.hpp ${gen_dir}/csv.hpp ${gen_dir}/csv.cpp ${gen_dir}/pattern.hpp)
+set(csv_out ${gen_dir}/channels.hpp ${gen_dir}/csv.hpp ${gen_dir}/csv.cpp ${gen_dir}/pattern.hpp ${gen_dir}/texts.hpp)
 add_custom_command(
   OUTPUT ${csv_out}
   COMMAND ${BWS_PYTHON3} ${csv_gen} --out ${gen_dir} ${bws_msg_lcm}

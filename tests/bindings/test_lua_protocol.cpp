@@ -131,6 +131,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadCall{"bws.kinematics.cycles_completed('up')",
                 "bad argument #1 to 'bws.kinematics.cycles_completed' (expected 'right', 'left' or 'any', got 'up')"},
         BadCall{"bws.capture.mark(12)", "bad argument #1 to 'bws.capture.mark' (string expected, got number)"},
+        // A NUL would cut the label short in the log (LCM strings end at one), and a path at it.
+        BadCall{"bws.capture.mark('seg\\0ment')",
+                "bad argument #1 to 'bws.capture.mark' (string holds a NUL byte at position 4)"},
+        BadCall{"bws.estimator.swap_model('a.bwsm\\0../x')",
+                "bad argument #1 to 'bws.estimator.swap_model' (string holds a NUL byte at position 7)"},
         BadCall{"bws.imu.status('foot_l')", "bad argument #1 to 'bws.imu.status' (unknown IMU segment 'foot_l')"},
         BadCall{"bws.estimator.swap_model('missing.model')",
                 "bws.estimator.swap_model: missing.model: cannot open model file"},

@@ -59,6 +59,14 @@ TEST_F(LuaSandboxTest, RuntimeErrorInMainChunkStopsTheScript) {
   EXPECT_EQ(host.calls, std::vector<std::string>{"mark a"});
 }
 
+TEST_F(LuaSandboxTest, AnErrorTextWithANulKeepsItsWholeText) {
+  // error("a\0b") was reported as "p.lua:1: a": everything after the NUL lost.
+  const std::string expected = main_path() + ":1: before";
+  EXPECT_EQ(run("error('before\\0after')\n"), expected + std::string(1, '\0') + "after");
+  // Without a level the position is added in front; the text stays whole too.
+  EXPECT_EQ(run("local t = {}\nerror('x\\0y', 0)\n"), main_path() + ":2: x" + std::string(1, '\0') + "y");
+}
+
 TEST_F(LuaSandboxTest, RuntimeErrorInCycleCallback) {
   const std::string path = protocol(
       "bws.on_cycle(function(ev)\n"

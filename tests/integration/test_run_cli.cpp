@@ -206,6 +206,8 @@ TEST(RunCli, HostileScriptsAreContainedWithTheirLine) {
       // (the raw "\27[2J" cleared the operator's screen), a C1 CSI and a
       // byte that is not UTF-8 too; the rest of the text is kept.
       {"error('a\\27[2Jb\\xc2\\x9bc\\xffd\\ne')", ":1: a\\x1b[2Jb\\xc2\\x9bc\\xffd\\ne"},
+      // A NUL no longer ends the text there.
+      {"error('before\\0after')", ":1: before\\x00after"},
   };
   int i = 0;
   for (const auto& c : cases) {

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "bws/harness_force_t.hpp"
 #include "bws/csv.hpp"
 #include "bws/pattern.hpp"
+#include "bws/texts.hpp"
 #include "core/rng.hpp"
 #include "msgs/csv_format.hpp"
 
@@ -251,6 +253,44 @@ TEST(Messages, ImuStatusFlagsAreDistinctBits) {
     EXPECT_EQ(all & f, 0) << f;      // not reused
     all |= f;
   }
+}
+
+TEST(Texts, LcmEncodesAStringOnlyUpToItsFirstNul) {
+  // The reason texts::encodable exists: lcm-gen's C++ sizes the field by
+  // size() but writes it up to the NUL, so the bytes do not decode.
+  bws::protocol_event_t m{};
+  m.phase = "run";
+  m.text = std::string("before") + '\0' + "after";
+  std::vector<uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
+  EXPECT_LT(m.encode(bytes.data(), 0, static_cast<int>(bytes.size())), static_cast<int>(bytes.size()));
+}
+
+TEST(Texts, AMessageWhoseTextsHoldANulEncodesWithTheNulsEscaped) {
+  bws::protocol_event_t m{};
+  m.utime = 7;
+  m.phase = std::string("a") + '\0';
+  m.text = std::string("x") + '\0' + '\0' + "y";
+  std::optional<bws::protocol_event_t> copy;
+  const bws::protocol_event_t& e = bws::texts::encodable(m, copy);
+  ASSERT_TRUE(copy.has_value());
+  std::vector<uint8_t> bytes(static_cast<std::size_t>(e.getEncodedSize()));
+  ASSERT_EQ(e.encode(bytes.data(), 0, static_cast<int>(bytes.size())), static_cast<int>(bytes.size()));
+  bws::protocol_event_t back{};
+  ASSERT_EQ(back.decode(bytes.data(), 0, static_cast<int>(bytes.size())), static_cast<int>(bytes.size()));
+  EXPECT_EQ(back.utime, 7);
+  EXPECT_EQ(back.phase, "a\\x00");
+  EXPECT_EQ(back.text, "x\\x00\\x00y");
+  EXPECT_EQ(m.text.size(), 4u);  // the given message is left as it was
+
+  // Without a NUL (and for types without strings) the message itself is used.
+  bws::protocol_event_t plain{};
+  plain.text = "fine";
+  std::optional<bws::protocol_event_t> none;
+  EXPECT_EQ(&bws::texts::encodable(plain, none), &plain);
+  EXPECT_FALSE(none.has_value());
+  bws::harness_force_t f{};
+  std::optional<bws::harness_force_t> no_copy;
+  EXPECT_EQ(&bws::texts::encodable(f, no_copy), &f);
 }
 
 }  // namespace

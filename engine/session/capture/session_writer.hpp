@@ -29,10 +29,12 @@
 #include <ctime>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "bws/channels.hpp"
+#include "bws/texts.hpp"
 #include "bws/csv.hpp"
 #include "core/error.hpp"
 
@@ -180,8 +182,10 @@ class SessionWriter {
 };
 
 template <class Msg>
-void SessionWriter::publish(const char* channel_name, const Msg& msg, int64_t utime) {
+void SessionWriter::publish(const char* channel_name, const Msg& given, int64_t utime) {
   check_usable();
+  std::optional<Msg> escaped;  // only for a text holding a NUL (bws/texts.hpp)
+  const Msg& msg = texts::encodable(given, escaped);
   Channel& ch = channel(channel_name, Msg::getHash(), Msg::getTypeName(), &csv::Csv<Msg>::header);
   const int size = msg.getEncodedSize();
   if (buffer_.size() < static_cast<size_t>(size)) buffer_.resize(static_cast<size_t>(size));

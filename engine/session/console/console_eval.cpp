@@ -110,7 +110,9 @@ ConsoleEvaluator::Result ConsoleEvaluator::eval(const std::string& chunk) {
     lua_call(L, 1, 2);
     // Copied after the last call that can raise: nothing owning lives across a longjmp.
     status = lua_tostring(L, -2);
-    text = lua_tostring(L, -1);
+    std::size_t len = 0;
+    const char* t = lua_tolstring(L, -1, &len);
+    text.assign(t, len);  // a result may hold a NUL: kept, shown escaped
   });
   Result r;
   if (!err.empty()) {

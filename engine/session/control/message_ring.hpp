@@ -15,11 +15,13 @@
 // (tests/bench/replay/bench_replay).
 
 #include "bws/channels.hpp"
+#include "bws/texts.hpp"
 
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
+#include <optional>
 #include <cstring>
 #include <type_traits>
 #include <cstdint>
@@ -47,7 +49,9 @@ class MessageRing {
   // Returns false when the message was dropped (ring full in Drop mode, or
   // larger than a slot). Never allocates.
   template <class Msg>
-  bool push(const Msg& msg, int64_t utime) {
+  bool push(const Msg& given, int64_t utime) {
+    std::optional<Msg> escaped;  // only for a text holding a NUL (bws/texts.hpp)
+    const Msg& msg = texts::encodable(given, escaped);
     const int size = msg.getEncodedSize();
     Slot* slot = claim(size);
     if (!slot) return false;

@@ -18,6 +18,7 @@
 #include <vector>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -48,7 +49,9 @@ class Publisher {
   void on_record(int kind, RecordHandler handler);
   // Records msg (capture, and live LCM when enabled). Publisher thread only.
   template <class Msg>
-  void emit(const Msg& msg, int64_t utime) {
+  void emit(const Msg& given, int64_t utime) {
+    std::optional<Msg> escaped;  // only for a text holding a NUL (bws/texts.hpp)
+    const Msg& msg = texts::encodable(given, escaped);
     if (live_) {
       encoded_.resize(static_cast<size_t>(msg.getEncodedSize()));
       msg.encode(encoded_.data(), 0, static_cast<int>(encoded_.size()));
