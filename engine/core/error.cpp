@@ -1,10 +1,21 @@
 #include "core/error.hpp"
 
+#include "core/text.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
 namespace bws {
+
+namespace {
+std::string nul_escaped(std::string message) {
+  escape_nul(message);
+  return message;
+}
+}  // namespace
+
+Error::Error(const std::string& message) : std::runtime_error(nul_escaped(message)) {}
 
 std::string where(const std::string& file, long line, const std::string& message) {
   if (line > 0) return file + ":" + std::to_string(line) + ": " + message;

@@ -10,7 +10,10 @@ namespace bws {
 
 class Error : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  // what() is read as a C string, so a NUL quoted from a file or a script
+  // would end the message there (and hide the rest): it is kept as \x00.
+  explicit Error(const std::string& message);
+  explicit Error(const char* message) : std::runtime_error(message) {}
 };
 
 // "file:line: message", the shape editors and humans both read.

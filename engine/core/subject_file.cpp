@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "core/strict_json.hpp"
+#include "core/text.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -98,7 +99,7 @@ SubjectFile parse_subject_file(const std::string& text, const std::string& file)
   s.source = file;
   s.pseudonym = read.str("pseudonym");
   if (!valid_pseudonym(s.pseudonym))
-    read.fail("pseudonym must match ^[A-Za-z0-9_-]{1,32}$ (no names of people), got \"" + s.pseudonym + "\"");
+    read.fail("pseudonym must match ^[A-Za-z0-9_-]{1,32}$ (no names of people), got \"" + excerpt(s.pseudonym) + "\"");
   std::tie(s.height_m, s.leg_length_m, s.mass_kg) = read_body(read);
 
   const std::string side = read.str("paretic_side");

@@ -63,4 +63,8 @@ std::string excerpt(std::string_view text, size_t max_bytes) {
   return std::string(text.substr(0, end)) + "... (" + std::to_string(text.size()) + " bytes)";
 }
 
+void escape_nul(std::string& text) {
+  for (size_t at = text.find('\0'); at != std::string::npos; at = text.find('\0', at + 4)) text.replace(at, 1, "\\x00");
+}
+
 }  // namespace bws

@@ -26,6 +26,11 @@ bool is_control_character(std::string_view in, size_t i, size_t n);
 // multi-line output (the console's results).
 std::string terminal_safe(std::string_view text, bool keep_layout = false);
 
+// Every NUL in text written as the four characters \x00, in place. For text
+// that goes on as a C string (an exception's what(), an LCM string field,
+// both of which end at the first NUL and lose the rest).
+void escape_nul(std::string& text);
+
 // A cell or value quoted in a message: at most max_bytes of it (cut where a
 // UTF-8 sequence ends), then "..." and the full length, so that a damaged
 // 100 kB cell does not become a 100 kB message.

@@ -85,6 +85,11 @@ TEST(SubjectFile, NamesOfPeopleAreRefused) {
   EXPECT_THAT(parse_error([](json& j) { j["pseudonym"] = std::string(33, 'a'); }), HasSubstr("(no names of people)"));
   EXPECT_THAT(parse_error([](json& j) { j["pseudonym"] = "Müller"; }), HasSubstr("pseudonym must match"));
   EXPECT_EQ(parse_error([](json& j) { j["pseudonym"] = std::string(32, 'a'); }), "");
+  // A NUL (JSON \u0000) no longer ends the message; a long value is quoted cut short.
+  EXPECT_EQ(parse_error([](json& j) { j["pseudonym"] = std::string("S\0X", 3); }),
+            "subj.json: pseudonym must match ^[A-Za-z0-9_-]{1,32}$ (no names of people), got \"S\\x00X\"");
+  EXPECT_THAT(parse_error([](json& j) { j["pseudonym"] = std::string(5000, 'a'); }),
+              HasSubstr("got \"" + std::string(40, 'a') + "... (5000 bytes)\""));
 }
 
 TEST(SubjectFile, RangesNameKeyAndValue) {

@@ -1,6 +1,7 @@
 // terminal_safe and excerpt (core/text.hpp): what reaches a terminal from a
 // script or a file, byte for byte.
 #include "core/text.hpp"
+#include "core/error.hpp"
 
 #include <gtest/gtest.h>
 
@@ -40,6 +41,21 @@ TEST(Excerpt, LongTextIsCutOnACharacterBoundaryWithItsLength) {
   for (int i = 0; i < 30; ++i) umlauts += "\xC3\xB6";
   EXPECT_EQ(excerpt(umlauts, 41), umlauts.substr(0, 40) + "... (60 bytes)");
   EXPECT_EQ(excerpt(std::string(50, '\xFF'), 10), std::string(10, '\xFF') + "... (50 bytes)");
+}
+
+TEST(EscapeNul, EveryNulBecomesFourCharacters) {
+  std::string s("a\0b\0\0", 5);
+  escape_nul(s);
+  EXPECT_EQ(s, "a\\x00b\\x00\\x00");
+  std::string none = "plain";
+  escape_nul(none);
+  EXPECT_EQ(none, "plain");
+}
+
+TEST(Error, AMessageWithANulKeepsTheTextAfterIt) {
+  // what() is read as a C string: the NUL is kept as \x00, not an early end.
+  const Error e(std::string("file.csv:3: cell 'a\0b'", 22));
+  EXPECT_STREQ(e.what(), "file.csv:3: cell 'a\\x00b'");
 }
 
 }  // namespace
