@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdio>
+#include <optional>
 
 namespace bws::app {
 namespace {
@@ -30,14 +31,37 @@ kinematics::TimeWindow parse_window(const std::string& text) {
   }
 }
 
-// --pelvis, --thigh-r, ... in Segment order.
+// --pelvis, --thigh-r, ... in Segment order, and their standing recordings.
 constexpr std::array<const char*, kNumSegments> kSensorOptions{"pelvis", "thigh-r", "shank-r", "thigh-l", "shank-l"};
+constexpr std::array<const char*, kNumSegments> kStandingOptions{"standing-pelvis", "standing-thigh-r",
+                                                                  "standing-shank-r", "standing-thigh-l",
+                                                                  "standing-shank-l"};
+
+// The files of the five options, or none; given > 0 and < 5 is the caller's to refuse.
+std::array<std::string, kNumSegments> files_of(const Args& args, const std::array<const char*, kNumSegments>& options,
+                                               int& given) {
+  std::array<std::string, kNumSegments> files;
+  given = 0;
+  for (Segment s : kSegments)
+    if (args.has(options[index(s)])) {
+      files[index(s)] = args.str(options[index(s)]);
+      ++given;
+    }
+  return files;
+}
+
+std::string all_five(const std::array<const char*, kNumSegments>& options) {
+  std::string out;
+  for (const char* o : options) out += std::string(out.empty() ? "--" : " --") + o;
+  return out;
+}
 
 }  // namespace
 
 int cmd_kinematics(const std::vector<std::string>& argv) {
-  std::vector<std::string> value_options{"out", "calibration-window", "mounting", "rate"};
+  std::vector<std::string> value_options{"out", "calibration-window", "mounting", "rate", "standing"};
   for (const char* o : kSensorOptions) value_options.emplace_back(o);
+  for (const char* o : kStandingOptions) value_options.emplace_back(o);
   const bool per_sensor_files = count_positionals(argv, value_options) == 0;
   const Args args("kinematics",
                   "Reads an IMU recording (OpenSense .sto quaternion table, or the CSV\n"
@@ -50,8 +74,13 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
                   {
                       {"out", "OUT.csv", "output CSV (required)", ""},
                       {"calibration-window", "START:END",
-                       "standing window [START, END) in seconds of the file's time; default: the first window of "
-                       ">= 2 s in which every sensor turns slower than 0.2 rad/s",
+                       "standing window [START, END) in seconds of the file's time (of --standing's, when given); "
+                       "default: the first window of >= 2 s in which every sensor turns slower than 0.2 rad/s",
+                       ""},
+                      {"standing", "FILE",
+                       "calibrate on this standing recording instead (a static trial, or OpenSense's "
+                       "placement_orientations.sto), in FILE's form; for a walk without a still stretch. A file "
+                       "shorter than 2 s is all standing pose (one frame allowed)",
                        ""},
                       {"functional-calibration", "", "refine the sensor-to-segment alignment from the walking (Ceres)", ""},
                       {"mounting", "FILE.json",
@@ -63,27 +92,39 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
                       {"shank-r", "FILE", "the right shank sensor's file", ""},
                       {"thigh-l", "FILE", "the left thigh sensor's file", ""},
                       {"shank-l", "FILE", "the left shank sensor's file", ""},
+                      {"standing-pelvis", "FILE", "with the per-sensor files, as --standing: the standing "
+                                                  "recording's pelvis sensor file", ""},
+                      {"standing-thigh-r", "FILE", "... its right thigh sensor's", ""},
+                      {"standing-shank-r", "FILE", "... its right shank sensor's", ""},
+                      {"standing-thigh-l", "FILE", "... its left thigh sensor's", ""},
+                      {"standing-shank-l", "FILE", "... its left shank sensor's", ""},
                       {"rate", "HZ", "per-sensor files without time_s: their sampling rate (default: from an "
                                      "Xsens 'Update Rate:' or 'OutputRate:' line, or 'fs=')", ""},
                   },
                   per_sensor_files ? std::vector<std::string>{} : std::vector<std::string>{"FILE"}, argv);
   if (args.print_help_if_requested()) return 0;
   if (!args.has("out")) throw UsageError("kinematics: --out OUT.csv is required");
-  std::array<std::string, kNumSegments> sensor_files;
-  int given = 0;
-  for (Segment s : kSegments)
-    if (args.has(kSensorOptions[index(s)])) {
-      sensor_files[index(s)] = args.str(kSensorOptions[index(s)]);
-      ++given;
-    }
+  int given = 0, standing_given = 0;
+  const std::array<std::string, kNumSegments> sensor_files = files_of(args, kSensorOptions, given);
+  const std::array<std::string, kNumSegments> standing_files = files_of(args, kStandingOptions, standing_given);
   if (!per_sensor_files && given > 0)
     throw UsageError("kinematics: give FILE or the five per-sensor files (--pelvis ...), not both");
   if (per_sensor_files)
     for (Segment s : kSegments)
       if (!args.has(kSensorOptions[index(s)]))
         throw UsageError(std::string("kinematics: missing FILE, or --") + kSensorOptions[index(s)] +
-                         (given > 0 ? " (per-sensor files: all five of --pelvis --thigh-r --shank-r --thigh-l --shank-l)"
-                                    : " FILE and the other per-sensor files (see --help)"));
+                         (given > 0 ? " (per-sensor files: all five of " + all_five(kSensorOptions) + ")"
+                                    : std::string(" FILE and the other per-sensor files (see --help)")));
+  if (!per_sensor_files && standing_given > 0)
+    throw UsageError("kinematics: --standing-pelvis ... go with the per-sensor files; with FILE, give --standing");
+  if (per_sensor_files && args.has("standing"))
+    throw UsageError("kinematics: with the per-sensor files the standing recording is five files too: " +
+                     all_five(kStandingOptions));
+  if (standing_given > 0 && standing_given < kNumSegments)
+    for (Segment s : kSegments)
+      if (!args.has(kStandingOptions[index(s)]))
+        throw UsageError(std::string("kinematics: missing --") + kStandingOptions[index(s)] +
+                         " (a standing recording: all five of " + all_five(kStandingOptions) + ")");
   const double rate_hz = args.has("rate") ? args.number_in("rate", 1.0, 10000.0) : 0.0;
   if (args.has("rate") && !per_sensor_files) throw UsageError("kinematics: --rate goes with the per-sensor files");
   kinematics::KinematicsOptions opt;
@@ -97,13 +138,24 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
     opt.calibration.mounting_warn_deg = 181.0;
   }
 
-  const kinematics::KinematicsResult r =
-      per_sensor_files ? [&] {
-        kinematics::KinematicsResult k = kinematics::process_recording(kinematics::read_sensor_files(sensor_files, rate_hz), opt);
-        kinematics::write_angles_csv(args.str("out"), k);
-        return k;
-      }()
-                       : kinematics::run_kinematics_file(args.positional(0), args.str("out"), opt);
+  // The standing recording, when given, is read as its walking counterpart
+  // is, but may be a single frame.
+  std::optional<kinematics::ImuRecording> standing;
+  if (args.has("standing")) standing = kinematics::read_imu_file(args.str("standing"), kinematics::FramesNeeded::AtLeastOne);
+  if (standing_given > 0)
+    standing = kinematics::read_sensor_files(standing_files, rate_hz, kinematics::FramesNeeded::AtLeastOne);
+  const kinematics::ImuRecording rec =
+      per_sensor_files ? kinematics::read_sensor_files(sensor_files, rate_hz) : kinematics::read_imu_file(args.positional(0));
+  const kinematics::KinematicsResult r = [&] {
+    try {
+      return standing ? kinematics::process_recording(rec, opt, *standing) : kinematics::process_recording(rec, opt);
+    } catch (const kinematics::NoCalibrationWindow& e) {
+      if (standing) throw;
+      throw Error(std::string(e.what()) + " (a walk without one calibrates on a standing recording: " +
+                  (per_sensor_files ? all_five(kStandingOptions) : std::string("--standing")) + ")");
+    }
+  }();
+  kinematics::write_angles_csv(args.str("out"), r);
   // A damaged recording can carry thousands (one per skipped or flagged
   // row): the first ones name where, the count says how many.
   constexpr size_t kShownWarnings = 20;
@@ -112,9 +164,17 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
   if (r.warnings.size() > kShownWarnings)
     std::fprintf(stderr, "bws kinematics: warning: ... and %zu more warnings (%zu in all)\n",
                  r.warnings.size() - kShownWarnings, r.warnings.size());
-  std::printf("calibration window: %.3f:%.3f s (%s), heading from %s\n", r.calibration.window.t0,
-              r.calibration.window.t1, r.window_found_automatically ? "found automatically" : "as given",
-              r.heading_source.c_str());
+  if (r.window_is_whole_standing_file) {
+    const auto& f = standing->frames;
+    std::printf("calibration window: all of %s (%zu frame%s, %.3f..%.3f s), heading from %s\n",
+                terminal_safe(r.calibration_source).c_str(), f.size(), f.size() == 1 ? "" : "s", f.front().t_s,
+                f.back().t_s, r.heading_source.c_str());
+  } else {
+    std::printf("calibration window: %.3f:%.3f s%s%s (%s), heading from %s\n", r.calibration.window.t0,
+                r.calibration.window.t1, standing ? " of " : "",
+                standing ? terminal_safe(r.calibration_source).c_str() : "",
+                r.window_found_automatically ? "found automatically" : "as given", r.heading_source.c_str());
+  }
   int cycles[2] = {0, 0};
   for (const auto& c : r.segmentation.cycles) ++cycles[index(c.side)];
   std::printf("%zu samples, cycles: right %d, left %d\n", r.samples.size(), cycles[0], cycles[1]);

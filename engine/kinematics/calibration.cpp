@@ -92,11 +92,16 @@ double heading_from_pelvis(const Eigen::Quaterniond& q_ws_pelvis, const Mounting
 
 double heading_from_walking(const std::vector<ImuFrame>& frames, const TimeWindow& standing,
                             const TimeWindow& walking) {
+  return heading_from_walking(frames, standing, frames, walking);
+}
+
+double heading_from_walking(const std::vector<ImuFrame>& standing_frames, const TimeWindow& standing,
+                            const std::vector<ImuFrame>& frames, const TimeWindow& walking) {
   Eigen::Vector3d x_sum = Eigen::Vector3d::Zero();
   for (Side side : kSides) {
     const int th = index(thigh(side)), sh = index(shank(side));
     std::vector<Eigen::Quaterniond> stand, stand_rel;
-    for (const auto& f : frames)
+    for (const auto& f : standing_frames)
       if (standing.contains(f.t_s) && f.valid[th] && f.valid[sh]) {
         stand.push_back(f.q_ws[th]);
         stand_rel.push_back(f.q_ws[th].conjugate() * f.q_ws[sh]);

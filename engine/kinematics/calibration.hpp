@@ -72,6 +72,11 @@ double heading_from_pelvis(const Eigen::Quaterniond& q_ws_pelvis, const Mounting
 // flexed on average. Throws if the knees barely move in the walking window.
 double heading_from_walking(const std::vector<ImuFrame>& frames, const TimeWindow& standing,
                             const TimeWindow& walking);
+// The same with the standing pose taken from another recording (a static
+// trial): only the sensors' rotations relative to each other come from the
+// walking frames, so its world frame may differ from the standing one's.
+double heading_from_walking(const std::vector<ImuFrame>& standing_frames, const TimeWindow& standing,
+                            const std::vector<ImuFrame>& walking_frames, const TimeWindow& walking);
 
 // Eq. (1). source names the recording in messages. heading_rad, when given,
 // replaces the pelvis-mounting heading.

@@ -12,59 +12,95 @@ namespace bws::kinematics {
 namespace {
 // Calibration and the window search fail on a recording shorter than it
 // should be; when one sensor's file is what shortened it, the message says so.
-[[noreturn]] void rethrow_with_span_limits(const Error& e, const ImuRecording& rec) {
-  std::string m = e.what();
-  for (const std::string& l : rec.span_limits) m += "; " + l;
-  throw Error(m);
-}
+KinematicsResult process_recording_as_read(const ImuRecording& rec, const KinematicsOptions& opt,
+                                           const ImuRecording* standing);
 
-KinematicsResult process_recording_as_read(const ImuRecording& rec, const KinematicsOptions& opt);
+KinematicsResult process_with_span_limits(const ImuRecording& rec, const KinematicsOptions& opt,
+                                          const ImuRecording* standing) {
+  try {
+    return process_recording_as_read(rec, opt, standing);
+  } catch (const Error& e) {
+    std::vector<std::string> limits = rec.span_limits;
+    if (standing != nullptr) limits.insert(limits.end(), standing->span_limits.begin(), standing->span_limits.end());
+    if (limits.empty()) throw;
+    std::string m = e.what();
+    for (const std::string& l : limits) m += "; " + l;
+    if (dynamic_cast<const NoCalibrationWindow*>(&e) != nullptr) throw NoCalibrationWindow(m);
+    throw Error(m);
+  }
+}
 }  // namespace
 
 KinematicsResult process_recording(const ImuRecording& rec, const KinematicsOptions& opt) {
-  try {
-    return process_recording_as_read(rec, opt);
-  } catch (const Error& e) {
-    if (rec.span_limits.empty()) throw;
-    rethrow_with_span_limits(e, rec);
-  }
+  return process_with_span_limits(rec, opt, nullptr);
+}
+
+KinematicsResult process_recording(const ImuRecording& rec, const KinematicsOptions& opt,
+                                   const ImuRecording& standing) {
+  return process_with_span_limits(rec, opt, &standing);
 }
 
 namespace {
-KinematicsResult process_recording_as_read(const ImuRecording& rec, const KinematicsOptions& opt) {
+// The standing window: as given, else the first still stretch, else (only a
+// separate standing file, which is all standing pose) the whole file.
+TimeWindow standing_window(const ImuRecording& cal, bool separate, const KinematicsOptions& opt,
+                           KinematicsResult& r, CalibrationOptions& copt) {
+  if (opt.calibration_window) return *opt.calibration_window;
+  const auto found = find_still_window(cal.frames, opt.auto_window_min_s, opt.auto_window_max_rate_rad_s);
+  if (found) {
+    r.window_found_automatically = true;
+    return *found;
+  }
+  const double span = cal.frames.back().t_s - cal.frames.front().t_s;
+  if (separate && span < opt.auto_window_min_s) {
+    // A placement pose or a short static trial: every frame of it, its
+    // stillness still checked by the calibration (one frame cannot be).
+    r.window_is_whole_standing_file = true;
+    copt.min_duration_s = 0.0;
+    const double step = cal.rate_hz > 0 ? 1.0 / cal.rate_hz : 1e-3;
+    return TimeWindow{cal.frames.front().t_s, cal.frames.back().t_s + 0.5 * step};
+  }
+  char buf[160];
+  std::snprintf(buf, sizeof buf,
+                "no calibration window: no %.3g s stretch in which every sensor turns slower than %.3g rad/s",
+                opt.auto_window_min_s, opt.auto_window_max_rate_rad_s);
+  throw NoCalibrationWindow(where(cal.source, 0, buf));
+}
+
+KinematicsResult process_recording_as_read(const ImuRecording& rec, const KinematicsOptions& opt,
+                                           const ImuRecording* standing) {
   KinematicsResult r;
   r.warnings = rec.warnings;
   r.warnings.insert(r.warnings.end(), rec.span_limits.begin(), rec.span_limits.end());
-  TimeWindow win;
-  if (opt.calibration_window) {
-    win = *opt.calibration_window;
-  } else {
-    const auto found = find_still_window(rec.frames, opt.auto_window_min_s, opt.auto_window_max_rate_rad_s);
-    if (!found) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf,
-                    "no calibration window: no %.3g s stretch in which every sensor turns slower than %.3g rad/s",
-                    opt.auto_window_min_s, opt.auto_window_max_rate_rad_s);
-      throw Error(where(rec.source, 0, buf));
-    }
-    win = *found;
-    r.window_found_automatically = true;
+  const ImuRecording& cal = standing != nullptr ? *standing : rec;
+  if (standing != nullptr) {
+    r.warnings.insert(r.warnings.end(), standing->warnings.begin(), standing->warnings.end());
+    r.warnings.insert(r.warnings.end(), standing->span_limits.begin(), standing->span_limits.end());
   }
+  r.calibration_source = cal.source;
+  CalibrationOptions copt = opt.calibration;
+  const TimeWindow win = standing_window(cal, standing != nullptr, opt, r, copt);
+  // The walking: what follows the standing window, or all of a recording
+  // whose standing pose is in another file.
+  const double walk_end = rec.frames.back().t_s + 1.0;
+  const TimeWindow walking{standing != nullptr ? rec.frames.front().t_s : win.t1, walk_end};
   std::optional<double> heading;
   r.heading_source = "pelvis sensor mounting";
-  if (opt.heading_from_walking && !rec.frames.empty() && rec.frames.back().t_s > win.t1 + 2.0) {
+  if (opt.heading_from_walking && rec.frames.back().t_s > walking.t0 + 2.0) {
     try {
-      heading = heading_from_walking(rec.frames, win, TimeWindow{win.t1, rec.frames.back().t_s + 1.0});
+      heading = heading_from_walking(cal.frames, win, rec.frames, walking);
       r.heading_source = "walking direction";
     } catch (const Error& e) {
       r.warnings.push_back(std::string("heading from the pelvis sensor mounting: ") + e.what());
     }
   }
-  r.calibration = calibrate_static(rec.frames, win, opt.nominal, opt.calibration, heading, rec.source);
-  for (const auto& w : r.calibration.warnings) r.warnings.push_back(rec.source + ": " + w);
+  r.calibration = calibrate_static(cal.frames, win, opt.nominal, copt, heading, cal.source);
+  for (const auto& w : r.calibration.warnings) r.warnings.push_back(cal.source + ": " + w);
+  if (r.window_is_whole_standing_file && cal.frames.size() == 1)
+    r.warnings.push_back(cal.source + ": the standing pose is one frame: whether the subject stood still cannot be checked");
   std::array<Eigen::Quaterniond, kNumSegments> q_sb = r.calibration.q_sb;
   if (opt.functional_calibration) {
-    r.functional = calibrate_functional(rec.frames, TimeWindow{win.t1, rec.frames.back().t_s + 1.0}, q_sb);
+    r.functional = calibrate_functional(rec.frames, walking, q_sb);
     q_sb = r.functional->q_sb;
   }
   const JointAngleEstimator est(q_sb);

@@ -11,6 +11,7 @@
 // fields. cycle_* is the hip-peak cycle index at the row's time, -1 before the
 // first hip-flexion peak.
 
+#include "core/error.hpp"
 #include "core/mounting.hpp"
 #include "kinematics/angles.hpp"
 #include "kinematics/calibration.hpp"
@@ -37,7 +38,9 @@ struct KinematicsOptions {
 
 struct KinematicsResult {
   Calibration calibration;
+  std::string calibration_source;  // the recording the standing window is in
   bool window_found_automatically = false;
+  bool window_is_whole_standing_file = false;  // a standing file shorter than the auto window
   std::string heading_source;  // "walking direction" or "pelvis sensor mounting"
   std::optional<FunctionalCalibrationResult> functional;
   std::vector<AngleSample> samples;  // one per input frame
@@ -45,9 +48,28 @@ struct KinematicsResult {
   std::vector<std::string> warnings;  // reader + calibration warnings
 };
 
-// Runs the pipeline on a recording already read. Throws bws::Error (naming
-// the recording) when no calibration window is found or calibration refuses.
+// No still stretch to calibrate on (the caller may point to a standing recording).
+class NoCalibrationWindow : public Error {
+ public:
+  using Error::Error;
+};
+
+// Runs the pipeline on a recording already read, calibrating on its own
+// standing window. Throws bws::Error (naming the recording) when no
+// calibration window is found or calibration refuses.
 KinematicsResult process_recording(const ImuRecording& rec, const KinematicsOptions& opt = {});
+
+// The same with the standing calibration taken from another recording of the
+// same sensors, strapped on as they were: a static trial, or OpenSense's
+// placement file (one frame). rec then needs no still stretch of its own.
+// The standing window is opt.calibration_window in standing's time, else its
+// first still window, else (a file shorter than auto_window_min_s) all of it,
+// still checked for stillness. Joint angles depend only on the sensors'
+// orientations relative to each other, so the two recordings' world frames
+// may differ (both z up): a gait lab's clip re-expressed in its motion-capture
+// world calibrates on the standing part of the raw export.
+KinematicsResult process_recording(const ImuRecording& rec, const KinematicsOptions& opt,
+                                   const ImuRecording& standing);
 
 // Writes the output CSV described above.
 void write_angles_csv(const std::string& path, const KinematicsResult& r);

@@ -148,11 +148,11 @@ void require_cells(const Table& t, const Row& r) {
   }
 }
 
-void finish(ImuRecording& rec) { check_timing(rec); }
+void finish(ImuRecording& rec, FramesNeeded needed) { check_timing(rec, needed); }
 
 }  // namespace
 
-ImuRecording read_sto(const std::string& path) {
+ImuRecording read_sto(const std::string& path, FramesNeeded needed) {
   const Table t = read_table(path, '\t', "", "endheader");
   const int tc = column(t, "time");
   const std::array<const char*, kNumSegments> names{"pelvis_imu", "femur_r_imu", "tibia_r_imu",
@@ -180,7 +180,7 @@ ImuRecording read_sto(const std::string& path) {
     rec.frames.push_back(f);
     rec.line.push_back(r.line);
   }
-  finish(rec);
+  finish(rec, needed);
   return rec;
 }
 
@@ -188,7 +188,7 @@ namespace {
 const char* kComp[4] = {"qw", "qx", "qy", "qz"};
 }
 
-ImuRecording read_imu_csv(const std::string& path) {
+ImuRecording read_imu_csv(const std::string& path, FramesNeeded needed) {
   const Table t = read_table(path, ',', "#", "");
   const int tc = column(t, "time_s");
   std::array<std::array<int, 4>, kNumSegments> col{};
@@ -210,7 +210,7 @@ ImuRecording read_imu_csv(const std::string& path) {
     rec.frames.push_back(f);
     rec.line.push_back(r.line);
   }
-  finish(rec);
+  finish(rec, needed);
   return rec;
 }
 
@@ -237,9 +237,9 @@ void write_imu_csv(const std::string& path, const ImuRecording& rec) {
   if (std::fclose(f) != 0) throw Error(where(path, 0, "write failed"));
 }
 
-ImuRecording read_imu_file(const std::string& path) {
-  if (path.size() >= 4 && path.compare(path.size() - 4, 4, ".sto") == 0) return read_sto(path);
-  return read_imu_csv(path);
+ImuRecording read_imu_file(const std::string& path, FramesNeeded needed) {
+  if (path.size() >= 4 && path.compare(path.size() - 4, 4, ".sto") == 0) return read_sto(path, needed);
+  return read_imu_csv(path, needed);
 }
 
 namespace {
@@ -502,7 +502,8 @@ bool row_orientation(const SensorTable& st, const Row& r, Segment s, Eigen::Quat
 
 }  // namespace
 
-ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& files, double rate_hz) {
+ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& files, double rate_hz,
+                               FramesNeeded needed) {
   std::array<SensorTable, kNumSegments> st;
   for (Segment s : kSegments) st[index(s)] = read_sensor_table(files[index(s)], s);
   const SensorTable& pelvis = st[index(Segment::Pelvis)];
@@ -641,7 +642,7 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
   if (missing > 0)
     rec.warnings.push_back(files[0] + " and the other sensors' files: " + std::to_string(missing) +
                            " sensor sample(s) missing from their file (PacketCounter gaps); flagged");
-  finish(rec);
+  finish(rec, needed);
   return rec;
 }
 
@@ -689,7 +690,7 @@ ImuRecording read_gaittoolbox_vicon(const std::string& dir) {
     rec.frames.push_back(f);
     rec.line.push_back(r.line);
   }
-  finish(rec);
+  finish(rec, FramesNeeded::AtLeastTwo);
   return rec;
 }
 

@@ -28,11 +28,11 @@
 
 namespace bws::kinematics {
 
-ImuRecording read_sto(const std::string& path);
-ImuRecording read_imu_csv(const std::string& path);
+ImuRecording read_sto(const std::string& path, FramesNeeded needed = FramesNeeded::AtLeastTwo);
+ImuRecording read_imu_csv(const std::string& path, FramesNeeded needed = FramesNeeded::AtLeastTwo);
 void write_imu_csv(const std::string& path, const ImuRecording& rec);
 // Dispatches on the extension: .sto -> read_sto, otherwise read_imu_csv.
-ImuRecording read_imu_file(const std::string& path);
+ImuRecording read_imu_file(const std::string& path, FramesNeeded needed = FramesNeeded::AtLeastTwo);
 
 // One file per sensor, as Xsens MT Manager and Xsens DOT export them and the
 // gaittoolbox keeps them: `//` comment lines, then a header row and rows
@@ -54,7 +54,8 @@ ImuRecording read_imu_file(const std::string& path);
 // The rate (not needed with time_s): rate_hz, or 0 to take it from an
 // "Update Rate: 100.0Hz" (Xsens) or "fs=100" (gaittoolbox) comment line,
 // which all five files must then agree on. Errors name the file and line.
-ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& files, double rate_hz = 0);
+ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& files, double rate_hz = 0,
+                               FramesNeeded needed = FramesNeeded::AtLeastTwo);
 
 // gaittoolbox S02. dir is the gaittoolbox-S02 folder (read_sensor_files of
 // the five files named below, 100 Hz).

@@ -28,9 +28,17 @@ bool accept_quaternion(Eigen::Quaterniond& q, const std::string& source, long li
   return true;
 }
 
-void check_timing(ImuRecording& rec) {
+void check_timing(ImuRecording& rec, FramesNeeded needed) {
   const size_t n = rec.frames.size();
   if (n == 0) throw Error(where(rec.source, 0, "no data rows (empty or header-only file)"));
+  if (n == 1 && needed == FramesNeeded::AtLeastOne) {
+    if (!std::isfinite(rec.frames[0].t_s)) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "time %g is not a finite number of seconds", rec.frames[0].t_s);
+      throw Error(where(rec.source, rec.line[0], buf));
+    }
+    return;
+  }
   if (n < 2) throw Error(where(rec.source, rec.line[0], "only one data row; need at least two"));
   // A NaN time passes every ordering test (NaN < t is false) and an infinite
   // one turns the gap count into an overflow: refuse both where they are.

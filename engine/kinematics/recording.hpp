@@ -38,7 +38,10 @@ bool accept_quaternion(Eigen::Quaterniond& q, const std::string& source, long li
 // Timestamp checks over the whole recording: throws bws::Error naming the line
 // when time goes backwards; flags duplicated timestamps (the repeated row is
 // made invalid) and reports gaps of more than 1.5 nominal steps as dropped
-// samples. Also sets rate_hz. Throws if there are fewer than two rows.
-void check_timing(ImuRecording& rec);
+// samples. Also sets rate_hz. Throws if there are fewer rows than needed: a
+// recording to compute angles from needs two; a standing pose may be one
+// frame (OpenSense's placement file), and then rate_hz stays 0.
+enum class FramesNeeded { AtLeastTwo, AtLeastOne };
+void check_timing(ImuRecording& rec, FramesNeeded needed = FramesNeeded::AtLeastTwo);
 
 }  // namespace bws::kinematics

@@ -5,8 +5,11 @@
 
 #include <gmock/gmock.h>
 #include <nlohmann/json.hpp>
+#include <Eigen/Geometry>
 
 #include <array>
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -159,6 +162,111 @@ TEST(Cli, KinematicsOfPerSensorFilesMatchesTheSameRecordingInOneFile) {
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.err, ::testing::HasSubstr("bws kinematics: warning: ... and 280 more warnings (300 in all)"));
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 21) << r.err;
+  fs::remove_all(dir);
+}
+
+// A walk without a still stretch of its own calibrates on a standing
+// recording in another file (a static trial, OpenSense's placement file),
+// even when the walk is expressed in another world frame: joint angles come
+// from the sensors' orientations relative to each other only.
+TEST(Cli, KinematicsCalibratesOnASeparateStandingRecording) {
+  const fs::path dir = fresh_dir("standing");
+  const fs::path imu = dir / "imu.csv";
+  ASSERT_EQ(run("simulate --duration 12 --seed 5 --imu-csv " + imu.string() + " --out " + (dir / "s").string()).code, 0);
+  const CliResult whole = run("kinematics " + imu.string() + " --out " + (dir / "whole.csv").string());
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  // "calibration window: A:B s (found automatically), ..."
+  const std::string first = whole.out.substr(0, whole.out.find('\n'));
+  double t0 = 0, t1 = 0;
+  ASSERT_EQ(std::sscanf(first.c_str(), "calibration window: %lf:%lf s (found automatically)", &t0, &t1), 2) << first;
+  const std::string header = slurp(imu).substr(0, slurp(imu).find('\n') + 1);
+  const auto table = rows(imu);
+  // The walk from t1 on, every orientation turned into another world frame
+  // (70 deg about z, then 10 deg about x); the standing part as it was.
+  const Eigen::Quaterniond world(Eigen::AngleAxisd(0.1745, Eigen::Vector3d::UnitX()) *
+                                 Eigen::AngleAxisd(1.2217, Eigen::Vector3d::UnitZ()));
+  std::ofstream standing(dir / "standing.csv"), walk(dir / "walk.csv"), pose(dir / "pose.csv");
+  standing << header;
+  walk << header;
+  pose << header;
+  size_t walk_from = 0;
+  for (size_t i = 0; i < table.size(); ++i) {
+    const auto& row = table[i];
+    const double t = std::stod(row[0]);
+    std::string line = row[0];
+    for (size_t c = 1; c < row.size(); ++c) line += "," + row[c];
+    if (t < t1) {
+      standing << line << '\n';
+      if (std::fabs(t - 0.5 * (t0 + t1)) < 0.005) pose << line << '\n';  // one frame mid-window
+      continue;
+    }
+    if (walk_from == 0) walk_from = i;
+    walk << row[0];
+    for (int k = 0; k < 5; ++k) {
+      const Eigen::Quaterniond q = world * Eigen::Quaterniond(std::stod(row[1 + 4 * k]), std::stod(row[2 + 4 * k]),
+                                                              std::stod(row[3 + 4 * k]), std::stod(row[4 + 4 * k]));
+      char cells[128];
+      std::snprintf(cells, sizeof cells, ",%.17g,%.17g,%.17g,%.17g", q.w(), q.x(), q.y(), q.z());
+      walk << cells;
+    }
+    walk << '\n';
+  }
+  standing.close();
+  walk.close();
+  pose.close();
+
+  // Alone the walk has nothing to calibrate on, and the refusal says what to do.
+  CliResult r = run("kinematics " + (dir / "walk.csv").string() + " --out " + (dir / "x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("walk.csv: no calibration window: no 2 s stretch in which every sensor "
+                                          "turns slower than 0.2 rad/s (a walk without one calibrates on a standing "
+                                          "recording: --standing)"));
+
+  r = run("kinematics " + (dir / "walk.csv").string() + " --standing " + (dir / "standing.csv").string() + " --out " +
+          (dir / "split.csv").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("standing.csv (found automatically), heading from walking direction"));
+  // The same angles and cycle numbers as the recording in one file, row for
+  // row; within 1e-3 deg, because the heading's walking samples begin one
+  // sample later when the walk is a file of its own.
+  const auto a = rows(dir / "whole.csv"), b = rows(dir / "split.csv");
+  ASSERT_EQ(b.size(), a.size() - walk_from);
+  double worst = 0;
+  for (size_t i = 0; i < b.size(); ++i) {
+    const auto& ra = a[walk_from + i];
+    for (size_t c : {1, 2, 3, 4, 7, 8, 9, 10, 11, 12, 13, 14}) {
+      ASSERT_EQ(ra[c].empty(), b[i][c].empty()) << "row " << i << " column " << c;
+      if (!ra[c].empty()) worst = std::max(worst, std::fabs(std::stod(b[i][c]) - std::stod(ra[c])));
+    }
+    for (size_t c : {5, 6}) EXPECT_EQ(b[i][c], ra[c]) << "row " << i << " column " << c;
+  }
+  EXPECT_LT(worst, 1e-3);
+
+  // One frame of the standing pose: read, used, and said to be unchecked.
+  r = run("kinematics " + (dir / "walk.csv").string() + " --standing " + (dir / "pose.csv").string() + " --out " +
+          (dir / "pose_angles.csv").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("pose.csv (1 frame, "));
+  EXPECT_THAT(r.err, ::testing::HasSubstr("pose.csv: the standing pose is one frame: whether the subject stood still "
+                                          "cannot be checked"));
+  const auto p = rows(dir / "pose_angles.csv");
+  ASSERT_EQ(p.size(), b.size());
+  for (size_t i = 0; i < p.size(); i += 50) {
+    for (size_t c : {1, 2, 3, 4}) {
+      if (p[i][c].empty()) continue;
+      EXPECT_NEAR(std::stod(p[i][c]), std::stod(b[i][c]), 2.0) << "row " << i;
+    }
+  }
+
+  // A window outside the standing recording is refused naming that recording.
+  r = run("kinematics " + (dir / "walk.csv").string() + " --standing " + (dir / "walk.csv").string() +
+          " --calibration-window 0:1 --out " + (dir / "x.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("walk.csv: calibration window [0.000, 1.000) s lies outside the recording"));
+  // Mixed forms are usage errors.
+  r = run("kinematics " + imu.string() + " --standing-pelvis " + imu.string() + " --out " + (dir / "x.csv").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("--standing-pelvis ... go with the per-sensor files; with FILE, give --standing"));
   fs::remove_all(dir);
 }
 

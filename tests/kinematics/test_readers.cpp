@@ -106,6 +106,16 @@ TEST(Readers, EmptyTruncatedAndHeaderOnlyFiles) {
   expect_error([&] { read_sto(shortrow); }, {shortrow + ":9: truncated row: expected 8 columns, got"});
   const std::string bad = write_temp("bad.sto", kStoHeader + sto_row(0, "1,0,x,0") + sto_row(0.01));
   expect_error([&] { read_sto(bad); }, {bad + ":7: pelvis_imu: 'x' is not a number"});
+  // One row: too little to compute angles from, enough for a standing pose
+  // (OpenSense's placement file), whose rate is then unknown.
+  const std::string one = write_temp("one.sto", kStoHeader + sto_row(0.5));
+  expect_error([&] { read_sto(one); }, {one + ":7: only one data row; need at least two"});
+  const ImuRecording pose = read_imu_file(one, FramesNeeded::AtLeastOne);
+  ASSERT_EQ(pose.frames.size(), 1u);
+  EXPECT_DOUBLE_EQ(pose.frames[0].t_s, 0.5);
+  EXPECT_EQ(pose.rate_hz, 0.0);
+  const std::string one_nan = write_temp("one_nan.sto", kStoHeader + sto_row(std::nan("")));
+  expect_error([&] { read_sto(one_nan, FramesNeeded::AtLeastOne); }, {one_nan + ":7: "});
 }
 
 TEST(Readers, CsvRoundTripAndErrors) {
