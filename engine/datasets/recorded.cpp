@@ -232,9 +232,10 @@ Dataset dataset_from_session(const std::string& dir, const SessionOptions& opt, 
   return d;
 }
 
-Dataset dataset_from_gaittoolbox(const std::string& dir, Side side, int32_t subject, S02Info* info) {
-  const kinematics::ImuRecording rec = kinematics::read_gaittoolbox_vicon(dir);
-  const std::string vicon = dir + "/vicon/S02-Trial-Walk-1.csv";
+Dataset dataset_from_gaittoolbox(const kinematics::GaittoolboxTrial& trial, Side side, int32_t subject,
+                                 GaittoolboxInfo* info) {
+  const kinematics::ImuRecording rec = kinematics::read_gaittoolbox_vicon(trial);
+  const std::string& vicon = rec.source;
   const CsvTable v = read_csv(vicon, "//");
   if (v.rows.size() != rec.frames.size())
     throw Error(vicon + ": " + std::to_string(v.rows.size()) + " rows but the Vicon orientations have " +
@@ -299,11 +300,12 @@ Dataset dataset_from_gaittoolbox(const std::string& dir, Side side, int32_t subj
   double offset = 0;
   for (size_t i = 0; i < pelv.v.size(); ++i) offset += pelv.v[i] - 0.5 * (lhjc[i] + rhjc[i]);
   offset /= static_cast<double>(pelv.v.size());
-  S02Info inf{leg, height, mean_speed, offset, n_side};
+  GaittoolboxInfo inf{leg, height, mean_speed, offset, n_side};
   if (info) *info = inf;
-  d.header_json = json{{"generator", "gaittoolbox S02 Vicon (angles from segment orientations, reference PELV_3)"},
+  d.header_json = json{{"generator", "gaittoolbox Vicon (angles from segment orientations, reference PELV_3)"},
                        {"software", {{"version", kVersion}}},
-                       {"source", dir},
+                       {"source", vicon},
+                       {"trial", trial.name},
                        {"side", side_code(side)},
                        {"subject", subject},
                        {"estimates",

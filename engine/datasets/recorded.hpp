@@ -12,12 +12,13 @@
 //      parameters from manifest.json;
 //  (c) gaittoolbox S02: Vicon-derived hip/knee flexion (identity sensor-to-
 //      segment), reference PELV_3 [m]; leg length, body height and speed
-//      estimated from the Vicon markers (S02Info says how).
+//      estimated from the Vicon markers (GaittoolboxInfo says how).
 // Errors: bws::Error naming file and line (missing file or column, a cell
 // that is not a number, time not increasing) or the bad parameter.
 
 #include "core/types.hpp"
 #include "estimation/dataset.hpp"
+#include "kinematics/readers.hpp"
 
 #include <limits>
 #include <optional>
@@ -55,15 +56,15 @@ struct SessionOptions {
 estimation::Dataset dataset_from_session(const std::string& session_dir, const SessionOptions& opt = {},
                                          std::vector<std::string>* notes = nullptr);
 
-// Estimates for S02, which gives no body dimensions and walks overground.
-struct S02Info {
+// Estimates for a gaittoolbox trial, which gives no body dimensions and walks overground.
+struct GaittoolboxInfo {
   double leg_length_m = 0;     // median over the side's cycles of the max hip-joint-centre height (mid-stance)
   double height_m = 0;         // leg_length_m / 0.530 (the walker's default leg ratio, Winter's proportions)
   double mean_speed_mps = 0;   // mean over the pairs of the per-cycle pelvis horizontal speed
   double pelv_above_hjc_m = 0; // mean PELV_3 - mean hip-joint-centre height (PELV is not the HJC midpoint)
   int cycles = 0;              // cycles detected on the side
 };
-estimation::Dataset dataset_from_gaittoolbox(const std::string& s02_dir, Side side, int32_t subject = 0,
-                                             S02Info* info = nullptr);
+estimation::Dataset dataset_from_gaittoolbox(const kinematics::GaittoolboxTrial& trial, Side side,
+                                             int32_t subject = 0, GaittoolboxInfo* info = nullptr);
 
 }  // namespace bws::datasets

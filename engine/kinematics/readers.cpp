@@ -646,26 +646,161 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
   return rec;
 }
 
-ImuRecording read_gaittoolbox_raw(const std::string& dir, GaittoolboxShank shank) {
-  const bool second = shank == GaittoolboxShank::LowLeg2;
-  const std::array<const char*, kNumSegments> ids{"00B40B91", "00B40C3C", second ? "00B40C35" : "00B40C47",
-                                                   "00B40C45", second ? "00B40BA5" : "00B40C44"};
-  std::array<std::string, kNumSegments> files;
-  for (Segment s : kSegments) files[index(s)] = dir + "/rawimu/S02-Trial-Walk-1-000_" + ids[index(s)] + ".txt";
-  return read_sensor_files(files, 100.0);
+namespace {
+
+// The files in folder whose names start with prefix and end with suffix, sorted.
+std::vector<std::string> files_named(const std::string& folder, const std::string& prefix, const std::string& suffix) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(folder, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.size() >= prefix.size() + suffix.size() && n.compare(0, prefix.size(), prefix) == 0 &&
+        n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0)
+      out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
-ImuRecording read_gaittoolbox_clip(const std::string& dir, GaittoolboxShank shank) {
-  const bool second = shank == GaittoolboxShank::LowLeg2;
-  const std::array<const char*, kNumSegments> names{"Pelvis", "R_UpLeg", second ? "R_LowLeg2" : "R_LowLeg", "L_UpLeg",
-                                                     second ? "L_LowLeg2" : "L_LowLeg"};
-  std::array<std::string, kNumSegments> files;
-  for (Segment s : kSegments) files[index(s)] = dir + "/imu/S02-Trial-Walk-1-" + names[index(s)] + ".csv";
-  return read_sensor_files(files, 100.0);
+using GyroRows = std::vector<std::array<double, 3>>;
+
+// Gyroscope rows of a clip file (gyr_1..3) or a raw export (Gyr_X..Z).
+GyroRows gyro_rows(const std::string& path, size_t* rows_in_file = nullptr) {
+  const Table t = read_table(path, 0, "//", "");
+  const bool clip = std::find(t.header.begin(), t.header.end(), "gyr_1") != t.header.end();
+  const std::array<const char*, 3> names = clip ? std::array<const char*, 3>{"gyr_1", "gyr_2", "gyr_3"}
+                                                : std::array<const char*, 3>{"Gyr_X", "Gyr_Y", "Gyr_Z"};
+  std::array<int, 3> col{};
+  for (int k = 0; k < 3; ++k) col[k] = column(t, names[k]);
+  GyroRows out;
+  out.reserve(t.rows.size());
+  for (const Row& r : t.rows) {
+    require_cells(t, r);
+    std::array<double, 3> g{};
+    for (int k = 0; k < 3; ++k) g[k] = number(r.cells[col[k]], path, r.line, names[k]);
+    out.push_back(g);
+  }
+  if (rows_in_file != nullptr) *rows_in_file = t.rows.size();
+  return out;
 }
 
-ImuRecording read_gaittoolbox_vicon(const std::string& dir) {
-  const std::string path = dir + "/vicon/S02-Trial-Walk-1.csv";
+// Rows of raw at which the first rows of clip appear, digit for digit (both
+// files print 6 decimals; 1e-5 allows another rounding of the same value).
+std::vector<long> offsets_of(const GyroRows& clip, const GyroRows& raw) {
+  const size_t m = std::min<size_t>(clip.size(), 30);
+  std::vector<long> out;
+  if (m == 0 || raw.size() < clip.size()) return out;
+  for (size_t o = 0; o + clip.size() <= raw.size(); ++o) {
+    bool same = true;
+    for (size_t i = 0; i < m && same; ++i)
+      for (int k = 0; k < 3; ++k) same = same && std::fabs(raw[o + i][k] - clip[i][k]) <= 1e-5;
+    if (same) out.push_back(static_cast<long>(o));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> gaittoolbox_trial_names(const std::string& dir) {
+  // The trials: vicon/<T>.csv, else imu/<T>-Pelvis.csv.
+  std::vector<std::string> names;
+  for (const std::string& f : files_named(dir + "/vicon", "", ".csv"))
+    names.push_back(std::filesystem::path(f).stem().string());
+  if (names.empty())
+    for (const std::string& f : files_named(dir + "/imu", "", "-Pelvis.csv")) {
+      const std::string n = std::filesystem::path(f).filename().string();
+      names.push_back(n.substr(0, n.size() - std::string("-Pelvis.csv").size()));
+    }
+  return names;
+}
+
+GaittoolboxTrial find_gaittoolbox_trial(const std::string& dir, const std::string& name) {
+  GaittoolboxTrial t;
+  t.dir = dir;
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) throw Error(dir + ": not a folder (a gaittoolbox trial folder holds vicon/, imu/, rawimu/)");
+  const std::vector<std::string> names = gaittoolbox_trial_names(dir);
+  auto listed = [&] {
+    std::string l;
+    for (const std::string& n : names) l += (l.empty() ? "" : ", ") + n;
+    return l;
+  };
+  if (!name.empty()) {
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      throw Error(dir + ": no gaittoolbox trial '" + excerpt(name) + "' (trials: " + (names.empty() ? "none" : listed()) + ")");
+    t.name = name;
+  } else if (names.size() == 1) {
+    t.name = names[0];
+  } else {
+    throw Error(dir + (names.empty() ? ": no gaittoolbox trial (no vicon/*.csv, no imu/*-Pelvis.csv)"
+                                     : ": holds several gaittoolbox trials (" + listed() + "); name one"));
+  }
+  const std::string vicon = dir + "/vicon/" + t.name + ".csv";
+  if (std::filesystem::exists(vicon, ec)) t.vicon = vicon;
+  for (int k = 0; k < kGaittoolboxSensors; ++k) {
+    const std::string clip = dir + "/imu/" + t.name + "-" + kGaittoolboxSensorNames[k] + ".csv";
+    if (std::filesystem::exists(clip, ec)) t.clip[k] = clip;
+  }
+  // Which raw file is which sensor's, and where the clip starts in them.
+  const std::vector<std::string> raw_files = files_named(dir + "/rawimu", t.name + "-", ".txt");
+  if (raw_files.empty()) return t;
+  std::vector<GyroRows> raw;
+  for (const std::string& f : raw_files) raw.push_back(gyro_rows(f));
+  for (int k = 0; k < kGaittoolboxSensors; ++k) {
+    if (t.clip[k].empty()) continue;
+    size_t rows = 0;
+    const GyroRows clip = gyro_rows(t.clip[k], &rows);
+    if (k == 0) t.clip_rows = static_cast<long>(rows);
+    for (size_t j = 0; j < raw.size(); ++j) {
+      const std::vector<long> at = offsets_of(clip, raw[j]);
+      if (at.empty()) continue;
+      if (at.size() > 1 || !t.raw[k].empty())
+        throw Error(t.clip[k] + ": its gyroscope rows appear in more than one place of rawimu/ (" + raw_files[j] +
+                    "); which raw file is this sensor's cannot be told");
+      if (t.clip_first_raw_row >= 0 && at[0] != t.clip_first_raw_row)
+        throw Error(t.clip[k] + ": starts at raw row " + std::to_string(at[0]) + " of " + raw_files[j] +
+                    ", the other sensors' clips at row " + std::to_string(t.clip_first_raw_row));
+      t.raw[k] = raw_files[j];
+      t.clip_first_raw_row = at[0];
+    }
+  }
+  return t;
+}
+
+namespace {
+// The five files of one shank choice, in Segment order.
+std::array<std::string, kNumSegments> gaittoolbox_files(const GaittoolboxTrial& t, bool raw, GaittoolboxShank shank) {
+  const bool second = shank == GaittoolboxShank::LowLeg2;
+  const std::array<int, kNumSegments> sensor{0, 1, second ? 5 : 2, 3, second ? 6 : 4};  // kGaittoolboxSensorNames
+  std::array<std::string, kNumSegments> files;
+  for (Segment s : kSegments) {
+    const int k = sensor[index(s)];
+    files[index(s)] = raw ? t.raw[k] : t.clip[k];
+    if (files[index(s)].empty())
+      throw Error(t.dir + ": trial " + t.name + " has no " + (raw ? "raw file (rawimu/) matching the clip of " : "clip file imu/" + t.name + "-") +
+                  kGaittoolboxSensorNames[k] + (raw ? "" : ".csv"));
+  }
+  return files;
+}
+}  // namespace
+
+ImuRecording read_gaittoolbox_raw(const GaittoolboxTrial& trial, GaittoolboxShank shank) {
+  return read_sensor_files(gaittoolbox_files(trial, true, shank), 100.0);
+}
+
+ImuRecording read_gaittoolbox_clip(const GaittoolboxTrial& trial, GaittoolboxShank shank) {
+  return read_sensor_files(gaittoolbox_files(trial, false, shank), 100.0);
+}
+
+namespace {
+const std::string& vicon_file(const GaittoolboxTrial& t) {
+  if (t.vicon.empty()) throw Error(t.dir + ": trial " + t.name + " has no Vicon file vicon/" + t.name + ".csv");
+  return t.vicon;
+}
+}  // namespace
+
+ImuRecording read_gaittoolbox_vicon(const GaittoolboxTrial& trial) {
+  const std::string& path = vicon_file(trial);
   const Table t = read_table(path, ',', "//", "");
   const std::array<const char*, kNumSegments> names{"qRPV", "qRTH", "qRSK", "qLTH", "qLSK"};
   std::array<std::array<int, 4>, kNumSegments> col{};
@@ -694,8 +829,8 @@ ImuRecording read_gaittoolbox_vicon(const std::string& dir) {
   return rec;
 }
 
-std::vector<MarkerFrame> read_gaittoolbox_markers(const std::string& dir) {
-  const std::string path = dir + "/vicon/S02-Trial-Walk-1.csv";
+std::vector<MarkerFrame> read_gaittoolbox_markers(const GaittoolboxTrial& trial) {
+  const std::string& path = vicon_file(trial);
   const Table t = read_table(path, ',', "//", "");
   auto point_columns = [&](const char* name) {
     std::array<int, 3> c{};

@@ -25,6 +25,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 namespace bws::kinematics {
 
@@ -57,19 +58,37 @@ ImuRecording read_imu_file(const std::string& path, FramesNeeded needed = Frames
 ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& files, double rate_hz = 0,
                                FramesNeeded needed = FramesNeeded::AtLeastTwo);
 
-// gaittoolbox S02. dir is the gaittoolbox-S02 folder (read_sensor_files of
-// the five files named below, 100 Hz).
-inline constexpr long kGaittoolboxClipFirstRawRow = 1119;  // clip row 0 = raw data row 1119
-inline constexpr long kGaittoolboxClipRows = 955;
-// S02 wears two shank sensors per side: LowLeg (raw ids R 00B40C47, L 00B40C44)
-// and LowLeg2 (R 00B40C35, L 00B40BA5); the pelvis is 00B40B91, the thighs R
-// 00B40C3C, L 00B40C45 (ids checked against the clip: raw and clip gyro rows
-// match exactly for these pairs and for no other). `shank` picks which pair
-// fills Segment::ShankR/ShankL.
+// A gaittoolbox trial (the gait-tech/gaittoolbox data layout, e.g. its S02
+// sample): in one folder, vicon/<T>.csv (Vicon, 100 Hz), imu/<T>-<sensor>.csv
+// (the IMU clip of the same samples, sensors Pelvis, R_UpLeg, R_LowLeg,
+// L_UpLeg, L_LowLeg, R_LowLeg2, L_LowLeg2, ...) and rawimu/<T>-000_<id>.txt
+// (the whole recording, Xsens MT Manager, standing window included).
+// find_gaittoolbox_trial finds T (the only trial in vicon/, or imu/ when there
+// is no vicon/, or the one named) and, since sensor ids differ from subject
+// to subject, which raw file is which sensor's and where the clip starts in
+// it, by matching gyroscope rows: the clip's gyro rows are its raw file's,
+// digit for digit (checked on S02, where the clip is raw rows 1119-2073, and
+// the raw and clip gyro rows match for one id per sensor and no other).
+inline constexpr int kGaittoolboxSensors = 7;
+inline constexpr std::array<const char*, kGaittoolboxSensors> kGaittoolboxSensorNames{
+    "Pelvis", "R_UpLeg", "R_LowLeg", "L_UpLeg", "L_LowLeg", "R_LowLeg2", "L_LowLeg2"};
+struct GaittoolboxTrial {
+  std::string dir, name;
+  std::string vicon;                                          // "" when there is no vicon/<T>.csv
+  std::array<std::string, kGaittoolboxSensors> clip, raw;     // "" when absent / not matched
+  long clip_rows = 0;                                         // rows of the clip (pelvis)
+  long clip_first_raw_row = -1;                               // data row of the raw files; -1: no raw files
+};
+GaittoolboxTrial find_gaittoolbox_trial(const std::string& dir, const std::string& name = "");
+// The trial names T in dir, sorted (from vicon/, else imu/).
+std::vector<std::string> gaittoolbox_trial_names(const std::string& dir);
+// S02 wears two shank sensors per side, LowLeg and LowLeg2; `shank` picks
+// which pair fills Segment::ShankR/ShankL. The readers are read_sensor_files
+// of the five files (100 Hz); a sensor without its file is refused by name.
 enum class GaittoolboxShank { LowLeg, LowLeg2 };
-ImuRecording read_gaittoolbox_raw(const std::string& dir,  // t = (PacketCounter - first) / 100 Hz
+ImuRecording read_gaittoolbox_raw(const GaittoolboxTrial& trial,  // t = (PacketCounter - first) / 100 Hz
                                   GaittoolboxShank shank = GaittoolboxShank::LowLeg);
-ImuRecording read_gaittoolbox_clip(const std::string& dir,  // t = row / 100 Hz
+ImuRecording read_gaittoolbox_clip(const GaittoolboxTrial& trial,  // t = row / 100 Hz
                                    GaittoolboxShank shank = GaittoolboxShank::LowLeg);
 // Vicon segment orientations (qRPV, qRTH, qRSK, qLTH, qLSK) as segment-to-world
 // quaternions in the bws segment frame (x right, y forward, z up), stored in
@@ -78,10 +97,10 @@ ImuRecording read_gaittoolbox_clip(const std::string& dir,  // t = row / 100 Hz
 // the segment toward proximal (worked out from the joint-centre markers: the
 // hip-to-knee vector is +z in every thigh frame, the right-to-left hip vector
 // is +y in the pelvis frame), so q_bws = q_vicon * Rz(-90 deg).
-ImuRecording read_gaittoolbox_vicon(const std::string& dir);
+ImuRecording read_gaittoolbox_vicon(const GaittoolboxTrial& trial);
 // Vicon marker positions of the same clip (t = row / 100 Hz, metres, z up):
 // PELV as the pelvis, the ankle joint centres RTIO/LTIO standing in for heel
 // markers (the file has none), RTOE/LTOE as the toes.
-std::vector<MarkerFrame> read_gaittoolbox_markers(const std::string& dir);
+std::vector<MarkerFrame> read_gaittoolbox_markers(const GaittoolboxTrial& trial);
 
 }  // namespace bws::kinematics

@@ -19,6 +19,7 @@
 #include "kinematics/angles.hpp"
 #include "kinematics/calibration.hpp"
 #include "kinematics/functional_calibration.hpp"
+#include "gaittoolbox_trials.hpp"
 #include "kinematics/readers.hpp"
 
 #include "core/error.hpp"
@@ -28,6 +29,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 
 using namespace bws;
 using namespace bws::kinematics;
@@ -54,15 +56,15 @@ double flex(const AngleSample& a, int j) {
 }
 
 // Flexion error of the IMU (frames, q_sb, optional world rotations) vs Vicon over the clip.
-Stats compare(const std::vector<ImuFrame>& raw, const ImuRecording& vic, const Quats& q_sb) {
+Stats compare(const std::vector<ImuFrame>& raw, const ImuRecording& vic, const Quats& q_sb, long i0) {
   const JointAngleEstimator imu(q_sb);
   Quats id;
   for (auto& q : id) q = Eigen::Quaterniond::Identity();
   const JointAngleEstimator ref(id);
   Stats st;
-  for (long i = 0; i < kGaittoolboxClipRows; ++i) {
+  for (long i = 0; i < static_cast<long>(vic.frames.size()); ++i) {
     AngleSample a, b;
-    imu.compute(raw[kGaittoolboxClipFirstRawRow + i], a);
+    imu.compute(raw[i0 + i], a);
     ref.compute(vic.frames[i], b);
     double d[4];
     for (int j = 0; j < 4; ++j) d[j] = deg(flex(a, j) - flex(b, j));
@@ -95,8 +97,8 @@ double knee_off_hinge_sd(const std::vector<ImuFrame>& frames, const TimeWindow& 
 
 // Rigid oracle: V = X * S * Y per segment, alternating eigenvector means,
 // started from 12 headings of X (the problem has local minima).
-void rigid_oracle(std::vector<ImuFrame> raw, const ImuRecording& vic) {
-  const long i0 = kGaittoolboxClipFirstRawRow, n = kGaittoolboxClipRows;
+void rigid_oracle(std::vector<ImuFrame> raw, const ImuRecording& vic, long i0) {
+  const long n = static_cast<long>(vic.frames.size());
   Quats Y;
   std::printf("  rigid oracle per segment: residual rms about segment x (flexion axis) / y / z [deg], X heading [deg]\n");
   for (int k = 0; k < kNumSegments; ++k) {
@@ -129,54 +131,74 @@ void rigid_oracle(std::vector<ImuFrame> raw, const ImuRecording& vic) {
     for (ImuFrame& f : raw) f.q_ws[k] = bx * f.q_ws[k];
     Y[k] = by;
   }
-  print(compare(raw, vic, Y));
+  print(compare(raw, vic, Y, i0));
+}
+
+int evaluate(const GaittoolboxTrial& trial, bool functional, std::optional<TimeWindow> given) {
+  std::printf("== %s, trial %s: clip = raw rows %ld..%ld\n", trial.dir.c_str(), trial.name.c_str(),
+              trial.clip_first_raw_row, trial.clip_first_raw_row + trial.clip_rows - 1);
+  if (trial.clip_first_raw_row < 0) throw Error(trial.dir + ": trial " + trial.name + " has no rawimu/ files matching its clip");
+  const long i0 = trial.clip_first_raw_row;
+  const ImuRecording vic = read_gaittoolbox_vicon(trial);
+  std::array<double, 2> best_sd{1e300, 1e300};
+  std::array<const char*, 2> best{"", ""};
+  for (GaittoolboxShank shank : {GaittoolboxShank::LowLeg, GaittoolboxShank::LowLeg2}) {
+    const char* sname = shank == GaittoolboxShank::LowLeg ? "LowLeg" : "LowLeg2";
+    const ImuRecording raw = read_gaittoolbox_raw(trial, shank);
+    if (i0 + static_cast<long>(vic.frames.size()) > static_cast<long>(raw.frames.size()))
+      throw Error(raw.source + ": the clip runs past the raw recording's frames");
+    // The window bws kinematics finds by default, or the one given (S02's
+    // figures in docs/kinematics.md: 4.8:10.8, the quietest 6 s of its standing).
+    const auto win = find_still_window(raw.frames, 2.0, 0.2);
+    if (!win) throw Error("no still window in rawimu");
+    const TimeWindow stand = given ? *given : *win;
+    const TimeWindow walk{stand.t1 + 0.2, raw.frames.back().t_s + 1};
+    const double t_clip0 = raw.frames[i0].t_s;
+    const double t_clip1 = raw.frames[i0 + static_cast<long>(vic.frames.size()) - 1].t_s;
+    const double heading = heading_from_walking(raw.frames, stand, walk);
+    const Calibration cal = calibrate_static(raw.frames, stand, MountingConfig::paper_default(), {}, heading, raw.source);
+    Quats q_sb = cal.q_sb;
+    if (functional) q_sb = calibrate_functional(raw.frames, {t_clip0, t_clip1 + 0.01}, q_sb).q_sb;
+    std::printf("shank sensors %s: calibration window [%.2f, %.2f) s (auto still window [%.2f, %.2f)); clip %.2f..%.2f s; %s\n",
+                sname, stand.t0, stand.t1, win->t0, win->t1, t_clip0, t_clip1, functional ? "static+functional" : "static");
+    for (Side side : kSides) {
+      const double sd = knee_off_hinge_sd(raw.frames, walk, q_sb, side);
+      std::printf("  knee %c off-hinge (ab/adduction SD, IMU only): %.2f deg\n", side_letter(side), sd);
+      if (sd < best_sd[index(side)]) best_sd[index(side)] = sd, best[index(side)] = sname;
+    }
+    print(compare(raw.frames, vic, q_sb, i0));
+    rigid_oracle(raw.frames, vic, i0);
+  }
+  std::printf("most hinge-like shank sensor: right %s, left %s\n", best[0], best[1]);
+  return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: eval_angles_real PATH/TO/shared/data/real [--functional]\n");
+    std::fprintf(stderr, "usage: eval_angles_real PATH/TO/shared/data/real [--functional] [--calibration-window START:END]\n");
     return 2;
   }
-  const std::string dir = std::string(argv[1]) + "/gaittoolbox-S02";
-  if (!std::filesystem::exists(dir)) {
-    std::printf("skipped: %s not found\n", dir.c_str());
-    return 0;
-  }
-  const bool functional = argc > 2 && std::strcmp(argv[2], "--functional") == 0;
-  try {
-    const ImuRecording vic = read_gaittoolbox_vicon(dir);
-    std::array<double, 2> best_sd{1e300, 1e300};
-    std::array<const char*, 2> best{"", ""};
-    for (GaittoolboxShank shank : {GaittoolboxShank::LowLeg, GaittoolboxShank::LowLeg2}) {
-      const char* sname = shank == GaittoolboxShank::LowLeg ? "LowLeg" : "LowLeg2";
-      const ImuRecording raw = read_gaittoolbox_raw(dir, shank);
-      const auto win = find_still_window(raw.frames, 2.0, 0.2);
-      if (!win) throw Error("no still window in rawimu");
-      // Use the quietest part the README names (below 0.1 rad/s 4.8-10.8 s) if
-      // the automatic window starts earlier, but never beyond what it found.
-      const TimeWindow stand{std::max(win->t0, 4.8), std::min(10.8, raw.frames.back().t_s)};
-      const TimeWindow walk{11.0, raw.frames.back().t_s + 1};
-      const double t_clip0 = raw.frames[kGaittoolboxClipFirstRawRow].t_s;
-      const double t_clip1 = raw.frames[kGaittoolboxClipFirstRawRow + kGaittoolboxClipRows - 1].t_s;
-      const double heading = heading_from_walking(raw.frames, stand, walk);
-      const Calibration cal =
-          calibrate_static(raw.frames, stand, MountingConfig::paper_default(), {}, heading, raw.source);
-      Quats q_sb = cal.q_sb;
-      if (functional) q_sb = calibrate_functional(raw.frames, {t_clip0, t_clip1 + 0.01}, q_sb).q_sb;
-      std::printf("shank sensors %s: calibration window [%.2f, %.2f) s (auto still window [%.2f, %.2f)); clip %.2f..%.2f s; %s\n",
-                  sname, stand.t0, stand.t1, win->t0, win->t1, t_clip0, t_clip1,
-                  functional ? "static+functional" : "static");
-      for (Side side : kSides) {
-        const double sd = knee_off_hinge_sd(raw.frames, walk, q_sb, side);
-        std::printf("  knee %c off-hinge (ab/adduction SD, IMU only): %.2f deg\n", side_letter(side), sd);
-        if (sd < best_sd[index(side)]) best_sd[index(side)] = sd, best[index(side)] = sname;
+  bool functional = false;
+  std::optional<TimeWindow> window;
+  for (int i = 2; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--functional") == 0) {
+      functional = true;
+    } else if (std::strcmp(argv[i], "--calibration-window") == 0 && i + 1 < argc) {
+      TimeWindow w;
+      if (std::sscanf(argv[++i], "%lf:%lf", &w.t0, &w.t1) != 2 || !(w.t1 > w.t0)) {
+        std::fprintf(stderr, "eval_angles_real: --calibration-window expects START:END, got '%s'\n", argv[i]);
+        return 2;
       }
-      print(compare(raw.frames, vic, q_sb));
-      rigid_oracle(raw.frames, vic);
+      window = w;
+    } else {
+      std::fprintf(stderr, "eval_angles_real: unknown argument '%s'\n", argv[i]);
+      return 2;
     }
-    std::printf("most hinge-like shank sensor: right %s, left %s\n", best[0], best[1]);
+  }
+  try {
+    for (const GaittoolboxTrial& trial : bws::bench::gaittoolbox_trials(argv[1])) evaluate(trial, functional, window);
     std::printf("target: <= 3 deg with the mean offset removed\n");
   } catch (const Error& e) {
     std::fprintf(stderr, "eval_angles_real: %s\n", e.what());

@@ -13,6 +13,7 @@
 // Usage: eval_gait_events_real PATH/TO/shared/data/real
 #include "kinematics/kinematics_file.hpp"
 #include "kinematics/marker_events.hpp"
+#include "gaittoolbox_trials.hpp"
 #include "kinematics/readers.hpp"
 
 #include "core/error.hpp"
@@ -100,47 +101,45 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: eval_gait_events_real PATH/TO/shared/data/real\n");
     return 2;
   }
-  const std::string dir = std::string(argv[1]) + "/gaittoolbox-S02";
-  if (!std::filesystem::exists(dir)) {
-    std::printf("skipped: %s not found\n", dir.c_str());
-    return 0;
-  }
   try {
-    const ImuRecording raw = read_gaittoolbox_raw(dir);
-    std::vector<MarkerFrame> markers = read_gaittoolbox_markers(dir);
-    const double clip_t0 = static_cast<double>(kGaittoolboxClipFirstRawRow) / 100.0;  // raw time of clip row 0
-    for (MarkerFrame& f : markers) f.t_s += clip_t0;
-    const std::vector<MarkerEvent> ref = zeni_events(markers);
-    int n_straight = 0;
-    for (const MarkerEvent& r : ref) n_straight += r.straight;
-    std::printf("gaittoolbox S02: %zu reference events from the Vicon markers, %d of them in straight walking\n",
-                ref.size(), n_straight);
+    for (const GaittoolboxTrial& trial : bws::bench::gaittoolbox_trials(argv[1])) {
+      if (trial.clip_first_raw_row < 0) throw Error(trial.dir + ": trial " + trial.name + " has no rawimu/ files matching its clip");
+      const ImuRecording raw = read_gaittoolbox_raw(trial);
+      std::vector<MarkerFrame> markers = read_gaittoolbox_markers(trial);
+      const double clip_t0 = raw.frames.at(static_cast<size_t>(trial.clip_first_raw_row)).t_s;  // raw time of clip row 0
+      for (MarkerFrame& f : markers) f.t_s += clip_t0;
+      const std::vector<MarkerEvent> ref = zeni_events(markers);
+      int n_straight = 0;
+      for (const MarkerEvent& r : ref) n_straight += r.straight;
+      std::printf("gaittoolbox %s (%s): %zu reference events from the Vicon markers, %d of them in straight walking\n",
+                  trial.name.c_str(), trial.dir.c_str(), ref.size(), n_straight);
 
-    const KinematicsOptions defaults;
-    const KinematicsResult res = process_recording(raw, defaults);
-    const std::vector<Match> m = match(ref, res.segmentation.events);
-    std::printf("default segmenter (to_fraction %.2f, hs_fraction %.2f): detected - reference [ms]\n",
-                defaults.segmenter.to_fraction, defaults.segmenter.hs_fraction);
-    for (const Match& x : m)
-      std::printf("    %-11s %c at %6.2f s: %+6.0f\n", event_name(x.kind), side_letter(x.side), x.t_ref, 1000.0 * x.err_s);
-    for (EventKind k : {EventKind::HeelStrike, EventKind::ToeOff}) {
-      const Summary s = summarise(m, k);
-      std::printf("  %-11s n %2d  mean %+6.1f  median %+6.1f  max|err| %5.1f ms\n", event_name(k), s.n, s.mean_ms,
-                  s.median_ms, s.max_abs_ms);
-    }
-    for (Side side : kSides) print_stance(ref, m, side);
+      const KinematicsOptions defaults;
+      const KinematicsResult res = process_recording(raw, defaults);
+      const std::vector<Match> m = match(ref, res.segmentation.events);
+      std::printf("default segmenter (to_fraction %.2f, hs_fraction %.2f): detected - reference [ms]\n",
+                  defaults.segmenter.to_fraction, defaults.segmenter.hs_fraction);
+      for (const Match& x : m)
+        std::printf("    %-11s %c at %6.2f s: %+6.0f\n", event_name(x.kind), side_letter(x.side), x.t_ref, 1000.0 * x.err_s);
+      for (EventKind k : {EventKind::HeelStrike, EventKind::ToeOff}) {
+        const Summary s = summarise(m, k);
+        std::printf("  %-11s n %2d  mean %+6.1f  median %+6.1f  max|err| %5.1f ms\n", event_name(k), s.n, s.mean_ms,
+                    s.median_ms, s.max_abs_ms);
+      }
+      for (Side side : kSides) print_stance(ref, m, side);
 
-    // The same sweep for each rule's fraction; the other stays at its default.
-    for (EventKind k : {EventKind::ToeOff, EventKind::HeelStrike}) {
-      const bool to = k == EventKind::ToeOff;
-      std::printf("%s rule sweep (SegmenterOptions::%s): detected - reference [ms]\n", event_name(k),
-                  to ? "to_fraction" : "hs_fraction");
-      std::printf("  %8s %4s %8s %8s %9s\n", "fraction", "n", "mean", "median", "max|err|");
-      for (int i = 0; i <= 10; ++i) {
-        KinematicsOptions o;
-        (to ? o.segmenter.to_fraction : o.segmenter.hs_fraction) = i / 10.0;
-        const Summary s = summarise(match(ref, process_recording(raw, o).segmentation.events), k);
-        std::printf("  %8.1f %4d %+8.1f %+8.1f %9.1f\n", i / 10.0, s.n, s.mean_ms, s.median_ms, s.max_abs_ms);
+      // The same sweep for each rule's fraction; the other stays at its default.
+      for (EventKind k : {EventKind::ToeOff, EventKind::HeelStrike}) {
+        const bool to = k == EventKind::ToeOff;
+        std::printf("%s rule sweep (SegmenterOptions::%s): detected - reference [ms]\n", event_name(k),
+                    to ? "to_fraction" : "hs_fraction");
+        std::printf("  %8s %4s %8s %8s %9s\n", "fraction", "n", "mean", "median", "max|err|");
+        for (int i = 0; i <= 10; ++i) {
+          KinematicsOptions o;
+          (to ? o.segmenter.to_fraction : o.segmenter.hs_fraction) = i / 10.0;
+          const Summary s = summarise(match(ref, process_recording(raw, o).segmentation.events), k);
+          std::printf("  %8.1f %4d %+8.1f %+8.1f %9.1f\n", i / 10.0, s.n, s.mean_ms, s.median_ms, s.max_abs_ms);
+        }
       }
     }
   } catch (const Error& e) {

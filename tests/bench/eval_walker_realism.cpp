@@ -12,6 +12,7 @@
 // Not a ctest test: it needs ../shared, which a fresh clone does not have.
 
 #include "core/rotation.hpp"
+#include "gaittoolbox_trials.hpp"
 #include "kinematics/readers.hpp"
 #include "subject/walker.hpp"
 
@@ -128,13 +129,18 @@ int main(int argc, char** argv) {
                 "  REAL_DATA_DIR is ../shared/data/real (holds gaittoolbox-S02/)\n");
     return argc < 2 ? 2 : 0;
   }
-  const std::string dir = std::string(argv[1]) + "/gaittoolbox-S02";
   const double speed = argc > 2 ? std::atof(argv[2]) : 1.0;
   const uint64_t seed = argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 1;
   try {
+    // Every gaittoolbox trial found, pooled (S02's sample: one).
     Series real;
-    const bws::kinematics::ImuRecording vicon = bws::kinematics::read_gaittoolbox_vicon(dir);
-    for (const bws::ImuFrame& f : vicon.frames) add_angles(real, f.q_ws);
+    std::string trials;
+    for (const auto& trial : bws::bench::gaittoolbox_trials(argv[1])) {
+      const bws::kinematics::ImuRecording vicon = bws::kinematics::read_gaittoolbox_vicon(trial);
+      for (const bws::ImuFrame& f : vicon.frames) add_angles(real, f.q_ws);
+      trials += (trials.empty() ? "" : ", ") + trial.name;
+    }
+    if (trials.empty()) return 0;
 
     bws::subject::WalkerConfig cfg;
     cfg.speed_mps = speed;
@@ -148,8 +154,8 @@ int main(int argc, char** argv) {
     }
     const size_t gap = 60;  // 0.6 s at 100 Hz: shorter than any stride here, longer than a step
     const Means r = means(real, gap), w = means(sim, gap);
-    std::printf("walker: %.2f m/s, seed %llu, %d cycles per side; real: gaittoolbox S02 Vicon, %d/%d cycles (R/L)\n",
-                speed, static_cast<unsigned long long>(seed), w.n[0], r.n[0], r.n[1]);
+    std::printf("walker: %.2f m/s, seed %llu, %d cycles per side; real: gaittoolbox %s Vicon, %d/%d cycles (R/L)\n",
+                speed, static_cast<unsigned long long>(seed), w.n[0], trials.c_str(), r.n[0], r.n[1]);
     std::printf("%-12s %8s %10s %10s %9s\n", "curve", "r", "ROM_real", "ROM_walk", "ROM_diff");
     const char* names[3] = {"right", "left", "pooled"};
     bool pass = true;

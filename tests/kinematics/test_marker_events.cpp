@@ -103,7 +103,7 @@ TEST(Readers, GaittoolboxMarkersNamePelvisAnklesAndToes) {
   const std::string dir = write_vicon("gtb_markers", kMarkerHeader,
                                       {"0,1,0.95,-0.1,1.1,0.1,-0.1,1.2,0.02,0.1,0.9,0.1,0.1,1.0,0.02,1",
                                        "0.01,1.01,0.95,-0.1,1.1,0.1,-0.1,1.2,0.02,0.1,0.92,0.1,0.1,1.02,0.02,1"});
-  const std::vector<MarkerFrame> m = read_gaittoolbox_markers(dir);
+  const std::vector<MarkerFrame> m = read_gaittoolbox_markers(find_gaittoolbox_trial(dir));
   ASSERT_EQ(m.size(), 2u);
   EXPECT_DOUBLE_EQ(m[1].t_s, 0.01);
   EXPECT_DOUBLE_EQ(m[1].pelvis.y(), 1.01);
@@ -117,12 +117,12 @@ TEST(Readers, GaittoolboxMarkersRefuseMissingColumnsAndBadCells) {
   std::string no_toe = kMarkerHeader;
   no_toe.replace(no_toe.find("RTOE_2"), 6, "RTOX_2");
   const std::string a = write_vicon("gtb_markers_col", no_toe, {"0,1,0.95,0,0,0,0,0,0,0,0,0,0,0,0,1"});
-  expect_error([&] { read_gaittoolbox_markers(a); }, {"S02-Trial-Walk-1.csv:3", "missing column 'RTOE_2'"});
+  expect_error([&] { read_gaittoolbox_markers(find_gaittoolbox_trial(a)); }, {"S02-Trial-Walk-1.csv:3", "missing column 'RTOE_2'"});
   const std::string b = write_vicon("gtb_markers_nan", kMarkerHeader,
                                     {"0,1,0.95,0,0,0,0,0,0,0,0,0,0,0,0,1", "0,1,0.95,0,0,0,0,0,0,0,nan,0,0,0,0,1"});
-  expect_error([&] { read_gaittoolbox_markers(b); }, {"S02-Trial-Walk-1.csv:5", "RTIO_2", "not finite"});
+  expect_error([&] { read_gaittoolbox_markers(find_gaittoolbox_trial(b)); }, {"S02-Trial-Walk-1.csv:5", "RTIO_2", "not finite"});
   const std::string c = write_vicon("gtb_markers_short", kMarkerHeader, {"0,1,0.95,0,0,0"});
-  expect_error([&] { read_gaittoolbox_markers(c); }, {"S02-Trial-Walk-1.csv:4", "truncated row"});
+  expect_error([&] { read_gaittoolbox_markers(find_gaittoolbox_trial(c)); }, {"S02-Trial-Walk-1.csv:4", "truncated row"});
 }
 
 }  // namespace

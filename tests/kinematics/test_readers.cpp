@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <random>
 
@@ -160,49 +161,99 @@ TEST(Readers, CsvRoundTripAndErrors) {
 namespace bws::kinematics {
 namespace {
 
-// A gaittoolbox rawimu folder with one tiny file per sensor id; each file's
-// quaternion is a distinct rotation about x so the test can tell which file
-// filled which segment. Packet counters start near the 16-bit wrap.
-std::string write_gaittoolbox_raw_dir(const std::string& name) {
+// A gaittoolbox trial folder: the clip imu/T-9-<sensor>.csv (30 rows) and the
+// whole recording rawimu/T-9-000_<id>.txt (40 rows, the clip is rows 5..34),
+// with ids that say nothing of which sensor they are. Each raw file's
+// quaternion is a distinct rotation about x, so the test can tell which file
+// filled which segment; gyro rows are distinct per sensor and row. Packet
+// counters start near the 16-bit wrap.
+const char* const kIds[7] = {"00B4AAA7", "00B4AAA1", "00B4AAA5", "00B4AAA3", "00B4AAA6", "00B4AAA2", "00B4AAA4"};
+
+double gyro(int sensor, int raw_row, int axis) { return std::sin(0.37 * raw_row + 1.3 * sensor + 0.5 * axis); }
+
+std::string write_gaittoolbox_trial(const std::string& name) {
   const std::string dir = test::temp_path(name);
   std::filesystem::create_directories(dir + "/rawimu");
-  const char* ids[7] = {"00B40B91", "00B40C3C", "00B40C45", "00B40C47", "00B40C44", "00B40C35", "00B40BA5"};
-  for (int k = 0; k < 7; ++k) {
-    std::ofstream f(dir + "/rawimu/S02-Trial-Walk-1-000_" + ids[k] + ".txt");
-    f.precision(17);
-    f << "// Update Rate: 100.0Hz\nPacketCounter,SampleTimeFine,Quat_q0,Quat_q1,Quat_q2,Quat_q3\n";
+  std::filesystem::create_directories(dir + "/imu");
+  std::filesystem::create_directories(dir + "/vicon");
+  std::ofstream(dir + "/vicon/T-9.csv") << "// fs=100\nPELV_1\n0\n";
+  char cell[64];
+  for (int k = 0; k < kGaittoolboxSensors; ++k) {
+    std::ofstream raw(dir + "/rawimu/T-9-000_" + kIds[k] + ".txt");
+    raw.precision(17);
+    raw << "// Update Rate: 100.0Hz\nPacketCounter,SampleTimeFine,Gyr_X,Gyr_Y,Gyr_Z,Quat_q0,Quat_q1,Quat_q2,Quat_q3\n";
+    std::ofstream clip(dir + "/imu/T-9-" + kGaittoolboxSensorNames[k] + ".csv");
+    clip << "// fs=100 nSamples=30\nori_1,ori_2,ori_3,ori_4,gyr_1,gyr_2,gyr_3\n";
     const double a = 0.05 * (k + 1);  // half-angle of the rotation about x
-    for (int i = 0; i < 3; ++i) f << (65534 + i) % 65536 << ",," << std::cos(a) << "," << std::sin(a) << ",0,0\n";
+    for (int i = 0; i < 40; ++i) {
+      std::snprintf(cell, sizeof cell, "%.6f,%.6f,%.6f", gyro(k, i, 0), gyro(k, i, 1), gyro(k, i, 2));
+      raw << (65534 + i) % 65536 << ",," << cell << "," << std::cos(a) << "," << std::sin(a) << ",0,0\n";
+      if (i >= 5 && i < 35) clip << "1,0,0,0," << cell << "\n";
+    }
   }
   return dir;
 }
 
 double half_angle_x(const Eigen::Quaterniond& q) { return std::atan2(q.x(), q.w()); }
 
-TEST(Readers, GaittoolboxRawShankSensorChoice) {
-  const std::string dir = write_gaittoolbox_raw_dir("gtb_raw");
-  const ImuRecording a = read_gaittoolbox_raw(dir);
-  const ImuRecording b = read_gaittoolbox_raw(dir, GaittoolboxShank::LowLeg2);
-  ASSERT_EQ(a.frames.size(), 3u);
+TEST(Readers, GaittoolboxTrialFindsItsSensorsAndClipByTheirGyroRows) {
+  const std::string dir = write_gaittoolbox_trial("gtb_trial");
+  const GaittoolboxTrial t = find_gaittoolbox_trial(dir);
+  EXPECT_EQ(t.name, "T-9");
+  EXPECT_EQ(t.vicon, dir + "/vicon/T-9.csv");
+  EXPECT_EQ(t.clip_first_raw_row, 5);
+  EXPECT_EQ(t.clip_rows, 30);
+  for (int k = 0; k < kGaittoolboxSensors; ++k) {
+    EXPECT_EQ(t.raw[k], dir + "/rawimu/T-9-000_" + kIds[k] + ".txt") << kGaittoolboxSensorNames[k];
+    EXPECT_EQ(t.clip[k], dir + "/imu/T-9-" + kGaittoolboxSensorNames[k] + ".csv");
+  }
+  const ImuRecording a = read_gaittoolbox_raw(t);
+  const ImuRecording b = read_gaittoolbox_raw(t, GaittoolboxShank::LowLeg2);
+  ASSERT_EQ(a.frames.size(), 40u);
   // Counter wraps 65535 -> 0 and the time keeps rising by 10 ms.
   EXPECT_NEAR(a.frames[2].t_s, 0.02, 1e-12);
-  // Ids in write order: pelvis, thigh R, thigh L, LowLeg R, LowLeg L, LowLeg2 R, LowLeg2 L.
+  // Sensors in kGaittoolboxSensorNames order: Pelvis, R_UpLeg, R_LowLeg, L_UpLeg, L_LowLeg, R_LowLeg2, L_LowLeg2.
   EXPECT_NEAR(half_angle_x(a.frames[0].q_ws[index(Segment::Pelvis)]), 0.05, 1e-9);
   EXPECT_NEAR(half_angle_x(a.frames[0].q_ws[index(Segment::ThighR)]), 0.10, 1e-9);
-  EXPECT_NEAR(half_angle_x(a.frames[0].q_ws[index(Segment::ThighL)]), 0.15, 1e-9);
-  EXPECT_NEAR(half_angle_x(a.frames[0].q_ws[index(Segment::ShankR)]), 0.20, 1e-9);
+  EXPECT_NEAR(half_angle_x(a.frames[0].q_ws[index(Segment::ShankR)]), 0.15, 1e-9);
+  EXPECT_NEAR(half_angle_x(a.frames[0].q_ws[index(Segment::ThighL)]), 0.20, 1e-9);
   EXPECT_NEAR(half_angle_x(a.frames[0].q_ws[index(Segment::ShankL)]), 0.25, 1e-9);
   EXPECT_NEAR(half_angle_x(b.frames[1].q_ws[index(Segment::ShankR)]), 0.30, 1e-9);
   EXPECT_NEAR(half_angle_x(b.frames[1].q_ws[index(Segment::ShankL)]), 0.35, 1e-9);
-  EXPECT_NEAR(half_angle_x(b.frames[1].q_ws[index(Segment::ThighL)]), 0.15, 1e-9);
+  EXPECT_NEAR(half_angle_x(b.frames[1].q_ws[index(Segment::ThighL)]), 0.20, 1e-9);
+  EXPECT_EQ(read_gaittoolbox_clip(t).frames.size(), 30u);
 }
 
-TEST(Readers, GaittoolboxRawMissingSensorFile) {
-  const std::string dir = write_gaittoolbox_raw_dir("gtb_missing");
-  std::filesystem::remove(dir + "/rawimu/S02-Trial-Walk-1-000_00B40BA5.txt");
-  EXPECT_NO_THROW(read_gaittoolbox_raw(dir));
-  expect_error([&] { read_gaittoolbox_raw(dir, GaittoolboxShank::LowLeg2); },
-               {"S02-Trial-Walk-1-000_00B40BA5.txt", "cannot open file"});
+TEST(Readers, GaittoolboxTrialRefusalsNameWhatIsMissing) {
+  const std::string dir = write_gaittoolbox_trial("gtb_missing");
+  std::filesystem::remove(dir + "/rawimu/T-9-000_" + std::string(kIds[6]) + ".txt");  // L_LowLeg2's
+  const GaittoolboxTrial t = find_gaittoolbox_trial(dir);
+  EXPECT_TRUE(t.raw[6].empty());
+  EXPECT_NO_THROW(read_gaittoolbox_raw(t));
+  expect_error([&] { read_gaittoolbox_raw(t, GaittoolboxShank::LowLeg2); },
+               {dir + ": trial T-9 has no raw file (rawimu/) matching the clip of L_LowLeg2"});
+  std::filesystem::remove(dir + "/imu/T-9-R_UpLeg.csv");
+  expect_error([&] { read_gaittoolbox_clip(find_gaittoolbox_trial(dir)); },
+               {dir + ": trial T-9 has no clip file imu/T-9-R_UpLeg.csv"});
+  expect_error([&] { find_gaittoolbox_trial(dir, "T-8"); }, {dir + ": no gaittoolbox trial 'T-8' (trials: T-9)"});
+  std::ofstream(dir + "/vicon/T-10.csv") << "PELV_1\n0\n";
+  expect_error([&] { find_gaittoolbox_trial(dir); }, {dir + ": holds several gaittoolbox trials (T-10, T-9); name one"});
+  EXPECT_EQ(find_gaittoolbox_trial(dir, "T-9").clip_first_raw_row, 5);
+  expect_error([&] { find_gaittoolbox_trial(dir + "/none"); }, {dir + "/none: not a folder"});
+  // A sensor whose clip starts at another raw row than the others' does not
+  // belong to this recording.
+  const std::string odd = write_gaittoolbox_trial("gtb_odd");
+  {
+    std::ofstream clip(odd + "/imu/T-9-L_UpLeg.csv", std::ios::trunc);
+    clip << "ori_1,ori_2,ori_3,ori_4,gyr_1,gyr_2,gyr_3\n";
+    char cell[64];
+    for (int i = 6; i < 36; ++i) {
+      std::snprintf(cell, sizeof cell, "%.6f,%.6f,%.6f", gyro(3, i, 0), gyro(3, i, 1), gyro(3, i, 2));
+      clip << "1,0,0,0," << cell << "\n";
+    }
+  }
+  expect_error([&] { find_gaittoolbox_trial(odd); },
+               {odd + "/imu/T-9-L_UpLeg.csv: starts at raw row 6 of", "the other sensors' clips at row 5"});
 }
 
 }  // namespace
