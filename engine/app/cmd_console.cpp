@@ -278,7 +278,15 @@ int run_console(const std::string& path, bool interactive) {
     }
     if (!more && is_quit(line)) break;
     if (!more && line.empty()) continue;
-    link.send_line("eval " + console::escape(line));
+    const std::string request = "eval " + console::escape(line);
+    if (request.size() + 1 > console::kMaxLineBytes) {
+      // The session would end the connection over it (and the reason would
+      // be lost in the reset): refused here, the console stays connected.
+      std::fprintf(stderr, "bws console: a line of %zu bytes is longer than a console line may be (%zu bytes on the wire); not sent\n",
+                   line.size(), console::kMaxLineBytes);
+      continue;
+    }
+    link.send_line(request);
     std::string reply;
     if (link.broken() || !link.read_line(&reply)) throw ConsoleFailure{"the connection to " + path + " was lost"};
     console::split_verb(reply, &verb, &rest);

@@ -5,7 +5,8 @@
  (ii)  the session prints its socket path; the folder is 0700, the socket 0600.
  (iii) a second client while one is connected: exit 1, "console busy", naming the path.
  (iv)  `printf 'bws.lift.set_support_ratio(0.3)\\n' | bws console SESSION`: the reply
-       "0.3<TAB>false" (granted, not clipped), exit 0.
+       "0.3<TAB>false" (granted, not clipped), exit 0; a 300 kB line is refused by
+       the client, which stays connected, and a reply holding a NUL keeps its text.
  (v)   on a terminal (a tmux pane; skipped without tmux): the prompt, tab completion
        from the API description, a reply, quit; the history file is 0600 and holds
        the command.
@@ -96,6 +97,19 @@ def check_command(bws, session_dir, env):
         fail("piped command: expected exit 0 and '0.3\\tfalse', got %d %r %r" % (r.returncode, r.stdout, r.stderr))
 
 
+def check_long_line(bws, session_dir, env):
+    # A line the session would drop the connection over is refused by the
+    # client, which stays connected; the text after a NUL in a reply is kept.
+    for _ in range(50):
+        r = console(bws, session_dir, "x" * 300000 + "\nreturn 'a\\0b'\n", env)
+        if "console busy" not in r.stderr:
+            break
+        time.sleep(0.05)
+    want = "bws console: a line of 300000 bytes is longer than a console line may be (262144 bytes on the wire); not sent"
+    if r.returncode != 0 or r.stdout != "a\\x00b\n" or want not in r.stderr:
+        fail("long line: expected exit 0, 'a\\x00b' and %r, got %d %r %r" % (want, r.returncode, r.stdout, r.stderr[:300]))
+
+
 def check_terminal(bws, path, work, env):
     tmux = shutil.which("tmux")
     if not tmux:
@@ -165,6 +179,7 @@ def main():
             fail("modes: folder %o (expected 700), socket %o (expected 600)" % (mode(session_dir), mode(path)))
         check_busy(bws, path, env)
         check_command(bws, session_dir, env)
+        check_long_line(bws, session_dir, env)
         check_terminal(bws, path, work, env)
     except SystemExit:
         proc.kill()
