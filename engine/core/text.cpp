@@ -1,5 +1,8 @@
 #include "core/text.hpp"
 
+#include <cstdarg>
+#include <cstdio>
+
 #include <cstdio>
 
 namespace bws {
@@ -65,6 +68,19 @@ std::string excerpt(std::string_view text, size_t max_bytes) {
 
 void escape_nul(std::string& text) {
   for (size_t at = text.find('\0'); at != std::string::npos; at = text.find('\0', at + 4)) text.replace(at, 1, "\\x00");
+}
+
+std::string formatted(const char* format, ...) {
+  va_list args;
+  va_start(args, format);
+  va_list again;
+  va_copy(again, args);
+  const int n = std::vsnprintf(nullptr, 0, format, args);
+  va_end(args);
+  std::string out(n > 0 ? static_cast<size_t>(n) : 0, '\0');
+  if (n > 0) std::vsnprintf(out.data(), out.size() + 1, format, again);
+  va_end(again);
+  return out;
 }
 
 }  // namespace bws

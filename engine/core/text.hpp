@@ -26,6 +26,11 @@ bool is_control_character(std::string_view in, size_t i, size_t n);
 // multi-line output (the console's results).
 std::string terminal_safe(std::string_view text, bool keep_layout = false);
 
+// printf into a std::string, its arguments checked against the format by
+// the compiler: the one formatter of numbers in messages (several files had
+// a private copy of the snprintf-into-a-buffer helper).
+std::string formatted(const char* format, ...) __attribute__((format(printf, 1, 2)));
+
 // Every NUL in text written as the four characters \x00, in place. For text
 // that goes on as a C string (an exception's what(), an LCM string field,
 // both of which end at the first NUL and lose the rest).

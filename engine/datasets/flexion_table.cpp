@@ -1,4 +1,5 @@
 #include "datasets/flexion_table.hpp"
+#include "core/text.hpp"
 
 #include "core/error.hpp"
 #include "core/input_file.hpp"
@@ -13,12 +14,6 @@
 
 namespace bws::datasets {
 namespace {
-
-std::string number_text(const char* fmt, double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
 
 // The q-quantile of the finite values (NaN if there are none).
 double quantile(std::vector<double> v, double q) {
@@ -73,7 +68,7 @@ double opensim_to_degrees(const OpenSimTable& o, const FlexionSeries& f, std::ve
       if (std::isfinite(v)) largest = std::max(largest, std::abs(v));
   const bool degrees = largest > kPi;
   notes.push_back(t.path + ": no inDegrees line; " + f.hip_column + " and " + f.knee_column + " reach " +
-                  number_text("%.3g", largest) + ", so they are read as " +
+                  formatted("%.3g", largest) + ", so they are read as " +
                   (degrees ? "degrees (radians stay within 3.14)" : "radians (no walking knee stays within 3.14 degrees)"));
   return degrees ? 1.0 : kDegPerRad;
 }
@@ -107,7 +102,7 @@ FlexionSeries from_opensim(const std::string& path, Side side) {
   const double p5 = quantile(f.knee_deg, 0.05), p95 = quantile(f.knee_deg, 0.95);
   if (p95 < 10.0 && p5 < -20.0) {
     for (double& k : f.knee_deg) k = -k;
-    f.notes.push_back(path + ": " + f.knee_column + " lies within " + number_text("%.1f", p5) + ".." + number_text("%.1f", p95) +
+    f.notes.push_back(path + ": " + f.knee_column + " lies within " + formatted("%.1f", p5) + ".." + formatted("%.1f", p95) +
                       " deg (5th-95th percentile): flexion negative, as in OpenSim's gait2392 family of models; "
                       "negated to flexion positive");
   }
@@ -135,7 +130,7 @@ FlexionSeries from_c3d(const std::string& path, Side side) {
       const double v = c.at(i, static_cast<size_t>(point), 0);
       if (std::abs(v) > 180.0)  // NaN (a frame the point was not seen) passes
         throw Error(path + ": frame " + std::to_string(c.first_frame + static_cast<long>(i)) + ": " + *column + " = " +
-                    number_text("%g", v) + " is not a joint angle in degrees (outside -180..180)");
+                    formatted("%g", v) + " is not a joint angle in degrees (outside -180..180)");
       out->push_back(v);
     }
   }

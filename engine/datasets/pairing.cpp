@@ -1,4 +1,5 @@
 #include "datasets/pairing.hpp"
+#include "core/text.hpp"
 
 #include "core/error.hpp"
 #include "core/rotation.hpp"
@@ -19,13 +20,6 @@ kinematics::AngleSample truth_sample(const subject::WalkerSample& s) {
   a.knee_valid = {true, true};
   return a;
 }
-namespace {
-std::string num(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.9g", v);
-  return b;
-}
-}  // namespace
 
 void check_series(const Series& s) {
   if (s.t.size() != s.v.size())
@@ -33,18 +27,18 @@ void check_series(const Series& s) {
   if (s.t.size() < 2) throw Error(s.source + ": fewer than 2 samples");
   for (size_t i = 0; i < s.t.size(); ++i) {
     if (!std::isfinite(s.t[i]) || !std::isfinite(s.v[i]))
-      throw Error(s.source + ": sample " + std::to_string(i) + " is not finite (t = " + num(s.t[i]) +
-                  ", value = " + num(s.v[i]) + ")");
+      throw Error(s.source + ": sample " + std::to_string(i) + " is not finite (t = " + formatted("%.9g", s.t[i]) +
+                  ", value = " + formatted("%.9g", s.v[i]) + ")");
     if (i > 0 && !(s.t[i] > s.t[i - 1]))
-      throw Error(s.source + ": time is not increasing at sample " + std::to_string(i) + " (" + num(s.t[i - 1]) +
-                  " then " + num(s.t[i]) + " s)");
+      throw Error(s.source + ": time is not increasing at sample " + std::to_string(i) + " (" + formatted("%.9g", s.t[i - 1]) +
+                  " then " + formatted("%.9g", s.t[i]) + " s)");
   }
 }
 
 double interpolate(const Series& s, double t) {
   if (s.t.empty() || t < s.t.front() || t > s.t.back())
-    throw Error(s.source + ": time " + num(t) + " s is outside the reference (" +
-                (s.t.empty() ? std::string("empty") : num(s.t.front()) + " .. " + num(s.t.back()) + " s") + ")");
+    throw Error(s.source + ": time " + formatted("%.9g", t) + " s is outside the reference (" +
+                (s.t.empty() ? std::string("empty") : formatted("%.9g", s.t.front()) + " .. " + formatted("%.9g", s.t.back()) + " s") + ")");
   const size_t hi = static_cast<size_t>(std::upper_bound(s.t.begin(), s.t.end(), t) - s.t.begin());
   if (hi >= s.t.size()) return s.v.back();  // t == last time
   const size_t lo = hi - 1;
@@ -118,8 +112,8 @@ std::vector<kinematics::GaitCycle> segment_angle_series(const std::vector<double
   for (size_t i = 1; i < t.size(); ++i) {
     dt[i - 1] = t[i] - t[i - 1];
     if (!(dt[i - 1] > 0))
-      throw Error(source + ": time is not increasing at sample " + std::to_string(i) + " (" + num(t[i - 1]) +
-                  " then " + num(t[i]) + " s)");
+      throw Error(source + ": time is not increasing at sample " + std::to_string(i) + " (" + formatted("%.9g", t[i - 1]) +
+                  " then " + formatted("%.9g", t[i]) + " s)");
   }
   const double rate = series_rate_hz(t, source);
   std::vector<kinematics::AngleSample> s(t.size());

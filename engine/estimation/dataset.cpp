@@ -1,4 +1,5 @@
 #include "estimation/dataset.hpp"
+#include "core/text.hpp"
 #include "core/input_file.hpp"
 
 #include "core/error.hpp"
@@ -75,11 +76,6 @@ std::string field_name(const char* name, int i) {
   return i < 0 ? std::string(name) : std::string(name) + "[" + std::to_string(i) + "]";
 }
 
-std::string num(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.9g", v);
-  return b;
-}
 
 // "nan", "inf" or "-inf" if f is not finite, else empty.
 std::string non_finite(float f) {
@@ -145,11 +141,11 @@ void validate(const Dataset& d, const std::string& source) {
     });
     auto range = [&](const char* name, float v, double lo, double hi, const char* unit) {
       if (v < lo || v > hi)
-        throw Error(at + name + " = " + num(v) + unit + " is outside " + num(lo) + ".." + num(hi) + unit);
+        throw Error(at + name + " = " + formatted("%.9g", v) + unit + " is outside " + formatted("%.9g", lo) + ".." + formatted("%.9g", hi) + unit);
     };
-    if (!(p.duration_s > 0)) throw Error(at + "duration_s = " + num(p.duration_s) + " s is not positive");
+    if (!(p.duration_s > 0)) throw Error(at + "duration_s = " + formatted("%.9g", p.duration_s) + " s is not positive");
     if (!(p.next_duration_s > 0))
-      throw Error(at + "next_duration_s = " + num(p.next_duration_s) + " s is not positive");
+      throw Error(at + "next_duration_s = " + formatted("%.9g", p.next_duration_s) + " s is not positive");
     range("speed_mps", p.speed_mps, 0.1, 3.0, " m/s");
     range("height_m", p.height_m, 0.5, 2.5, " m");
     range("leg_ratio", p.leg_ratio, 0.3, 0.7, "");

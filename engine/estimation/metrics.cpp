@@ -1,4 +1,5 @@
 #include "estimation/metrics.hpp"
+#include "core/text.hpp"
 
 #include "core/error.hpp"
 
@@ -12,11 +13,6 @@
 namespace bws::estimation {
 namespace {
 
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 nlohmann::json summary_json(const ErrorSummary& s) {
   return {{"group", s.group},
@@ -126,7 +122,7 @@ AccuracyReport summarise(const std::vector<PairError>& e) {
     by_subject[x.subject].push_back(x);
     by_profile[static_cast<int>(x.profile)].push_back(x);
   }
-  for (const auto& [k, v] : by_speed) r.per_speed.push_back(summarise_group(v, fmt("%.2f m/s", k / 100.0)));
+  for (const auto& [k, v] : by_speed) r.per_speed.push_back(summarise_group(v, formatted("%.2f m/s", k / 100.0)));
   for (const auto& [k, v] : by_subject) r.per_subject.push_back(summarise_group(v, "subject " + std::to_string(k)));
   for (const auto& [k, v] : by_profile)
     r.per_profile.push_back(summarise_group(v, profile_name(static_cast<SubjectProfile>(k))));

@@ -1,4 +1,5 @@
 #include "kinematics/calibration.hpp"
+#include "core/text.hpp"
 
 #include "core/error.hpp"
 #include "core/rotation.hpp"
@@ -11,11 +12,6 @@
 namespace bws::kinematics {
 namespace {
 
-std::string fmt(const char* f, double a, double b = 0, double c = 0) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, f, a, b, c);
-  return buf;
-}
 
 Eigen::Quaterniond standing_frame(double heading) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()));
@@ -133,7 +129,7 @@ double heading_from_walking(const std::vector<ImuFrame>& standing_frames, const 
       throw Error("heading from walking: too few walking samples of " + std::string(segment_name(thigh(side))));
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
     if (std::sqrt(es.eigenvalues()(2) / n) < 0.3)
-      throw Error(fmt("heading from walking: knees barely move in [%.3f, %.3f) s", walking.t0, walking.t1));
+      throw Error(formatted("heading from walking: knees barely move in [%.3f, %.3f) s", walking.t0, walking.t1));
     Eigen::Vector3d axis_s = es.eigenvectors().col(2);
     // Sign: knee flexion is rotation about -x (core/rotation.hpp), and the
     // knee is flexed on average while walking.
@@ -157,14 +153,14 @@ Calibration calibrate_static(const std::vector<ImuFrame>& frames, const TimeWind
                              const MountingConfig& nominal, const CalibrationOptions& opt,
                              std::optional<double> heading_rad, const std::string& source) {
   if (window.t1 - window.t0 < opt.min_duration_s - 1e-9)
-    throw Error(source + ": calibration window " + fmt("[%.3f, %.3f) s is %.3f s long", window.t0, window.t1, window.t1 - window.t0) +
-                fmt(", shorter than the %.3f s required", opt.min_duration_s));
+    throw Error(source + ": calibration window " + formatted("[%.3f, %.3f) s is %.3f s long", window.t0, window.t1, window.t1 - window.t0) +
+                formatted(", shorter than the %.3f s required", opt.min_duration_s));
   // A window beyond the recording is the user's window or a short file, not
   // a sensor without samples: say which.
   if (frames.empty() || window.t1 <= frames.front().t_s || window.t0 > frames.back().t_s)
-    throw Error(source + ": calibration window " + fmt("[%.3f, %.3f) s", window.t0, window.t1) + " lies outside the recording" +
+    throw Error(source + ": calibration window " + formatted("[%.3f, %.3f) s", window.t0, window.t1) + " lies outside the recording" +
                 (frames.empty() ? std::string(" (no frames)")
-                                : fmt(" (%.3f", frames.front().t_s) + fmt(" .. %.3f s)", frames.back().t_s)));
+                                : formatted(" (%.3f", frames.front().t_s) + formatted(" .. %.3f s)", frames.back().t_s)));
   Calibration cal;
   cal.window = window;
   std::array<Eigen::Quaterniond, kNumSegments> mean{};
@@ -184,20 +180,20 @@ Calibration calibrate_static(const std::vector<ImuFrame>& frames, const TimeWind
           const double rate = angular_rate(a.q_ws[k], f.q_ws[k], f.t_s - a.t_s);
           if (rate > opt.max_rate_rad_s)
             throw Error(source + ": subject moved during the calibration window: sensor " + segment_name(s) +
-                        fmt(" turns at %.3f rad/s at t = %.3f s (limit %.3f rad/s)", rate, f.t_s, opt.max_rate_rad_s));
+                        formatted(" turns at %.3f rad/s at t = %.3f s (limit %.3f rad/s)", rate, f.t_s, opt.max_rate_rad_s));
         }
       }
       qs.push_back(f.q_ws[k]);
       ts.push_back(f.t_s);
     }
     if (qs.empty())
-      throw Error(source + ": sensor " + segment_name(s) + fmt(" has no valid sample in the calibration window [%.3f, %.3f) s", window.t0, window.t1));
+      throw Error(source + ": sensor " + segment_name(s) + formatted(" has no valid sample in the calibration window [%.3f, %.3f) s", window.t0, window.t1));
     mean[k] = average_quaternion(qs);
     for (size_t i = 0; i < qs.size(); ++i) {
       const double spread = deg(angle_between(mean[k], qs[i]));
       if (spread > opt.max_spread_deg)
         throw Error(source + ": subject moved during the calibration window: sensor " + segment_name(s) +
-                    fmt(" is %.2f deg from its mean orientation at t = %.3f s (limit %.2f deg)", spread, ts[i], opt.max_spread_deg));
+                    formatted(" is %.2f deg from its mean orientation at t = %.3f s (limit %.2f deg)", spread, ts[i], opt.max_spread_deg));
     }
   }
   cal.heading_rad = heading_rad ? *heading_rad : heading_from_pelvis(mean[index(Segment::Pelvis)], nominal);
@@ -208,7 +204,7 @@ Calibration calibrate_static(const std::vector<ImuFrame>& frames, const TimeWind
     const double off = deg(angle_between(cal.q_sb[k], nominal.sensor[k].q_sb));
     if (off > opt.mounting_warn_deg)
       cal.warnings.push_back(std::string("sensor ") + segment_name(s) +
-                             fmt(": measured mounting is %.1f deg from its nominal one (swapped or upside down?)", off));
+                             formatted(": measured mounting is %.1f deg from its nominal one (swapped or upside down?)", off));
   }
   return cal;
 }

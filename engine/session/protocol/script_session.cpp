@@ -1,4 +1,5 @@
 #include "session/protocol/script_session.hpp"
+#include "core/text.hpp"
 
 #include "bws/protocol_event_t.hpp"
 #include "core/error.hpp"
@@ -138,7 +139,7 @@ void ScriptSession::stalled(double for_s) {
   core_->gated.close("stalled in a library call");
   core_->status = lua::ProtocolRunner::Status::Error;
   core_->error = options_.protocol_path + ": the script has been inside one call for more than " +
-                 number_text(for_s) +
+                 formatted("%.4g", for_s) +
                  " s of wall time and was stopped (a library call the instruction budget does not weigh, e.g. "
                  "load of a huge chunk, or a pattern under a budget raised with --script-budget)";
   check_health();
@@ -166,7 +167,7 @@ void ScriptSession::on_sample(SessionControl& s) {
   if (begun_ && s.now_s() - calibrated_at_s_ >= every * (recalibration_prompts_ + 1)) {
     ++recalibration_prompts_;
     s.protocol_event(protocol_event_t::KIND_LOG, "",
-                     "recalibration due: the IMU calibration is " + number_text(every * recalibration_prompts_ / 60.0) +
+                     "recalibration due: the IMU calibration is " + formatted("%.4g", every * recalibration_prompts_ / 60.0) +
                          " min old (the paper recalibrates every 30 min); stand the subject still for 3 s at the "
                          "next rest");
   }

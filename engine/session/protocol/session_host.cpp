@@ -1,4 +1,5 @@
 #include "session/protocol/session_host.hpp"
+#include "core/text.hpp"
 
 #include "bws/protocol_event_t.hpp"
 #include "core/error.hpp"
@@ -30,11 +31,6 @@ lua::Granted grant(double requested, double lo, double hi, const std::string& lo
 
 }  // namespace
 
-std::string number_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
 
 const std::vector<GainBound>& live_gain_bounds() {
   // Around the defaults (55 rad/s, 0.8, 20 /s, 0.5 /s, 0.2 /s, 1; motion/bws_controller.hpp):
@@ -201,8 +197,8 @@ lua::Granted SessionHost::set_support_ratio(double r) {
   // Constant BWS must stay inside the harness force band of the device.
   const auto& h = l->device().harness;
   const double lo = h.force_min_n / body_weight_n(), hi = std::min(1.0, h.force_max_n / body_weight_n());
-  const lua::Granted g = grant(r, lo, hi, "harness force_min_n " + number_text(h.force_min_n) + " N",
-                               "harness force_max_n " + number_text(h.force_max_n) + " N");
+  const lua::Granted g = grant(r, lo, hi, "harness force_min_n " + formatted("%.4g", h.force_min_n) + " N",
+                               "harness force_max_n " + formatted("%.4g", h.force_max_n) + " N");
   l->set_support_ratio(g.granted);
   observed("support_ratio");
   return g;
@@ -262,8 +258,8 @@ lua::Granted SessionHost::set_gains(const lua::GainsInfo& req) {
     const std::string unit = bounds[k].unit[0] ? std::string(" ") + bounds[k].unit : "";
     out.clipped = true;
     out.requested = out.granted = v;
-    out.limit = std::string(bounds[k].name) + " " + number_text(v) + unit + " is outside the allowed [" +
-                number_text(bounds[k].lo) + ", " + number_text(bounds[k].hi) + "]" + unit;
+    out.limit = std::string(bounds[k].name) + " " + formatted("%.4g", v) + unit + " is outside the allowed [" +
+                formatted("%.4g", bounds[k].lo) + ", " + formatted("%.4g", bounds[k].hi) + "]" + unit;
     return out;
   }
   const lua::GainsInfo now = gains();
@@ -291,14 +287,14 @@ lua::Granted SessionHost::set_treadmill_speed(double mps, double ramp_mps2) {
   if (!l) return grant(mps, 0.0, 0.0, "this session has no treadmill", "this session has no treadmill");
   const auto& t = l->device().treadmill;
   lua::Granted g = grant(mps, 0.0, t.speed_max_mps, "treadmill speed min 0 m/s",
-                         "treadmill speed_max_mps " + number_text(t.speed_max_mps) + " m/s");
+                         "treadmill speed_max_mps " + formatted("%.4g", t.speed_max_mps) + " m/s");
   BeltRamp& b = *belt_;
   b.target_mps = g.granted;
   b.ramp_mps2 = std::clamp(ramp_mps2, 0.0, t.accel_max_mps2);
   if (ramp_mps2 > t.accel_max_mps2) {
     // The ramp is a request too: faster than the belt may accelerate is clipped.
     lua::Granted r = grant(ramp_mps2, 0.0, t.accel_max_mps2, "",
-                           "treadmill accel_max_mps2 " + number_text(t.accel_max_mps2) + " m/s^2");
+                           "treadmill accel_max_mps2 " + formatted("%.4g", t.accel_max_mps2) + " m/s^2");
     report_clip("bws.treadmill.set_speed ramp", r);
   }
   if (!b.set) b.cmd_mps = treadmill_speed();
@@ -344,8 +340,8 @@ void SessionHost::report_clip(const std::string& command, const lua::Granted& g)
   if (g.requested == g.granted)
     session_->report_clip(options_.source + " request refused: " + command + " (" + g.limit + ")");
   else
-    session_->report_clip(options_.source + " request clipped: " + command + " " + number_text(g.requested) +
-                          " -> " + number_text(g.granted) + " (" + g.limit + ")");
+    session_->report_clip(options_.source + " request clipped: " + command + " " + formatted("%.4g", g.requested) +
+                          " -> " + formatted("%.4g", g.granted) + " (" + g.limit + ")");
 }
 
 }  // namespace bws::session

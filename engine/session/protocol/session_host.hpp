@@ -29,10 +29,6 @@
 
 namespace bws::session {
 
-// A number as the session's messages show it (4 significant digits, %.4g):
-// clipped requests, recalibration prompts.
-std::string number_text(double v);
-
 // What a script thread reads ahead of a model swap (GatedHost): the staged
 // model, for SessionHost::swap_prepared_model. Any thread; reads no session
 // state. Throws bws::Error naming the file.
