@@ -36,7 +36,7 @@ class GeneratorErrors(unittest.TestCase):
     def test_good_file(self):
         rc, err, outputs, csv_cpp = self.run_gen("x_t.lcm", GOOD)
         self.assertEqual(rc, 0, err)
-        self.assertEqual(outputs, ["channels.hpp", "csv.cpp", "csv.hpp", "pattern.hpp"])
+        self.assertEqual(outputs, ["channels.hpp", "csv.cpp", "csv.hpp", "pattern.hpp", "texts.hpp"])
         self.assertIn('out += "utime,v_m_0,v_m_1\\n";', csv_cpp)
 
     def test_missing_channel(self):
