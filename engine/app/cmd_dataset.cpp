@@ -7,6 +7,9 @@
 #include "datasets/cohort.hpp"
 #include "datasets/recorded.hpp"
 #include "estimation/dataset.hpp"
+#include "kinematics/readers.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <map>
@@ -149,6 +152,45 @@ int from_kinematics(const std::vector<std::string>& argv) {
   return 0;
 }
 
+int from_gaittoolbox(const std::vector<std::string>& argv) {
+  const Args args("dataset from-gaittoolbox",
+                  "Pairs the cycles of a gaittoolbox trial (a folder with vicon/T.csv, e.g. the gaittoolbox S02\n"
+                  "sample) with its pelvis height: hip and knee flexion from the Vicon segment orientations,\n"
+                  "reference PELV_3. The trial gives no body dimensions: leg length is estimated from the hip\n"
+                  "joint centres, height as leg length / 0.530, speed per cycle from the pelvis path\n"
+                  "(docs/datasets.md). For `bws adapt` and `bws eval` on that subject.",
+                  {{"out", "FILE.bwsds", "output dataset (required)", ""},
+                   {"trial", "T", "the trial, when the folder holds several", ""},
+                   {"side", "r|l|both", "the side(s) whose cycles are paired", "both"},
+                   {"subject", "N", "subject id to give the pairs", "0"}},
+                  {"DIR"}, argv);
+  if (args.print_help_if_requested()) return 0;
+  if (!args.has("out")) throw UsageError("dataset from-gaittoolbox: --out FILE.bwsds is required");
+  const std::string side = args.str("side");
+  if (side != "r" && side != "l" && side != "both")
+    throw UsageError("dataset from-gaittoolbox: --side must be r, l or both, got '" + side + "'");
+  const kinematics::GaittoolboxTrial trial =
+      kinematics::find_gaittoolbox_trial(args.positional(0), args.has("trial") ? args.str("trial") : "");
+  estimation::Dataset d;
+  nlohmann::json sides = nlohmann::json::array();
+  for (Side s : kSides) {
+    if (side != "both" && side != std::string(1, side_letter(s))) continue;
+    datasets::GaittoolboxInfo info;
+    const estimation::Dataset one =
+        datasets::dataset_from_gaittoolbox(trial, s, static_cast<int32_t>(args.integer("subject")), &info);
+    std::printf("side %c: %d cycles, %zu pairs; leg length %.3f m, height %.3f m (estimated), speed %.2f m/s, "
+                "PELV_3 %+.3f m above the hip joint centres\n",
+                side_letter(s), info.cycles, one.pairs.size(), info.leg_length_m, info.height_m, info.mean_speed_mps,
+                info.pelv_above_hjc_m);
+    d.pairs.insert(d.pairs.end(), one.pairs.begin(), one.pairs.end());
+    sides.push_back(nlohmann::json::parse(one.header_json));
+  }
+  d.header_json = sides.size() == 1 ? sides[0].dump() : nlohmann::json{{"sides", sides}}.dump();
+  estimation::save_dataset(args.str("out"), d);
+  print_summary(d, args.str("out"));
+  return 0;
+}
+
 int info(const std::vector<std::string>& argv) {
   const Args args("dataset info", "Checks a dataset file and prints its contents and provenance.",
                   {{"csv", "FILE", "also export one row per pair as CSV", ""}}, {"FILE"}, argv);
@@ -164,7 +206,7 @@ int info(const std::vector<std::string>& argv) {
 
 int cmd_dataset(const std::vector<std::string>& argv) {
   static const char* kUsage =
-      "usage: bws dataset <cohort|from-session|from-kinematics|info> ...   (each has --help)\n";
+      "usage: bws dataset <cohort|from-session|from-kinematics|from-gaittoolbox|info> ...   (each has --help)\n";
   if (argv.empty() || argv[0] == "--help" || argv[0] == "-h") {
     std::fputs(kUsage, argv.empty() ? stderr : stdout);
     return argv.empty() ? 2 : 0;
@@ -173,8 +215,10 @@ int cmd_dataset(const std::vector<std::string>& argv) {
   if (argv[0] == "cohort") return cohort(rest);
   if (argv[0] == "from-session") return from_session(rest);
   if (argv[0] == "from-kinematics") return from_kinematics(rest);
+  if (argv[0] == "from-gaittoolbox") return from_gaittoolbox(rest);
   if (argv[0] == "info") return info(rest);
-  throw UsageError("dataset: unknown subcommand '" + argv[0] + "' (cohort, from-session, from-kinematics, info)");
+  throw UsageError("dataset: unknown subcommand '" + argv[0] +
+                   "' (cohort, from-session, from-kinematics, from-gaittoolbox, info)");
 }
 
 }  // namespace bws::app

@@ -4,6 +4,8 @@ foreach(t test_cli test_estimation_cli test_lift_cli test_run_cli test_sessions_
   target_compile_definitions(${t} PRIVATE BWS_BINARY="$<TARGET_FILE:bws>")
   add_dependencies(${t} bws)
 endforeach()
+# The gaittoolbox trial of its dataset test is written from the walker.
+target_link_libraries(test_estimation_cli PRIVATE bws_subject)
 # A real-time session whose assertions are about the script thread: alone.
 bws_add_test(test_run_realtime_cli SERIAL SOURCES test_run_realtime_cli.cpp LIBS bws_core)
 target_compile_definitions(test_run_realtime_cli PRIVATE BWS_BINARY="$<TARGET_FILE:bws>")

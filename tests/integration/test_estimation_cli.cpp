@@ -3,6 +3,7 @@
 // a simulated session, with the fixed output interface and matching cycles.
 #include "cli_runner.hpp"
 #include "core/sha256.hpp"
+#include "datasets/gaittoolbox_writer.hpp"
 
 #include <nlohmann/json.hpp>
 #include <algorithm>
@@ -225,6 +226,44 @@ TEST_F(EstimationCli, DatasetFromSessionReadsASessionCutOffInsideACsvRow) {
   const CliResult damaged = run("dataset from-session " + session.string() + " --out " + (dir_ / "x.bwsds").string());
   EXPECT_EQ(damaged.code, 1);
   EXPECT_NE(damaged.err.find(joints.string() + ":" + std::to_string(rows) + ": row has "), std::string::npos) << damaged.err;
+}
+
+// A gaittoolbox trial folder (Vicon segment orientations and the pelvis
+// point, here written from the walker) becomes a dataset from the command
+// line, with the body and speed estimated, and a model adapts to it.
+TEST_F(EstimationCli, DatasetFromGaittoolboxEstimatesTheBodyAndFeedsAdapt) {
+  const fs::path trial_dir = dir_ / "gtb";
+  bws::subject::WalkerConfig cfg;
+  cfg.stand_s = 1.0;
+  bws::test::write_gaittoolbox_walk(trial_dir.string(), "S07-Trial-Walk-2", cfg, 8, 2500);
+  const std::string out = (dir_ / "gtb.bwsds").string();
+  CliResult r = run("dataset from-gaittoolbox " + trial_dir.string() + " --subject 7 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("side r: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("side l: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("PELV_3 +0.094 m above the hip joint centres"), std::string::npos) << r.out;
+  const CliResult info = run("dataset info " + out);
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("\"sides\":["), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("\"trial\":\"S07-Trial-Walk-2\""), std::string::npos) << info.out;
+  // One side: that side's header as it is.
+  r = run("dataset from-gaittoolbox " + trial_dir.string() + " --side l --out " + (dir_ / "gtb_l.bwsds").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.find("side r: "), std::string::npos) << r.out;
+  EXPECT_NE(run("dataset info " + (dir_ / "gtb_l.bwsds").string()).out.find("\"side\":\"l\""), std::string::npos);
+  r = run("adapt " + (dir_ / "m.bwsm").string() + " " + out + " --out " + (dir_ / "gtb.bwsm").string());
+  EXPECT_EQ(r.code, 0) << r.err;
+  // Refusals by name.
+  r = run("dataset from-gaittoolbox " + trial_dir.string() + " --side both-ways --out " + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--side must be r, l or both, got 'both-ways'"), std::string::npos) << r.err;
+  r = run("dataset from-gaittoolbox " + trial_dir.string() + " --trial S01 --out " + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(trial_dir.string() + ": no gaittoolbox trial 'S01' (trials: S07-Trial-Walk-2)"), std::string::npos)
+      << r.err;
+  r = run("dataset from-gaittoolbox " + (dir_ / "nowhere").string() + " --out " + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("nowhere: not a folder"), std::string::npos) << r.err;
 }
 
 TEST_F(EstimationCli, EstimateRefusesBadInputNamingTheFile) {
