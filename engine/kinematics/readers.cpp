@@ -665,7 +665,7 @@ std::vector<std::string> files_named(const std::string& folder, const std::strin
 using GyroRows = std::vector<std::array<double, 3>>;
 
 // Gyroscope rows of a clip file (gyr_1..3) or a raw export (Gyr_X..Z).
-GyroRows gyro_rows(const std::string& path, size_t* rows_in_file = nullptr) {
+GyroRows gyro_rows(const std::string& path) {
   const Table t = read_table(path, 0, "//", "");
   const bool clip = std::find(t.header.begin(), t.header.end(), "gyr_1") != t.header.end();
   const std::array<const char*, 3> names = clip ? std::array<const char*, 3>{"gyr_1", "gyr_2", "gyr_3"}
@@ -680,7 +680,6 @@ GyroRows gyro_rows(const std::string& path, size_t* rows_in_file = nullptr) {
     for (int k = 0; k < 3; ++k) g[k] = number(r.cells[col[k]], path, r.line, names[k]);
     out.push_back(g);
   }
-  if (rows_in_file != nullptr) *rows_in_file = t.rows.size();
   return out;
 }
 
@@ -748,9 +747,8 @@ GaittoolboxTrial find_gaittoolbox_trial(const std::string& dir, const std::strin
   for (const std::string& f : raw_files) raw.push_back(gyro_rows(f));
   for (int k = 0; k < kGaittoolboxSensors; ++k) {
     if (t.clip[k].empty()) continue;
-    size_t rows = 0;
-    const GyroRows clip = gyro_rows(t.clip[k], &rows);
-    if (k == 0) t.clip_rows = static_cast<long>(rows);
+    const GyroRows clip = gyro_rows(t.clip[k]);
+    if (k == 0) t.clip_rows = static_cast<long>(clip.size());
     for (size_t j = 0; j < raw.size(); ++j) {
       const std::vector<long> at = offsets_of(clip, raw[j]);
       if (at.empty()) continue;

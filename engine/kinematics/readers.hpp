@@ -76,7 +76,7 @@ struct GaittoolboxTrial {
   std::string dir, name;
   std::string vicon;                                          // "" when there is no vicon/<T>.csv
   std::array<std::string, kGaittoolboxSensors> clip, raw;     // "" when absent / not matched
-  long clip_rows = 0;                                         // rows of the clip (pelvis)
+  long clip_rows = 0;                                         // rows of the pelvis clip; 0 without raw files
   long clip_first_raw_row = -1;                               // data row of the raw files; -1: no raw files
 };
 GaittoolboxTrial find_gaittoolbox_trial(const std::string& dir, const std::string& name = "");
