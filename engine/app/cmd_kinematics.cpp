@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 
 namespace bws::app {
@@ -56,6 +57,21 @@ std::string all_five(const std::array<const char*, kNumSegments>& options) {
   return out;
 }
 
+// A gaittoolbox trial folder: its whole raw recording (standing included),
+// the sensors' raw files told apart by their clips (kinematics/readers.hpp).
+// Any other folder is refused by the reader, saying what it takes.
+kinematics::ImuRecording gaittoolbox_recording(const std::string& dir) {
+  if (kinematics::gaittoolbox_trial_names(dir).empty()) return kinematics::read_imu_file(dir);
+  const kinematics::GaittoolboxTrial t = kinematics::find_gaittoolbox_trial(dir);
+  if (t.clip_first_raw_row < 0)
+    throw Error(dir + ": gaittoolbox trial " + t.name + " has no rawimu/ files matching its clip (the whole recording, "
+                "with its standing window, is read from there)");
+  kinematics::ImuRecording rec = kinematics::read_gaittoolbox_raw(t);
+  std::printf("gaittoolbox trial %s: the raw recording; its clip is rows %ld..%ld\n", terminal_safe(t.name).c_str(),
+              t.clip_first_raw_row, t.clip_first_raw_row + t.clip_rows - 1);
+  return rec;
+}
+
 }  // namespace
 
 int cmd_kinematics(const std::vector<std::string>& argv) {
@@ -67,7 +83,8 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
                   "Reads an IMU recording (OpenSense .sto quaternion table, or the CSV\n"
                   "time_s,pelvis_qw..qz,thigh_r_qw..,shank_r_qw..,thigh_l_qw..,shank_l_qw..qz),\n"
                   "or one file per sensor (--pelvis ... --shank-l: Xsens MT Manager or DOT exports with\n"
-                  "quaternion, rotation-matrix or Euler columns, gaittoolbox files), calibrates on a\n"
+                  "quaternion, rotation-matrix or Euler columns, gaittoolbox files), or a gaittoolbox trial\n"
+                  "folder (its rawimu/ recording, sensors told apart by the imu/ clip), calibrates on a\n"
                   "standing window, and writes one row per sample:\n"
                   "time_s,hip_flexion_r_deg,knee_flexion_r_deg,hip_flexion_l_deg,knee_flexion_l_deg,cycle_r,cycle_l,...\n"
                   "Unusable samples have empty angle fields; cycle_* is -1 before the first hip peak.",
@@ -144,8 +161,11 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
   if (args.has("standing")) standing = kinematics::read_imu_file(args.str("standing"), kinematics::FramesNeeded::AtLeastOne);
   if (standing_given > 0)
     standing = kinematics::read_sensor_files(standing_files, rate_hz, kinematics::FramesNeeded::AtLeastOne);
-  const kinematics::ImuRecording rec =
-      per_sensor_files ? kinematics::read_sensor_files(sensor_files, rate_hz) : kinematics::read_imu_file(args.positional(0));
+  std::error_code ec;
+  const bool folder = !per_sensor_files && std::filesystem::is_directory(args.positional(0), ec);
+  const kinematics::ImuRecording rec = per_sensor_files ? kinematics::read_sensor_files(sensor_files, rate_hz)
+                                       : folder         ? gaittoolbox_recording(args.positional(0))
+                                                        : kinematics::read_imu_file(args.positional(0));
   const kinematics::KinematicsResult r = [&] {
     try {
       return standing ? kinematics::process_recording(rec, opt, *standing) : kinematics::process_recording(rec, opt);

@@ -165,6 +165,57 @@ TEST(Cli, KinematicsOfPerSensorFilesMatchesTheSameRecordingInOneFile) {
   fs::remove_all(dir);
 }
 
+// A gaittoolbox trial folder (rawimu/ exports named by sensor id, imu/ clips
+// named by segment) is read as its raw recording, each id's segment found
+// from the clips: the angles of the same recording in one file.
+TEST(Cli, KinematicsOfAGaittoolboxTrialFolderReadsItsRawRecording) {
+  const fs::path dir = fresh_dir("gtb_folder");
+  const fs::path imu = dir / "imu.csv";
+  ASSERT_EQ(run("simulate --duration 12 --seed 4 --imu-csv " + imu.string() + " --out " + (dir / "s").string()).code, 0);
+  const auto table = rows(imu);  // time_s, then w,x,y,z per segment: pelvis, thigh_r, shank_r, thigh_l, shank_l
+  const fs::path trial = dir / "trial";
+  fs::create_directories(trial / "rawimu");
+  fs::create_directories(trial / "imu");
+  // Segment order -> the gaittoolbox's sensor names, and ids that say nothing.
+  const char* sensors[] = {"Pelvis", "R_UpLeg", "R_LowLeg", "L_UpLeg", "L_LowLeg"};
+  const char* ids[] = {"00B4CC05", "00B4CC01", "00B4CC04", "00B4CC02", "00B4CC03"};
+  char cell[96];
+  for (int k = 0; k < 5; ++k) {
+    std::ofstream raw(trial / "rawimu" / (std::string("T-1-000_") + ids[k] + ".txt"));
+    std::ofstream clip(trial / "imu" / (std::string("T-1-") + sensors[k] + ".csv"));
+    raw << "// Update Rate: 100.0Hz\nPacketCounter,SampleTimeFine,Gyr_X,Gyr_Y,Gyr_Z,Quat_q0,Quat_q1,Quat_q2,Quat_q3\n";
+    clip << "// fs=100\nori_1,ori_2,ori_3,ori_4,gyr_1,gyr_2,gyr_3\n";
+    for (size_t i = 0; i < table.size(); ++i) {
+      const auto& row = table[i];
+      std::snprintf(cell, sizeof cell, "%.6f,%.6f,%.6f", std::sin(0.37 * i + 1.3 * k), std::sin(0.37 * i + 1.3 * k + 0.5),
+                    std::sin(0.37 * i + 1.3 * k + 1.0));  // distinct per sensor and row
+      raw << i << ",," << cell;
+      for (int c = 0; c < 4; ++c) raw << ',' << row[1 + 4 * k + c];
+      raw << '\n';
+      if (i >= 400 && i < 900) clip << row[1 + 4 * k] << ",0,0,0," << cell << '\n';
+    }
+  }
+  const CliResult one = run("kinematics " + imu.string() + " --out " + (dir / "one.csv").string());
+  const CliResult folder = run("kinematics " + trial.string() + " --out " + (dir / "folder.csv").string());
+  ASSERT_EQ(one.code, 0) << one.err;
+  ASSERT_EQ(folder.code, 0) << folder.err;
+  EXPECT_THAT(folder.out, ::testing::HasSubstr("gaittoolbox trial T-1: the raw recording; its clip is rows 400..899"));
+  const auto a = rows(dir / "one.csv"), b = rows(dir / "folder.csv");
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); i += 23) {
+    for (size_t c = 1; c < 7; ++c) {  // flexion angles and cycle numbers
+      ASSERT_EQ(a[i][c].empty(), b[i][c].empty()) << "row " << i << " column " << c;
+      if (a[i][c].empty()) continue;
+      EXPECT_NEAR(std::stod(b[i][c]), std::stod(a[i][c]), 1e-6) << "row " << i << " column " << c;
+    }
+  }
+  // A folder that holds no trial is refused as before, saying what it takes.
+  const CliResult plain = run("kinematics " + (dir / "s").string() + " --out " + (dir / "x.csv").string());
+  EXPECT_EQ(plain.code, 1);
+  EXPECT_THAT(plain.err, ::testing::HasSubstr("is a folder, not a recording (per-sensor files:"));
+  fs::remove_all(dir);
+}
+
 // A walk without a still stretch of its own calibrates on a standing
 // recording in another file (a static trial, OpenSense's placement file),
 // even when the walk is expressed in another world frame: joint angles come
