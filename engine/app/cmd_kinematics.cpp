@@ -6,6 +6,7 @@
 #include "kinematics/mounting_file.hpp"
 #include "kinematics/readers.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -38,17 +39,16 @@ constexpr std::array<const char*, kNumSegments> kStandingOptions{"standing-pelvi
                                                                   "standing-shank-r", "standing-thigh-l",
                                                                   "standing-shank-l"};
 
-// The files of the five options, or none; given > 0 and < 5 is the caller's to refuse.
-std::array<std::string, kNumSegments> files_of(const Args& args, const std::array<const char*, kNumSegments>& options,
-                                               int& given) {
+// The files of the five options ("" for one not given; some but not all is the caller's to refuse).
+std::array<std::string, kNumSegments> files_of(const Args& args, const std::array<const char*, kNumSegments>& options) {
   std::array<std::string, kNumSegments> files;
-  given = 0;
   for (Segment s : kSegments)
-    if (args.has(options[index(s)])) {
-      files[index(s)] = args.str(options[index(s)]);
-      ++given;
-    }
+    if (args.has(options[index(s)])) files[index(s)] = args.str(options[index(s)]);
   return files;
+}
+
+int count_given(const std::array<std::string, kNumSegments>& files) {
+  return static_cast<int>(std::count_if(files.begin(), files.end(), [](const std::string& f) { return !f.empty(); }));
 }
 
 std::string all_five(const std::array<const char*, kNumSegments>& options) {
@@ -121,9 +121,9 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
                   per_sensor_files ? std::vector<std::string>{} : std::vector<std::string>{"FILE"}, argv);
   if (args.print_help_if_requested()) return 0;
   if (!args.has("out")) throw UsageError("kinematics: --out OUT.csv is required");
-  int given = 0, standing_given = 0;
-  const std::array<std::string, kNumSegments> sensor_files = files_of(args, kSensorOptions, given);
-  const std::array<std::string, kNumSegments> standing_files = files_of(args, kStandingOptions, standing_given);
+  const std::array<std::string, kNumSegments> sensor_files = files_of(args, kSensorOptions);
+  const std::array<std::string, kNumSegments> standing_files = files_of(args, kStandingOptions);
+  const int given = count_given(sensor_files), standing_given = count_given(standing_files);
   if (!per_sensor_files && given > 0)
     throw UsageError("kinematics: give FILE or the five per-sensor files (--pelvis ...), not both");
   if (per_sensor_files)
