@@ -121,10 +121,11 @@ int from_session(const std::vector<std::string>& argv) {
 int from_kinematics(const std::vector<std::string>& argv) {
   const Args args("dataset from-kinematics",
                   "Pairs the cycles of a `bws kinematics` output CSV (or an OpenSim .mot/.sto of joint angles:\n"
-                  "time, hip_flexion_r, knee_angle_r; or a C3D file with Plug-in Gait's RHipAngles/RKneeAngles)\n"
-                  "with a reference CoM / pelvis height (time_s,com_height_m CSV, or a C3D file's CentreOfMass Z)\n"
-                  "on the same clock.",
-                  {{"reference", "REF", "time_s,com_height_m CSV, or a .c3d with a CentreOfMass point (required)", ""},
+                  "time, hip_flexion_r, knee_angle_r; or a C3D file or Vicon Nexus CSV export with Plug-in Gait's\n"
+                  "RHipAngles/RKneeAngles) with a reference CoM / pelvis height (time_s,com_height_m CSV, or the\n"
+                  "CentreOfMass Z of a C3D file or Nexus export: the same file will do) on the same clock.",
+                  {{"reference", "REF",
+                    "time_s,com_height_m CSV, or a .c3d / Nexus export with a CentreOfMass output (required)", ""},
                    {"out", "FILE.bwsds", "output dataset (required)", ""},
                    {"height", "M", "body height (required)", ""},
                    {"leg-length", "M", "standing hip-joint-centre height (required)", ""},

@@ -43,7 +43,8 @@ int cmd_estimate(const std::vector<std::string>& argv) {
                   "FILE: CSV with time_s,hip_flexion_deg,knee_flexion_deg of the non-paretic side (flexion\n"
                   "positive, >= 50 Hz), the output of `bws kinematics`, an OpenSim .mot/.sto of joint angles\n"
                   "(time, hip_flexion_r, knee_angle_r; inverse kinematics output, `bws export --mot`), or a\n"
-                  "C3D file with Plug-in Gait's RHipAngles/RKneeAngles, with --side choosing the columns.\n"
+                  "C3D file or Vicon Nexus CSV export with Plug-in Gait's RHipAngles/RKneeAngles, with --side\n"
+                  "choosing the columns.\n"
                   "Output: time_s,cycle,com_height_m, one row per input sample from cycle 1 on.",
                   {
                       {"speed", "M/S", "walking (belt) speed", ""},

@@ -2,6 +2,8 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "core/text.hpp"
+#include "datasets/c3d.hpp"
+#include "datasets/nexus_export.hpp"
 #include "kinematics/kinematics_file.hpp"
 #include "kinematics/mounting_file.hpp"
 #include "kinematics/readers.hpp"
@@ -70,6 +72,19 @@ kinematics::ImuRecording gaittoolbox_recording(const std::string& dir) {
   std::printf("gaittoolbox trial %s: the raw recording; its clip is rows %ld..%ld\n", terminal_safe(t.name).c_str(),
               t.clip_first_raw_row, t.clip_first_raw_row + t.clip_rows - 1);
   return rec;
+}
+
+// Files of joint angles a lab's motion capture computed (a C3D file, a Vicon
+// Nexus export): what `bws kinematics` would compute, not what it reads.
+// Without this they were refused for a missing time_s column.
+void refuse_joint_angle_files(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return;  // the reader says what is wrong
+  const bool c3d = datasets::has_c3d_extension(path);
+  if (!c3d && !datasets::is_nexus_export(path)) return;
+  throw Error(path + ": " + (c3d ? "a C3D file" : "a Vicon Nexus export") +
+              " of motion capture, not IMU orientations; its Plug-in Gait joint angles go to `bws estimate` or "
+              "`bws dataset from-kinematics` as they are");
 }
 
 }  // namespace
@@ -163,6 +178,7 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
     standing = kinematics::read_sensor_files(standing_files, rate_hz, kinematics::FramesNeeded::AtLeastOne);
   std::error_code ec;
   const bool folder = !per_sensor_files && std::filesystem::is_directory(args.positional(0), ec);
+  if (!per_sensor_files && !folder) refuse_joint_angle_files(args.positional(0));
   const kinematics::ImuRecording rec = per_sensor_files ? kinematics::read_sensor_files(sensor_files, rate_hz)
                                        : folder         ? gaittoolbox_recording(args.positional(0))
                                                         : kinematics::read_imu_file(args.positional(0));

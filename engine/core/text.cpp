@@ -66,6 +66,12 @@ std::string excerpt(std::string_view text, size_t max_bytes) {
   return std::string(text.substr(0, end)) + "... (" + std::to_string(text.size()) + " bytes)";
 }
 
+std::string trim(const std::string& text, const char* blanks) {
+  const size_t a = text.find_first_not_of(blanks);
+  if (a == std::string::npos) return {};
+  return text.substr(a, text.find_last_not_of(blanks) - a + 1);
+}
+
 void escape_nul(std::string& text) {
   for (size_t at = text.find('\0'); at != std::string::npos; at = text.find('\0', at + 4)) text.replace(at, 1, "\\x00");
 }

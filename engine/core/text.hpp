@@ -31,6 +31,10 @@ std::string terminal_safe(std::string_view text, bool keep_layout = false);
 // a private copy of the snprintf-into-a-buffer helper).
 std::string formatted(const char* format, ...) __attribute__((format(printf, 1, 2)));
 
+// text without the characters of `blanks` at either end (a table cell, a
+// line of a file).
+std::string trim(const std::string& text, const char* blanks = " \t\r");
+
 // Every NUL in text written as the four characters \x00, in place. For text
 // that goes on as a C string (an exception's what(), an LCM string field,
 // both of which end at the first NUL and lose the rest).

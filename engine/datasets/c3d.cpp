@@ -1,4 +1,5 @@
 #include "datasets/c3d.hpp"
+#include "datasets/model_output_name.hpp"
 
 #include "core/error.hpp"
 #include "core/input_file.hpp"
@@ -219,20 +220,7 @@ bool has_c3d_extension(const std::string& path) {
   return path.size() >= 4 && upper(path.substr(path.size() - 4)) == ".C3D";
 }
 
-int C3dFile::find(std::string_view name) const {
-  int found = -1;
-  for (size_t i = 0; i < labels.size(); ++i) {
-    const std::string& l = labels[i];
-    const size_t colon = l.rfind(':');
-    const std::string_view bare = colon == std::string::npos ? std::string_view(l) : std::string_view(l).substr(colon + 1);
-    if (bare != name) continue;
-    if (found >= 0)
-      throw Error(path + ": two points are named " + std::string(name) + " ('" + labels[static_cast<size_t>(found)] +
-                  "' and '" + l + "'): more than one subject in the file");
-    found = static_cast<int>(i);
-  }
-  return found;
-}
+int C3dFile::find(std::string_view name) const { return find_model_output(labels, name, path, "point"); }
 
 C3dFile read_c3d(const std::string& path) {
   Bytes b(read_all(path), path);

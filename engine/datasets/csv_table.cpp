@@ -26,13 +26,6 @@ std::vector<std::string> split(const std::string& s) {
   }
 }
 
-std::string trim(const std::string& s, const char* blanks = " \t\r") {
-  const size_t a = s.find_first_not_of(blanks);
-  if (a == std::string::npos) return {};
-  const size_t b = s.find_last_not_of(blanks);
-  return s.substr(a, b - a + 1);
-}
-
 // One line of an OpenSim table: cells between tabs (OpenSim 4 pads numbers
 // with spaces inside them), or, for a file whose names line has no tab,
 // between runs of blanks. Trailing empty cells (a tab at the end of a line)

@@ -6,6 +6,7 @@
 #include "core/rotation.hpp"
 #include "datasets/c3d.hpp"
 #include "datasets/csv_table.hpp"
+#include "datasets/nexus_export.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -137,12 +138,46 @@ FlexionSeries from_c3d(const std::string& path, Side side) {
   return f;
 }
 
+// The same outputs in a Vicon Nexus text export's Model Outputs section:
+// column X of RHipAngles / RKneeAngles, in the unit its units line gives.
+FlexionSeries from_nexus(const std::string& path, Side side) {
+  const NexusExport x = read_nexus_export(path);
+  const NexusSection& m =
+      x.section("Model Outputs", "the joint angles are Plug-in Gait's model outputs (export them with the trial)");
+  FlexionSeries f;
+  f.path = path;
+  f.notes = x.warnings;
+  const std::string s(1, side == Side::Right ? 'R' : 'L');
+  const int hip = m.find(s + "HipAngles"), knee = m.find(s + "KneeAngles");
+  if (hip < 0 || knee < 0) {
+    std::vector<std::string> labels;
+    for (const NexusOutput& o : m.outputs) labels.push_back(o.label);
+    throw Error(where(path, m.line + 2, "no Plug-in Gait angles " + s + "HipAngles and " + s + "KneeAngles among its " +
+                                             std::to_string(labels.size()) + " model outputs (" + names_summary(labels) + ")"));
+  }
+  f.time_column = "Frame";
+  f.t_s = m.times_s();
+  for (const auto& [index, column, out] : {std::tuple{hip, &f.hip_column, &f.hip_deg}, std::tuple{knee, &f.knee_column, &f.knee_deg}}) {
+    const size_t i = static_cast<size_t>(index);
+    *column = m.column(i, "X");
+    const std::string unit = m.unit(i, "X");
+    double to_degrees = 1.0;
+    if (unit == "rad") to_degrees = kDegPerRad;
+    else if (unit.empty()) f.notes.push_back(path + ": no units line; " + *column + " read as degrees (Plug-in Gait's unit)");
+    else if (unit != "deg")
+      throw Error(where(path, m.table.header_line + 1, *column + " is in '" + excerpt(unit) + "', not deg or rad"));
+    *out = m.table.joint_angles_deg(*column, to_degrees);
+  }
+  return f;
+}
+
 }  // namespace
 
 FlexionSeries read_flexion(const std::string& path, Side side) {
   require_regular_file(path, path);  // before the format sniffing opens it (a FIFO would block)
   FlexionSeries f = has_c3d_extension(path) ? from_c3d(path, side)
                     : is_opensim_table(path)   ? from_opensim(path, side)
+                    : is_nexus_export(path)    ? from_nexus(path, side)
                                                : from_csv(path, side);
   if (f.t_s.size() < 2) throw Error(path + ": needs at least two samples");
   return f;

@@ -20,7 +20,11 @@
 //    outputs `RHipAngles` / `RKneeAngles` (`LHip...`, `LKnee...`), a
 //    "Subject:" prefix allowed: X is flexion, degrees; t = (header first
 //    frame - 1 + i) / POINT:RATE, so that times match the lab's frame numbers;
-//    a frame where the angle point was not seen is an unusable sample.
+//    a frame where the angle point was not seen is an unusable sample;
+//  - the same outputs in a Vicon Nexus text export (nexus_export.hpp: CSV or
+//    tab-separated, told by its layout, not its name): the Model Outputs
+//    section's RHipAngles / RKneeAngles X (units deg, or rad converted), t =
+//    (Frame - 1) / rate as for C3D; an empty cell is an unusable sample.
 //
 // Flexion positive in the result, degrees, NaN for an unusable sample (an
 // empty cell). Errors name the file and line: a missing or repeated column,

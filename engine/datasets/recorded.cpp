@@ -8,6 +8,7 @@
 #include "datasets/c3d.hpp"
 #include "datasets/csv_table.hpp"
 #include "datasets/flexion_table.hpp"
+#include "datasets/nexus_export.hpp"
 #include "datasets/pairing.hpp"
 #include "kinematics/angles.hpp"
 #include "kinematics/readers.hpp"
@@ -106,6 +107,38 @@ Series c3d_reference(const std::string& path, std::vector<std::string>& notes) {
   return s;
 }
 
+// The same point in a Vicon Nexus text export: Model Outputs, CentreOfMass
+// Z, in the unit of its units line (mm or m); frames without it left out.
+Series nexus_reference(const std::string& path, std::vector<std::string>& notes) {
+  const NexusExport x = read_nexus_export(path);
+  notes.insert(notes.end(), x.warnings.begin(), x.warnings.end());
+  const NexusSection& m = x.section("Model Outputs", "the reference height is Plug-in Gait's CentreOfMass output");
+  const int com = m.find("CentreOfMass");
+  if (com < 0)
+    throw Error(where(path, m.line + 2, "no CentreOfMass output (Plug-in Gait's whole-body centre of mass) among its " +
+                                            std::to_string(m.outputs.size()) + " model outputs, for the reference height"));
+  const std::string column = m.column(static_cast<size_t>(com), "Z"), unit = m.unit(static_cast<size_t>(com), "Z");
+  double to_m = 0;
+  if (unit == "mm") to_m = 1e-3;
+  else if (unit == "m") to_m = 1.0;
+  else
+    throw Error(where(path, m.table.header_line + (unit.empty() ? 0 : 1),
+                      column + (unit.empty() ? " has no unit (the export has no units line)" : " is in '" + unit + "'") +
+                          ", not mm or m: the reference height's unit is unknown"));
+  const std::vector<double> t = m.times_s(), z = m.table.numbers(column, true);
+  Series s;
+  s.source = path;
+  for (size_t i = 0; i < t.size(); ++i) {
+    if (!std::isfinite(z[i])) continue;
+    s.t.push_back(t[i]);
+    s.v.push_back(z[i] * to_m);
+  }
+  notes.push_back(path + ": reference = " + column + " in metres, " + std::to_string(s.t.size()) + " of " +
+                  std::to_string(t.size()) + " frames computed");
+  check_series(s);
+  return s;
+}
+
 }  // namespace
 
 void RecordedSubject::validate() const {
@@ -130,7 +163,8 @@ Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::st
   if (notes != nullptr) notes->insert(notes->end(), a.notes.begin(), a.notes.end());
   std::vector<std::string> reference_notes;
   const Series com = has_c3d_extension(reference_csv) ? c3d_reference(reference_csv, reference_notes)
-                                                      : csv_reference(reference_csv, reference_notes);
+                     : is_nexus_export(reference_csv)  ? nexus_reference(reference_csv, reference_notes)
+                                                       : csv_reference(reference_csv, reference_notes);
   if (notes != nullptr) notes->insert(notes->end(), reference_notes.begin(), reference_notes.end());
 
   PairContext ctx;

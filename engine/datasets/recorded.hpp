@@ -4,9 +4,11 @@
 // paired by pair_cycles() exactly as the cohort is.
 //
 //  (a) a `bws kinematics` output CSV (time_s, hip/knee flexion per side, deg),
-//      or an OpenSim .mot of joint angles (flexion_table.hpp),
-//      + a reference CSV `time_s,com_height_m`, with the subject's height,
-//      leg length, speed and side given;
+//      an OpenSim .mot of joint angles, a C3D file or a Vicon Nexus export
+//      with Plug-in Gait's angles (flexion_table.hpp),
+//      + a reference CSV `time_s,com_height_m` (or the CentreOfMass Z of a C3D
+//      file or Nexus export), with the subject's height, leg length, speed
+//      and side given;
 //  (b) a session folder written by `bws simulate`: cycles recomputed from
 //      csv/BWS_JOINTS.csv, reference csv/BWS_TRUTH.csv com_height_m, subject
 //      parameters from manifest.json;

@@ -14,6 +14,7 @@
 
 #include "c3d_writer.hpp"
 #include "error_text.hpp"
+#include "flexion_walk.hpp"
 
 #include <gtest/gtest.h>
 
@@ -36,8 +37,8 @@ std::string save(const std::string& name, const std::string& bytes) {
   return p;
 }
 
-double hip_at(size_t f) { return 10.0 + 20.0 * std::sin(2 * kPi * static_cast<double>(f) * 0.01 / 1.1); }
-double knee_at(size_t f) { return 32.0 + 30.0 * std::sin(2 * kPi * static_cast<double>(f) * 0.01 / 1.1 - 1.0); }
+using test::hip_at;
+using test::knee_at;
 
 // Plug-in Gait's outputs for one subject: markers in mm, angles in degrees
 // (X = flexion), with the Nexus subject prefix.

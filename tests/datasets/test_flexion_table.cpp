@@ -7,6 +7,7 @@
 #include "datasets/flexion_table.hpp"
 
 #include "error_text.hpp"
+#include "flexion_walk.hpp"
 
 #include <gtest/gtest.h>
 
@@ -25,8 +26,8 @@ namespace {
 using test::message;
 
 constexpr int kRows = 600;  // 6 s at 100 Hz
-double hip_at(int i) { return 10.0 + 20.0 * std::sin(2 * kPi * i * 0.01 / 1.1); }
-double knee_at(int i) { return 32.0 + 30.0 * std::sin(2 * kPi * i * 0.01 / 1.1 - 1.0); }
+using test::hip_at;
+using test::knee_at;
 
 std::string path_of(const std::string& name) { return ::testing::TempDir() + "bws_flexion_" + name; }
 

@@ -196,6 +196,52 @@ TEST_F(EstimationCli, EstimateReadsOpenSimMotionFilesAsTheSameAngles) {
   EXPECT_EQ(eh, (std::vector<std::string>{"time_s", "cycle", "com_height_m"}));
 }
 
+// The same angles as a lab exports them from Vicon Nexus (a CSV with a
+// Devices and a Model Outputs section, the Plug-in Gait outputs under a
+// subject prefix, Windows line ends): `bws estimate` writes the same bytes
+// as from the `bws kinematics` CSV they came from.
+TEST_F(EstimationCli, EstimateReadsAViconNexusExportAsTheSameAngles) {
+  const fs::path imu = dir_ / "nexus_imu.csv", angles = dir_ / "nexus_angles.csv", nexus = dir_ / "Walk01.csv";
+  const CliResult sim = run("simulate --duration 20 --no-estimation --seed 6 --imu-csv " + imu.string() + " --out " +
+                            (dir_ / "nexus_sessions").string());
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  ASSERT_EQ(run("kinematics " + imu.string() + " --out " + angles.string()).code, 0);
+  std::vector<std::string> kh;
+  const auto krows = read_rows(angles, kh);
+  const size_t t = col(kh, "time_s"), hip = col(kh, "hip_flexion_l_deg"), knee = col(kh, "knee_flexion_l_deg");
+  {
+    std::ofstream x(nexus, std::ios::binary);
+    x << "Devices\r\n1000\r\n,,Force Plate 1 - Force,,\r\nFrame,Sub Frame,Fx,Fy,Fz\r\n,,N,N,N\r\n1,0,0,0,700\r\n\r\n"
+      << "Model Outputs\r\n100\r\n,,Pat07:LHipAngles,,,Pat07:LKneeAngles,,\r\nFrame,Sub Frame,X,Y,Z,X,Y,Z\r\n"
+      << ",,deg,deg,deg,deg,deg,deg\r\n";
+    for (const auto& r : krows) {
+      const long frame = std::lround(std::stod(r[t]) * 100.0) + 1;
+      ASSERT_EQ(static_cast<double>(frame - 1) / 100.0, std::stod(r[t])) << "the kinematics output is on the 100 Hz grid";
+      x << frame << ",0," << r[hip] << ",1.5,-2," << r[knee] << ",0.5,3\r\n";
+    }
+  }
+  const std::string tail = " --side l --speed 1.0 --height 1.70 --leg-length 0.901 --model " + (dir_ / "m.bwsm").string();
+  const CliResult from_csv = run("estimate " + angles.string() + tail + " --out " + (dir_ / "nexus_from_csv.csv").string());
+  ASSERT_EQ(from_csv.code, 0) << from_csv.err;
+  const CliResult from_nexus = run("estimate " + nexus.string() + tail + " --out " + (dir_ / "from_nexus.csv").string());
+  ASSERT_EQ(from_nexus.code, 0) << from_nexus.err;
+  EXPECT_EQ(slurp(dir_ / "from_nexus.csv"), slurp(dir_ / "nexus_from_csv.csv"));
+  // The right side is not in the file: refused by name, with what is there.
+  const CliResult right = run("estimate " + nexus.string() + " --side r --speed 1.0 --height 1.70 --leg-length 0.901 "
+                              "--model " + (dir_ / "m.bwsm").string() + " --out " + (dir_ / "r.csv").string());
+  EXPECT_EQ(right.code, 1);
+  EXPECT_NE(right.err.find(nexus.string() + ":10: no Plug-in Gait angles RHipAngles and RKneeAngles among its 2 model "
+                                            "outputs (Pat07:LHipAngles,Pat07:LKneeAngles)"),
+            std::string::npos)
+      << right.err;
+  // Joint angles are what `bws kinematics` computes: given one, it says where the file goes.
+  const CliResult kin = run("kinematics " + nexus.string() + " --out " + (dir_ / "k.csv").string());
+  EXPECT_EQ(kin.code, 1);
+  EXPECT_EQ(kin.err, "bws kinematics: " + nexus.string() +
+                         ": a Vicon Nexus export of motion capture, not IMU orientations; its Plug-in Gait joint angles "
+                         "go to `bws estimate` or `bws dataset from-kinematics` as they are\n");
+}
+
 // A session cut off by a crash can end inside a csv/ row: `dataset
 // from-session` leaves that row out, says so, and pairs the cycles before it
 // as it does for the whole file (one cycle fewer at most). The same row cut
