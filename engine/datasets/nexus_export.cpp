@@ -147,7 +147,23 @@ int NexusSection::find(std::string_view name) const {
 }
 
 namespace {
+// An output's components are distinct (X,Y,Z): one twice means a name sits
+// over the wrong column (a separator added or lost on the names line), and
+// every output after it would be read from the wrong columns. Checked for the
+// whole section before any of its columns is read.
+void require_names_line_up(const NexusSection& s) {
+  for (const NexusOutput& o : s.outputs)
+    for (size_t c = 0; c < o.components.size(); ++c)
+      for (size_t d = 0; d < c; ++d)
+        if (o.components[c] == o.components[d])
+          throw Error(where(s.table.path, s.line + 2,
+                            "section '" + s.name + "': " + o.label + " has component " + o.components[c] + " twice (" +
+                                names_summary(o.components) + "): its name and the Frame line (line " +
+                                std::to_string(s.table.header_line) + ") do not line up"));
+}
+
 size_t component_index(const NexusSection& s, size_t index, const std::string& component) {
+  require_names_line_up(s);
   const NexusOutput& o = s.outputs.at(index);
   for (size_t c = 0; c < o.components.size(); ++c)
     if (o.components[c] == component) return c;
@@ -155,6 +171,7 @@ size_t component_index(const NexusSection& s, size_t index, const std::string& c
                     "section '" + s.name + "': " + o.label + " has no component " + component + " (it has " +
                         names_summary(o.components) + ")"));
 }
+
 }  // namespace
 
 std::string NexusSection::column(size_t index, const std::string& component) const {

@@ -20,7 +20,8 @@
 //
 // Errors name the file and line: a section without its rate, its Frame line
 // or rows, a row wider than its Frame line, a cell that is not a number (when
-// read, by CsvTable). A file cut off inside its last row keeps the rows
+// read, by CsvTable), names that do not line up with their columns (an
+// output with a component twice, checked for a section when it is read). A file cut off inside its last row keeps the rows
 // before it, with a warning (the rule of core/input_file.hpp); a row that is
 // merely short (its last outputs not computed) reads as gaps.
 

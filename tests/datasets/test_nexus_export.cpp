@@ -233,6 +233,10 @@ TEST(NexusExport, BadExportsAreRefusedNamingFileAndLine) {
       {"no_model_outputs", nullptr, [&](std::string& t) { replace(t, "Model Outputs\n", "Segments\n"); },
        ": no 'Model Outputs' section (it has: Devices,Segments,Trajectories); the joint angles are Plug-in Gait's model "
        "outputs (export them with the trial)"},
+      // A separator added on the names line: the names after it sit one column late.
+      {"names_shifted", nullptr, [&](std::string& t) { replace(t, ",,Pat01:LAnkleAngles,", ",,Pat01:LAnkleAngles,,"); },
+       ":39: section 'Model Outputs': Pat01:LAnkleAngles has component X twice (X,Y,Z,X): its name and the Frame line "
+       "(line 40) do not line up"},
       {"no_rows", [](Layout& l) { l.frames = 0; }, nullptr,
        ":37: section 'Model Outputs' has no rows"},
       {"ends_early", nullptr, [&](std::string& t) { t.resize(t.find("Trajectories") + 17); },
