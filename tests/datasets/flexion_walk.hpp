@@ -1,8 +1,12 @@
 #pragma once
 // The walk the angle-file tests write in each form (CSV, OpenSim, C3D, Vicon
 // Nexus export) and read back: hip and knee flexion at sample i of 100 Hz,
-// degrees, one stride of 1.1 s.
+// degrees, one stride of 1.1 s; and how the pairs of a walk read from one
+// form are held against those of its CSV form.
 #include "core/rotation.hpp"
+#include "estimation/dataset.hpp"
+
+#include <gtest/gtest.h>
 
 #include <cmath>
 
@@ -10,5 +14,15 @@ namespace bws::datasets::test {
 
 inline double hip_at(double i) { return 10.0 + 20.0 * std::sin(2 * kPi * i * 0.01 / 1.1); }
 inline double knee_at(double i) { return 32.0 + 30.0 * std::sin(2 * kPi * i * 0.01 / 1.1 - 1.0); }
+
+// As many pairs as the CSV form gives (at least 12), each point of each
+// next cycle's CoM height within tolerance.
+inline void expect_same_pairs(const estimation::Dataset& got, const estimation::Dataset& csv, double tolerance) {
+  ASSERT_GE(got.pairs.size(), 12u);
+  ASSERT_EQ(got.pairs.size(), csv.pairs.size());
+  for (size_t i = 0; i < got.pairs.size(); ++i)
+    for (size_t k = 0; k < got.pairs[i].com_next.size(); ++k)
+      ASSERT_NEAR(got.pairs[i].com_next[k], csv.pairs[i].com_next[k], tolerance) << "pair " << i << " point " << k;
+}
 
 }  // namespace bws::datasets::test

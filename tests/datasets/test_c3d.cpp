@@ -242,11 +242,8 @@ TEST(C3d, AWalkAsC3dGivesThePairsOfTheSameWalkAsCsv) {
   std::vector<std::string> notes;
   const estimation::Dataset from_c3d = dataset_from_kinematics_csv(c3d, c3d, subj, &notes);
   const estimation::Dataset from_csv = dataset_from_kinematics_csv(a, r, subj);
-  ASSERT_GE(from_c3d.pairs.size(), 12u);
-  ASSERT_EQ(from_c3d.pairs.size(), from_csv.pairs.size());
-  for (size_t i = 0; i < from_c3d.pairs.size(); ++i)
-    for (size_t k = 0; k < from_c3d.pairs[i].com_next.size(); ++k)
-      ASSERT_NEAR(from_c3d.pairs[i].com_next[k], from_csv.pairs[i].com_next[k], 1e-6) << "pair " << i << " point " << k;
+  test::expect_same_pairs(from_c3d, from_csv, 1e-6);
+  if (HasFatalFailure()) return;
   ASSERT_EQ(notes.size(), 1u);
   EXPECT_EQ(notes[0], c3d + ": reference = Sub:CentreOfMass Z in metres, 2000 of 2000 frames seen");
   // A file without the point, or in a unit that is not a length it knows.

@@ -307,11 +307,8 @@ TEST(NexusExport, AWalkAsANexusExportGivesThePairsOfTheSameWalkAsCsv) {
   std::vector<std::string> notes;
   const estimation::Dataset from_nexus = dataset_from_kinematics_csv(x, x, subj, &notes);
   const estimation::Dataset from_csv = dataset_from_kinematics_csv(a, r, subj);
-  ASSERT_GE(from_nexus.pairs.size(), 12u);
-  ASSERT_EQ(from_nexus.pairs.size(), from_csv.pairs.size());
-  for (size_t i = 0; i < from_nexus.pairs.size(); ++i)
-    for (size_t k = 0; k < from_nexus.pairs[i].com_next.size(); ++k)
-      ASSERT_NEAR(from_nexus.pairs[i].com_next[k], from_csv.pairs[i].com_next[k], 1e-9) << "pair " << i << " point " << k;
+  test::expect_same_pairs(from_nexus, from_csv, 1e-9);
+  if (HasFatalFailure()) return;
   ASSERT_EQ(notes.size(), 1u);
   EXPECT_EQ(notes[0], x + ": reference = Pat01:CentreOfMass Z in metres, 2000 of 2000 frames computed");
   // Without the output, or in a unit that is not a length it knows.
