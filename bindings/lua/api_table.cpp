@@ -593,7 +593,7 @@ const std::vector<ApiModule>& api_modules() {
       {"treadmill", "The treadmill; every request passes the safety envelope."},
       {"capture", "Marks, notes and segments in the session capture."},
       {"protocol", "Protocol structure and log."},
-      {"wait", "Waiting: these yield to the session, so use them only in the protocol's main chunk."},
+      {"wait", "Waiting: these yield to the session, so use them only in the protocol's own flow (its main chunk and the functions it calls), not in a callback or inside a coroutine of the script's."},
   };
   return modules;
 }

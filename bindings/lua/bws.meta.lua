@@ -116,7 +116,7 @@ bws.capture = {}
 ---Protocol structure and log.
 bws.protocol = {}
 
----Waiting: these yield to the session, so use them only in the protocol's main chunk.
+---Waiting: these yield to the session, so use them only in the protocol's own flow (its main chunk and the functions it calls), not in a callback or inside a coroutine of the script's.
 bws.wait = {}
 
 ---Seconds on the session clock.

@@ -11,10 +11,11 @@ namespace {
 
 // Waiting and callbacks, in Lua so that a wait yields from Lua code straight
 // to the runner: no C function is ever on the coroutine's stack when it
-// yields. Called with (api, token, step_now); the token is a light userdata
-// only the runner knows, so a stray coroutine.yield is told apart from a wait.
+// yields. Called with (api, token, step_now, on_protocol_coroutine); the
+// token is a light userdata only the runner knows, so a stray
+// coroutine.yield is told apart from a wait.
 const char kPrelude[] = R"lua(
-local api, token, step_now = ...
+local api, token, step_now, on_protocol_coroutine = ...
 local yield, type, error, tostring = coroutine.yield, type, error, tostring
 local math_type, floor, huge = math.type, math.floor, math.huge
 local cycles_completed = api.kinematics.cycles_completed
@@ -38,6 +39,16 @@ local function not_in_callback(fname)
   end
 end
 
+-- A wait yields to whoever resumed the coroutine it runs on. Inside a
+-- coroutine of the script's own (coroutine.wrap(function() ... end)()) that
+-- is the script itself, which went on at once: the wait, and the session
+-- time the protocol meant to spend, silently vanished.
+local function on_the_protocol(fname)
+  if not on_protocol_coroutine() then
+    error(("%s waits in the protocol's own flow: call it from the protocol, not from inside a coroutine"):format(fname), 3)
+  end
+end
+
 local function check_side(side, fname)
   if side == nil then return "any" end
   if side ~= "right" and side ~= "left" and side ~= "any" then
@@ -56,6 +67,7 @@ function wait.seconds(s)
     bad(1, "bws.wait.seconds", "finite number >= 0 expected, got " .. shown(s))
   end
   not_in_callback("bws.wait.seconds")
+  on_the_protocol("bws.wait.seconds")
   local t_end = step_now() + s
   while step_now() < t_end do yield(token) end
 end
@@ -67,6 +79,7 @@ function wait.cycles(n, side)
   end
   side = check_side(side, "bws.wait.cycles")
   not_in_callback("bws.wait.cycles")
+  on_the_protocol("bws.wait.cycles")
   local target = cycles_completed(side) + n
   while cycles_completed(side) < target do yield(token) end
 end
@@ -76,6 +89,7 @@ function wait.condition(predicate)
     bad(1, "bws.wait.condition", "function expected, got " .. type(predicate))
   end
   not_in_callback("bws.wait.condition")
+  on_the_protocol("bws.wait.condition")
   while not predicate() do yield(token) end
 end
 
@@ -167,6 +181,14 @@ void ProtocolRunner::extend_environment(lua_State* L) {
   lua_settop(L, env);
 }
 
+// True when the Lua code calling it runs on the protocol's own coroutine
+// (a C function gets the calling coroutine's state).
+int ProtocolRunner::on_protocol_coroutine(lua_State* L) {
+  const auto* self = static_cast<const ProtocolRunner*>(lua_touserdata(L, lua_upvalueindex(1)));
+  lua_pushboolean(L, L == self->main_);
+  return 1;
+}
+
 ProtocolRunner::Status ProtocolRunner::start(const std::string& path) {
   if (status_ != Status::NotStarted) throw Error("ProtocolRunner::start: already started with " + path_);
   path_ = path;
@@ -186,7 +208,9 @@ ProtocolRunner::Status ProtocolRunner::start(const std::string& path) {
     lua_pushlightuserdata(L, this);
     lua_pushlightuserdata(L, this);
     lua_pushcclosure(L, step_now, 1);
-    lua_call(L, 3, 3);
+    lua_pushlightuserdata(L, this);
+    lua_pushcclosure(L, on_protocol_coroutine, 1);
+    lua_call(L, 4, 3);
     dispatch_safety_ref_ = luaL_ref(L, LUA_REGISTRYINDEX);
     dispatch_cycle_ref_ = luaL_ref(L, LUA_REGISTRYINDEX);
     prelude_ref_ = luaL_ref(L, LUA_REGISTRYINDEX);

@@ -58,6 +58,7 @@ class ProtocolRunner {
   static int cycle_trampoline(lua_State* L);
   static int safety_trampoline(lua_State* L);
   static int step_now(lua_State* L);
+  static int on_protocol_coroutine(lua_State* L);
 
   ScriptHost& host_;
   std::unique_ptr<LuaSandbox> sandbox_;

@@ -260,6 +260,33 @@ TEST_F(LuaSandboxTest, BareYieldIsNotAWait) {
             path + ":2: the protocol yielded outside bws.wait (use bws.wait.* to wait in a protocol)");
 }
 
+// A wait inside a coroutine of the script's own yielded to the script, which
+// went on at once: a 60 s wait at 1.0 m/s took no session time at all. Now
+// each wait is refused there; coroutines that do not wait still run.
+TEST_F(LuaSandboxTest, AWaitInsideAScriptsOwnCoroutineIsAnError) {
+  const char* waits[] = {"bws.wait.seconds(60)", "bws.wait.cycles(3)", "bws.wait.condition(function() return false end)"};
+  for (const char* w : waits) {
+    const std::string path = protocol(std::string("local phase = coroutine.wrap(function()\n  ") + w +
+                                      "\nend)\nphase()\nbws.capture.mark('after')\n");
+    ProtocolRunner runner(host);
+    runner.start(path);
+    EXPECT_EQ(runner.step(0.0), Status::Error) << w;
+    const std::string name(w, std::string(w).find('('));
+    // coroutine.wrap passes the error on with where it was resumed (line 4) before it.
+    EXPECT_EQ(runner.error(), path + ":4: " + path + ":2: " + name +
+                                  " waits in the protocol's own flow: call it from the protocol, not from inside a "
+                                  "coroutine")
+        << w;
+  }
+  const std::string path = protocol(
+      "local gen = coroutine.wrap(function() for i = 1, 3 do coroutine.yield(i) end end)\n"
+      "local sum = gen() + gen() + gen()\nbws.wait.seconds(0.5)\nassert(sum == 6)\n");
+  ProtocolRunner runner(host);
+  runner.start(path);
+  EXPECT_EQ(runner.step(0.0), Status::Running);
+  EXPECT_EQ(runner.step(0.6), Status::Finished) << runner.error();
+}
+
 TEST_F(LuaSandboxTest, CallbackMayNotWait) {
   const std::string path = protocol("bws.on_safety(function(state)\n  bws.wait.seconds(1)\nend)\nbws.wait.seconds(10)\n");
   ProtocolRunner runner(host);
