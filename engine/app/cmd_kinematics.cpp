@@ -62,9 +62,15 @@ std::string all_five(const std::array<const char*, kNumSegments>& options) {
 // A gaittoolbox trial folder: its whole raw recording (standing included),
 // the sensors' raw files told apart by their clips (kinematics/readers.hpp).
 // Any other folder is refused by the reader, saying what it takes.
-kinematics::ImuRecording gaittoolbox_recording(const std::string& dir) {
-  if (kinematics::gaittoolbox_trial_names(dir).empty()) return kinematics::read_imu_file(dir);
-  const kinematics::GaittoolboxTrial t = kinematics::find_gaittoolbox_trial(dir);
+kinematics::ImuRecording gaittoolbox_recording(const std::string& dir, const std::string& trial) {
+  const std::vector<std::string> names = kinematics::gaittoolbox_trial_names(dir);
+  if (names.empty()) return kinematics::read_imu_file(dir);
+  if (names.size() > 1 && trial.empty()) {
+    std::string listed;
+    for (const std::string& n : names) listed += (listed.empty() ? "" : ", ") + n;
+    throw Error(dir + ": holds several gaittoolbox trials (" + excerpt(listed, 400) + "); name one with --trial");
+  }
+  const kinematics::GaittoolboxTrial t = kinematics::find_gaittoolbox_trial(dir, trial);
   if (t.clip_first_raw_row < 0)
     throw Error(dir + ": gaittoolbox trial " + t.name + " has no rawimu/ files matching its clip (the whole recording, "
                 "with its standing window, is read from there)");
@@ -90,7 +96,7 @@ void refuse_joint_angle_files(const std::string& path) {
 }  // namespace
 
 int cmd_kinematics(const std::vector<std::string>& argv) {
-  std::vector<std::string> value_options{"out", "calibration-window", "mounting", "rate", "standing"};
+  std::vector<std::string> value_options{"out", "calibration-window", "mounting", "rate", "standing", "trial"};
   for (const char* o : kSensorOptions) value_options.emplace_back(o);
   for (const char* o : kStandingOptions) value_options.emplace_back(o);
   const bool per_sensor_files = count_positionals(argv, value_options) == 0;
@@ -132,6 +138,7 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
                       {"standing-shank-l", "FILE", "... its left shank sensor's", ""},
                       {"rate", "HZ", "per-sensor files without time_s: their sampling rate (default: from an "
                                      "Xsens 'Update Rate:' or 'OutputRate:' line, or 'fs=')", ""},
+                      {"trial", "T", "a gaittoolbox folder holding several trials: the one to read", ""},
                   },
                   per_sensor_files ? std::vector<std::string>{} : std::vector<std::string>{"FILE"}, argv);
   if (args.print_help_if_requested()) return 0;
@@ -159,6 +166,9 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
                          " (a standing recording: all five of " + all_five(kStandingOptions) + ")");
   const double rate_hz = args.has("rate") ? args.number_in("rate", 1.0, 10000.0) : 0.0;
   if (args.has("rate") && !per_sensor_files) throw UsageError("kinematics: --rate goes with the per-sensor files");
+  std::error_code ec;
+  const bool folder = !per_sensor_files && std::filesystem::is_directory(args.positional(0), ec);
+  if (args.has("trial") && !folder) throw UsageError("kinematics: --trial goes with a gaittoolbox trial folder");
   kinematics::KinematicsOptions opt;
   if (args.has("calibration-window")) opt.calibration_window = parse_window(args.str("calibration-window"));
   opt.functional_calibration = args.flag("functional-calibration");
@@ -176,11 +186,9 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
   if (args.has("standing")) standing = kinematics::read_imu_file(args.str("standing"), kinematics::FramesNeeded::AtLeastOne);
   if (standing_given > 0)
     standing = kinematics::read_sensor_files(standing_files, rate_hz, kinematics::FramesNeeded::AtLeastOne);
-  std::error_code ec;
-  const bool folder = !per_sensor_files && std::filesystem::is_directory(args.positional(0), ec);
   if (!per_sensor_files && !folder) refuse_joint_angle_files(args.positional(0));
   const kinematics::ImuRecording rec = per_sensor_files ? kinematics::read_sensor_files(sensor_files, rate_hz)
-                                       : folder         ? gaittoolbox_recording(args.positional(0))
+                                       : folder         ? gaittoolbox_recording(args.positional(0), args.str("trial"))
                                                         : kinematics::read_imu_file(args.positional(0));
   const kinematics::KinematicsResult r = [&] {
     try {

@@ -209,6 +209,24 @@ TEST(Cli, KinematicsOfAGaittoolboxTrialFolderReadsItsRawRecording) {
       EXPECT_NEAR(std::stod(b[i][c]), std::stod(a[i][c]), 1e-6) << "row " << i << " column " << c;
     }
   }
+  // A folder of several trials (the gaittoolbox's own data/ layout): one is
+  // named with --trial and reads as it did alone; without it, refused.
+  for (const char* sub : {"rawimu", "imu"})
+    for (const auto& e : fs::directory_iterator(trial / sub)) {
+      std::string name = e.path().filename().string();
+      name.replace(0, 3, "T-2");
+      fs::copy_file(e.path(), trial / sub / name);
+    }
+  const CliResult several = run("kinematics " + trial.string() + " --out " + (dir / "x.csv").string());
+  EXPECT_EQ(several.code, 1);
+  EXPECT_EQ(several.err, "bws kinematics: " + trial.string() + ": holds several gaittoolbox trials (T-1, T-2); name one "
+                         "with --trial\n");
+  const CliResult named = run("kinematics " + trial.string() + " --trial T-2 --out " + (dir / "named.csv").string());
+  ASSERT_EQ(named.code, 0) << named.err;
+  EXPECT_EQ(slurp(dir / "named.csv"), slurp(dir / "folder.csv"));
+  const CliResult stray = run("kinematics " + imu.string() + " --trial T-2 --out " + (dir / "x.csv").string());
+  EXPECT_EQ(stray.code, 2);
+  EXPECT_THAT(stray.err, ::testing::HasSubstr("--trial goes with a gaittoolbox trial folder"));
   // A folder that holds no trial is refused as before, saying what it takes.
   const CliResult plain = run("kinematics " + (dir / "s").string() + " --out " + (dir / "x.csv").string());
   EXPECT_EQ(plain.code, 1);
