@@ -64,7 +64,7 @@ bool positive_number(const std::string& cell, double& v) {
   return !cell.empty() && *end == '\0' && errno == 0 && std::isfinite(v) && v > 0;
 }
 
-const char* kLayout =
+constexpr char kLayout[] =
     "(a Vicon Nexus export section: its name alone on a line, its rate in Hz, the outputs' names, the line "
     "'Frame,Sub Frame,...', the units, then one row per frame)";
 
