@@ -72,6 +72,10 @@ int cmd_estimate(const std::vector<std::string>& argv) {
   const datasets::FlexionSeries a = datasets::read_flexion(path, side);
   for (const std::string& note : a.notes) std::fprintf(stderr, "bws estimate: %s\n", terminal_safe(note).c_str());
   const double rate = datasets::series_rate_hz(a.t_s, path);
+  // Which columns were read: a file of several forms and sides (a Nexus
+  // export, a kinematics output) is easy to point at the wrong side.
+  std::printf("%s: %s and %s, %zu samples at %.4g Hz\n", terminal_safe(path).c_str(),
+              terminal_safe(a.hip_column).c_str(), terminal_safe(a.knee_column).c_str(), a.t_s.size(), rate);
 
   // Segment with the online segmenter, one sample at a time (as `bws kinematics`).
   kinematics::GaitSegmenter segmenter(rate);
