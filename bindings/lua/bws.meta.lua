@@ -227,11 +227,11 @@ function bws.capture.mark(label) end
 ---@param text string The note.
 function bws.capture.annotate(text) end
 
----Starts a named capture segment.
+---Starts a named capture segment, stopping the one open, if any (segments do not nest).
 ---@param segment string The segment's name.
 function bws.capture.start(segment) end
 
----Stops the current capture segment.
+---Stops the current capture segment (with none open it does nothing); one still open when the session ends is stopped then.
 function bws.capture.stop() end
 
 ---Enters a named protocol phase (BWS_PROTOCOL).

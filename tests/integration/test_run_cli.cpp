@@ -165,6 +165,28 @@ TEST(RunCli, AScriptErrorNamesFileAndLineAndHoldsTheLift) {
   EXPECT_LE(hold_us - error_us, 2000) << "hold " << hold_us << " us, script error " << error_us << " us";
 }
 
+// Capture segments as docs/lua-api.md describes them: a stop with none open
+// does nothing, a start stops the open one (they do not nest), and one still
+// open when the protocol ends is stopped with the session.
+TEST(RunCli, CaptureSegmentsDoNotNestAndTheLastEndsWithTheSession) {
+  const fs::path dir = fresh_dir("run_segments");
+  const fs::path p = write(dir / "segments.lua",
+                           protocol_after_walking("bws.capture.stop()\nbws.capture.start('a')\nbws.wait.seconds(2)\n"
+                                                  "bws.capture.start('b')\nbws.wait.seconds(3)\n"));
+  const CliResult r = run("run " + p.string() + " --sim --subject " +
+                          (source_dir() / "protocols/subjects/sim-hemi-01.json").string() + " --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json m = nlohmann::json::parse(slurp(fs::path(last_line(r.out)) / "manifest.json"));
+  ASSERT_EQ(m["segments"].size(), 2u) << m["segments"].dump();
+  const nlohmann::json& a = m["segments"][0];
+  const nlohmann::json& b = m["segments"][1];
+  EXPECT_EQ(a["name"], "a");
+  EXPECT_EQ(b["name"], "b");
+  EXPECT_NEAR(a["end_s"].get<double>() - a["start_s"].get<double>(), 2.0, 0.011);
+  EXPECT_DOUBLE_EQ(b["start_s"].get<double>(), a["end_s"].get<double>());
+  EXPECT_GE(b["end_s"].get<double>() - b["start_s"].get<double>(), 3.0 - 0.011);
+}
+
 TEST(RunCli, ARunawayLoopIsStoppedByItsBudgetAndTheLiftHolds) {
   const fs::path dir = fresh_dir("run_runaway");
   const fs::path p = write(dir / "spin.lua", protocol_after_walking("local n = 0\nwhile true do n = n + 1 end\n"));
