@@ -63,13 +63,7 @@ std::string all_five(const std::array<const char*, kNumSegments>& options) {
 // the sensors' raw files told apart by their clips (kinematics/readers.hpp).
 // Any other folder is refused by the reader, saying what it takes.
 kinematics::ImuRecording gaittoolbox_recording(const std::string& dir, const std::string& trial) {
-  const std::vector<std::string> names = kinematics::gaittoolbox_trial_names(dir);
-  if (names.empty()) return kinematics::read_imu_file(dir);
-  if (names.size() > 1 && trial.empty()) {
-    std::string listed;
-    for (const std::string& n : names) listed += (listed.empty() ? "" : ", ") + n;
-    throw Error(dir + ": holds several gaittoolbox trials (" + excerpt(listed, 400) + "); name one with --trial");
-  }
+  if (kinematics::gaittoolbox_trial_names(dir).empty()) return kinematics::read_imu_file(dir);
   const kinematics::GaittoolboxTrial t = kinematics::find_gaittoolbox_trial(dir, trial);
   if (t.clip_first_raw_row < 0)
     throw Error(dir + ": gaittoolbox trial " + t.name + " has no rawimu/ files matching its clip (the whole recording, "

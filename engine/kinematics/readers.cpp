@@ -732,7 +732,7 @@ GaittoolboxTrial find_gaittoolbox_trial(const std::string& dir, const std::strin
     t.name = names[0];
   } else {
     throw Error(dir + (names.empty() ? ": no gaittoolbox trial (no vicon/*.csv, no imu/*-Pelvis.csv)"
-                                     : ": holds several gaittoolbox trials (" + listed() + "); name one"));
+                                     : ": holds several gaittoolbox trials (" + listed() + "); name one with --trial"));
   }
   const std::string vicon = dir + "/vicon/" + t.name + ".csv";
   if (std::filesystem::exists(vicon, ec)) t.vicon = vicon;

@@ -64,7 +64,8 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
 // L_UpLeg, L_LowLeg, R_LowLeg2, L_LowLeg2, ...) and rawimu/<T>-000_<id>.txt
 // (the whole recording, Xsens MT Manager, standing window included).
 // find_gaittoolbox_trial finds T (the only trial in vicon/, or imu/ when there
-// is no vicon/, or the one named) and, since sensor ids differ from subject
+// is no vicon/, or the one named; several and none named is refused, asking
+// for the --trial both commands that read a trial folder take) and, since sensor ids differ from subject
 // to subject, which raw file is which sensor's and where the clip starts in
 // it, by matching gyroscope rows: the clip's gyro rows are its raw file's,
 // digit for digit (checked on S02, where the clip is raw rows 1119-2073, and

@@ -237,7 +237,7 @@ TEST(Readers, GaittoolboxTrialRefusalsNameWhatIsMissing) {
                {dir + ": trial T-9 has no clip file imu/T-9-R_UpLeg.csv"});
   expect_error([&] { find_gaittoolbox_trial(dir, "T-8"); }, {dir + ": no gaittoolbox trial 'T-8' (trials: T-9)"});
   std::ofstream(dir + "/vicon/T-10.csv") << "PELV_1\n0\n";
-  expect_error([&] { find_gaittoolbox_trial(dir); }, {dir + ": holds several gaittoolbox trials (T-10, T-9); name one"});
+  expect_error([&] { find_gaittoolbox_trial(dir); }, {dir + ": holds several gaittoolbox trials (T-10, T-9); name one with --trial"});
   EXPECT_EQ(find_gaittoolbox_trial(dir, "T-9").clip_first_raw_row, 5);
   expect_error([&] { find_gaittoolbox_trial(dir + "/none"); }, {dir + "/none: not a folder"});
   // A sensor whose clip starts at another raw row than the others' does not
