@@ -53,10 +53,27 @@ int count_given(const std::array<std::string, kNumSegments>& files) {
   return static_cast<int>(std::count_if(files.begin(), files.end(), [](const std::string& f) { return !f.empty(); }));
 }
 
-std::string all_five(const std::array<const char*, kNumSegments>& options) {
+std::string option_list(const std::array<const char*, kNumSegments>& options) {
   std::string out;
   for (const char* o : options) out += std::string(out.empty() ? "--" : " --") + o;
   return out;
+}
+
+// The per-sensor options given must make a recording joint angles come
+// from: the waist and one or both legs, each leg with both its sensors
+// (kinematics/recording.hpp worn_sensors), said in option names.
+void require_sensor_set(const Args& args, const std::array<const char*, kNumSegments>& options) {
+  kinematics::SensorSet has{};
+  std::array<std::string, kNumSegments> names;
+  for (Segment s : kSegments) {
+    has[index(s)] = args.has(options[index(s)]);
+    names[index(s)] = std::string("--") + options[index(s)];
+  }
+  try {
+    kinematics::worn_sensors(has, names, "kinematics", 0);
+  } catch (const Error& e) {
+    throw UsageError(e.what());
+  }
 }
 
 // A gaittoolbox trial folder: its whole raw recording (standing included),
@@ -102,7 +119,9 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
                   "folder (its rawimu/ recording, sensors told apart by the imu/ clip), calibrates on a\n"
                   "standing window, and writes one row per sample:\n"
                   "time_s,hip_flexion_r_deg,knee_flexion_r_deg,hip_flexion_l_deg,knee_flexion_l_deg,cycle_r,cycle_l,...\n"
-                  "Unusable samples have empty angle fields; cycle_* is -1 before the first hip peak.",
+                  "Unusable samples have empty angle fields; cycle_* is -1 before the first hip peak.\n"
+                  "A recording of the waist and one leg (the one VCHA follows) is read too: the other\n"
+                  "leg's fields stay empty.",
                   {
                       {"out", "OUT.csv", "output CSV (required)", ""},
                       {"calibration-window", "START:END",
@@ -122,7 +141,8 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
                       {"pelvis", "FILE", "instead of FILE, one file per sensor: the pelvis (waist) sensor's", ""},
                       {"thigh-r", "FILE", "the right thigh sensor's file", ""},
                       {"shank-r", "FILE", "the right shank sensor's file", ""},
-                      {"thigh-l", "FILE", "the left thigh sensor's file", ""},
+                      {"thigh-l", "FILE", "the left thigh sensor's file (a recording of one leg leaves out the "
+                                          "other leg's two files: its angles stay empty)", ""},
                       {"shank-l", "FILE", "the left shank sensor's file", ""},
                       {"standing-pelvis", "FILE", "with the per-sensor files, as --standing: the standing "
                                                   "recording's pelvis sensor file", ""},
@@ -142,22 +162,15 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
   const int given = count_given(sensor_files), standing_given = count_given(standing_files);
   if (!per_sensor_files && given > 0)
     throw UsageError("kinematics: give FILE or the five per-sensor files (--pelvis ...), not both");
-  if (per_sensor_files)
-    for (Segment s : kSegments)
-      if (!args.has(kSensorOptions[index(s)]))
-        throw UsageError(std::string("kinematics: missing FILE, or --") + kSensorOptions[index(s)] +
-                         (given > 0 ? " (per-sensor files: all five of " + all_five(kSensorOptions) + ")"
-                                    : std::string(" FILE and the other per-sensor files (see --help)")));
+  if (per_sensor_files && given == 0)
+    throw UsageError("kinematics: missing FILE, or --pelvis FILE and the other per-sensor files (see --help)");
+  if (per_sensor_files) require_sensor_set(args, kSensorOptions);
   if (!per_sensor_files && standing_given > 0)
     throw UsageError("kinematics: --standing-pelvis ... go with the per-sensor files; with FILE, give --standing");
   if (per_sensor_files && args.has("standing"))
-    throw UsageError("kinematics: with the per-sensor files the standing recording is five files too: " +
-                     all_five(kStandingOptions));
-  if (standing_given > 0 && standing_given < kNumSegments)
-    for (Segment s : kSegments)
-      if (!args.has(kStandingOptions[index(s)]))
-        throw UsageError(std::string("kinematics: missing --") + kStandingOptions[index(s)] +
-                         " (a standing recording: all five of " + all_five(kStandingOptions) + ")");
+    throw UsageError("kinematics: with the per-sensor files the standing recording is one file per sensor too: " +
+                     option_list(kStandingOptions));
+  if (standing_given > 0) require_sensor_set(args, kStandingOptions);
   const double rate_hz = args.has("rate") ? args.number_in("rate", 1.0, 10000.0) : 0.0;
   if (args.has("rate") && !per_sensor_files) throw UsageError("kinematics: --rate goes with the per-sensor files");
   std::error_code ec;
@@ -190,7 +203,7 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
     } catch (const kinematics::NoCalibrationWindow& e) {
       if (standing) throw;
       throw Error(std::string(e.what()) + " (a walk without one calibrates on a standing recording: " +
-                  (per_sensor_files ? all_five(kStandingOptions) : std::string("--standing")) + ")");
+                  (per_sensor_files ? option_list(kStandingOptions) : std::string("--standing")) + ")");
     }
   }();
   kinematics::write_angles_csv(args.str("out"), r);
@@ -215,7 +228,11 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
   }
   int cycles[2] = {0, 0};
   for (const auto& c : r.segmentation.cycles) ++cycles[index(c.side)];
-  std::printf("%zu samples, cycles: right %d, left %d\n", r.samples.size(), cycles[0], cycles[1]);
+  auto cycles_of = [&](Side side) {
+    return kinematics::leg_worn(rec.worn, side) ? std::to_string(cycles[index(side)]) : std::string("- (not worn)");
+  };
+  std::printf("%zu samples, cycles: right %s, left %s\n", r.samples.size(), cycles_of(Side::Right).c_str(),
+              cycles_of(Side::Left).c_str());
   std::printf("%s\n", args.str("out").c_str());
   return 0;
 }

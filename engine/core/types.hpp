@@ -50,11 +50,20 @@ struct LegAngles {
   std::array<JointAngles, 2> knee{};
 };
 
-// Five sensor orientations (sensor-to-world) at one sample time.
+// Five sensor orientations (sensor-to-world) at one sample time. A sample
+// not received (dropped, a sensor not worn) stays the identity, invalid:
+// Eigen's default quaternion is uninitialised, and code that multiplies all
+// five before checking validity would read it.
 struct ImuFrame {
-  double t_s = 0.0;                                   // sample time [s]
-  std::array<Eigen::Quaterniond, kNumSegments> q_ws{};  // index with index(Segment)
-  std::array<bool, kNumSegments> valid{};               // false: dropped / flagged
+  double t_s = 0.0;                                                   // sample time [s]
+  std::array<Eigen::Quaterniond, kNumSegments> q_ws = identities();   // index with index(Segment)
+  std::array<bool, kNumSegments> valid{};                             // false: dropped / flagged
+
+  static std::array<Eigen::Quaterniond, kNumSegments> identities() {
+    std::array<Eigen::Quaterniond, kNumSegments> q;
+    q.fill(Eigen::Quaterniond::Identity());
+    return q;
+  }
 };
 
 }  // namespace bws

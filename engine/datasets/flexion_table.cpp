@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <tuple>
+#include <utility>
 
 namespace bws::datasets {
 namespace {
@@ -180,6 +181,16 @@ FlexionSeries read_flexion(const std::string& path, Side side) {
                     : is_nexus_export(path)    ? from_nexus(path, side)
                                                : from_csv(path, side);
   if (f.t_s.size() < 2) throw Error(path + ": needs at least two samples");
+  // A side without any angle is a recording of the other leg (bws kinematics
+  // leaves an unworn leg's fields empty), not a walk without cycles.
+  const auto no_value = [](const std::vector<double>& v) {
+    return std::none_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+  };
+  for (const auto& [values, column] : {std::pair{&f.hip_deg, &f.hip_column}, std::pair{&f.knee_deg, &f.knee_column}})
+    if (no_value(*values))
+      throw Error(path + ": column '" + *column + "' has no angle in any of its " + std::to_string(f.t_s.size()) +
+                  " rows: side " + side_letter(side) + " was not recorded (a recording of the other leg only?); " +
+                  "--side chooses the side");
   return f;
 }
 

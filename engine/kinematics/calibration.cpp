@@ -48,12 +48,13 @@ size_t baseline_rows(const std::vector<ImuFrame>& frames) {
 }  // namespace
 
 std::optional<TimeWindow> find_still_window(const std::vector<ImuFrame>& frames, double min_duration_s,
-                                            double max_rate_rad_s) {
+                                            double max_rate_rad_s, const SensorSet& worn) {
   const size_t L = baseline_rows(frames);
+  const std::vector<Segment> segments = worn_segments(worn);
   size_t start = 0;
   for (size_t i = 0; i < frames.size(); ++i) {
     bool still = true;
-    for (Segment s : kSegments) {
+    for (Segment s : segments) {
       const int k = index(s);
       if (!frames[i].valid[k]) {
         still = false;
@@ -87,14 +88,17 @@ double heading_from_pelvis(const Eigen::Quaterniond& q_ws_pelvis, const Mounting
 }
 
 double heading_from_walking(const std::vector<ImuFrame>& frames, const TimeWindow& standing,
-                            const TimeWindow& walking) {
-  return heading_from_walking(frames, standing, frames, walking);
+                            const TimeWindow& walking, const SensorSet& worn) {
+  return heading_from_walking(frames, standing, frames, walking, worn);
 }
 
 double heading_from_walking(const std::vector<ImuFrame>& standing_frames, const TimeWindow& standing,
-                            const std::vector<ImuFrame>& frames, const TimeWindow& walking) {
+                            const std::vector<ImuFrame>& frames, const TimeWindow& walking, const SensorSet& worn) {
   Eigen::Vector3d x_sum = Eigen::Vector3d::Zero();
+  int legs = 0;
   for (Side side : kSides) {
+    if (!leg_worn(worn, side)) continue;
+    ++legs;
     const int th = index(thigh(side)), sh = index(shank(side));
     std::vector<Eigen::Quaterniond> stand, stand_rel;
     for (const auto& f : standing_frames)
@@ -143,7 +147,11 @@ double heading_from_walking(const std::vector<ImuFrame>& standing_frames, const 
     x_sum += q_stand * axis_s;
   }
   x_sum.z() = 0;
-  if (x_sum.norm() < 0.5) throw Error("heading from walking: left and right flexion axes disagree");
+  // One leg's axis is a unit vector, tilted at most by the thigh's standing
+  // pitch; two that point apart cancel.
+  if (x_sum.norm() < 0.5)
+    throw Error(legs == 2 ? "heading from walking: left and right flexion axes disagree"
+                          : "heading from walking: the knee's flexion axis is close to vertical");
   x_sum.normalize();
   // Heading psi maps the world x axis onto the subject's right.
   return std::atan2(x_sum.y(), x_sum.x());
@@ -151,7 +159,7 @@ double heading_from_walking(const std::vector<ImuFrame>& standing_frames, const 
 
 Calibration calibrate_static(const std::vector<ImuFrame>& frames, const TimeWindow& window,
                              const MountingConfig& nominal, const CalibrationOptions& opt,
-                             std::optional<double> heading_rad, const std::string& source) {
+                             std::optional<double> heading_rad, const std::string& source, const SensorSet& worn) {
   if (window.t1 - window.t0 < opt.min_duration_s - 1e-9)
     throw Error(source + ": calibration window " + formatted("[%.3f, %.3f) s is %.3f s long", window.t0, window.t1, window.t1 - window.t0) +
                 formatted(", shorter than the %.3f s required", opt.min_duration_s));
@@ -163,8 +171,9 @@ Calibration calibrate_static(const std::vector<ImuFrame>& frames, const TimeWind
                                 : formatted(" (%.3f", frames.front().t_s) + formatted(" .. %.3f s)", frames.back().t_s)));
   Calibration cal;
   cal.window = window;
+  const std::vector<Segment> segments = worn_segments(worn);
   std::array<Eigen::Quaterniond, kNumSegments> mean{};
-  for (Segment s : kSegments) {
+  for (Segment s : segments) {
     const int k = index(s);
     std::vector<Eigen::Quaterniond> qs;
     std::vector<double> ts;
@@ -198,7 +207,8 @@ Calibration calibrate_static(const std::vector<ImuFrame>& frames, const TimeWind
   }
   cal.heading_rad = heading_rad ? *heading_rad : heading_from_pelvis(mean[index(Segment::Pelvis)], nominal);
   const Eigen::Quaterniond q_wh = standing_frame(cal.heading_rad);
-  for (Segment s : kSegments) {
+  cal.q_sb.fill(Eigen::Quaterniond::Identity());
+  for (Segment s : segments) {
     const int k = index(s);
     cal.q_sb[k] = (mean[k].conjugate() * q_wh).normalized();
     const double off = deg(angle_between(cal.q_sb[k], nominal.sensor[k].q_sb));

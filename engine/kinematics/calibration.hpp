@@ -17,6 +17,7 @@
 
 #include "core/mounting.hpp"
 #include "core/types.hpp"
+#include "kinematics/recording.hpp"
 
 #include <optional>
 #include <string>
@@ -56,11 +57,11 @@ double angular_rate(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b, do
 // ~0.05 rad/s over 0.25 s, while a real movement shows on both.
 inline constexpr double kRateBaselineS = 0.25;
 
-// First window of at least min_duration_s in which every sensor has a valid
-// sample at every row and turns slower than max_rate_rad_s (over
+// First window of at least min_duration_s in which every worn sensor has a
+// valid sample at every row and turns slower than max_rate_rad_s (over
 // kRateBaselineS); nullopt if none.
 std::optional<TimeWindow> find_still_window(const std::vector<ImuFrame>& frames, double min_duration_s = 2.0,
-                                            double max_rate_rad_s = 0.2);
+                                            double max_rate_rad_s = 0.2, const SensorSet& worn = kAllSensors);
 
 // Heading of the standing frame from the pelvis sensor's nominal mounting.
 double heading_from_pelvis(const Eigen::Quaterniond& q_ws_pelvis, const MountingConfig& nominal);
@@ -68,21 +69,24 @@ double heading_from_pelvis(const Eigen::Quaterniond& q_ws_pelvis, const Mounting
 // Heading from walking: the knees' functional flexion axis (dominant axis of
 // the shank's rotation relative to the thigh, in the thigh sensor frame),
 // mapped to the world with the standing orientation and projected
-// horizontally, averaged over both legs; its sign chosen so that the knee is
-// flexed on average. Throws if the knees barely move in the walking window.
+// horizontally, averaged over the legs worn (both, or the one of a one-leg
+// recording); its sign chosen so that the knee is flexed on average. Throws
+// if the knees barely move in the walking window.
 double heading_from_walking(const std::vector<ImuFrame>& frames, const TimeWindow& standing,
-                            const TimeWindow& walking);
+                            const TimeWindow& walking, const SensorSet& worn = kAllSensors);
 // The same with the standing pose taken from another recording (a static
 // trial): only the sensors' rotations relative to each other come from the
 // walking frames, so its world frame may differ from the standing one's.
 double heading_from_walking(const std::vector<ImuFrame>& standing_frames, const TimeWindow& standing,
-                            const std::vector<ImuFrame>& walking_frames, const TimeWindow& walking);
+                            const std::vector<ImuFrame>& walking_frames, const TimeWindow& walking,
+                            const SensorSet& worn = kAllSensors);
 
 // Eq. (1). source names the recording in messages. heading_rad, when given,
-// replaces the pelvis-mounting heading.
+// replaces the pelvis-mounting heading. A sensor not worn is not calibrated
+// (its q_sb stays the identity; its samples are all invalid anyway).
 Calibration calibrate_static(const std::vector<ImuFrame>& frames, const TimeWindow& window,
                              const MountingConfig& nominal, const CalibrationOptions& opt = {},
                              std::optional<double> heading_rad = std::nullopt,
-                             const std::string& source = "recording");
+                             const std::string& source = "recording", const SensorSet& worn = kAllSensors);
 
 }  // namespace bws::kinematics

@@ -52,13 +52,16 @@ double off_hinge_rms(const std::vector<Eigen::Matrix3d>& Cs) {
 
 FunctionalCalibrationResult calibrate_functional(const std::vector<ImuFrame>& frames, const TimeWindow& walking,
                                                  const std::array<Eigen::Quaterniond, kNumSegments>& q_sb,
-                                                 const FunctionalCalibrationOptions& opt) {
+                                                 const FunctionalCalibrationOptions& opt, const SensorSet& worn) {
+  std::vector<Side> legs;
+  for (Side side : kSides)
+    if (leg_worn(worn, side)) legs.push_back(side);
   std::vector<size_t> idx;
   for (size_t i = 0; i < frames.size(); ++i) {
     const auto& f = frames[i];
     if (!walking.contains(f.t_s)) continue;
     bool ok = true;
-    for (Side side : kSides) ok = ok && f.valid[index(thigh(side))] && f.valid[index(shank(side))];
+    for (Side side : legs) ok = ok && f.valid[index(thigh(side))] && f.valid[index(shank(side))];
     if (ok) idx.push_back(i);
   }
   if (idx.size() < 50)
@@ -73,7 +76,7 @@ FunctionalCalibrationResult calibrate_functional(const std::vector<ImuFrame>& fr
   ceres::Problem problem;
   const double w = 1.0 / (rad(opt.hinge_sd_deg) * std::sqrt(2.0 * n));
   std::array<std::vector<Eigen::Matrix3d>, 2> Cs;
-  for (Side side : kSides) {
+  for (Side side : legs) {
     const int th = index(thigh(side)), sh = index(shank(side));
     for (size_t j = 0; j < n; ++j) {
       const ImuFrame& f = frames[idx[j * idx.size() / n]];
@@ -87,7 +90,9 @@ FunctionalCalibrationResult calibrate_functional(const std::vector<ImuFrame>& fr
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Prior, 3, 3>(new Prior{1.0 / rad(opt.prior_sd_deg)}),
                                nullptr, delta[k].data());
   }
-  res.rms_off_hinge_before_deg = 0.5 * (off_hinge_rms(Cs[0]) + off_hinge_rms(Cs[1]));
+  double before = 0;
+  for (Side side : legs) before += off_hinge_rms(Cs[index(side)]) / static_cast<double>(legs.size());
+  res.rms_off_hinge_before_deg = before;
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = opt.max_iterations;
@@ -98,14 +103,14 @@ FunctionalCalibrationResult calibrate_functional(const std::vector<ImuFrame>& fr
   res.converged = summary.termination_type == ceres::CONVERGENCE;
 
   double after = 0;
-  for (Side side : kSides) {
+  for (Side side : legs) {
     const int th = index(thigh(side)), sh = index(shank(side));
     const Eigen::Matrix3d Et = exp_rotvec(delta[th].data()).toRotationMatrix();
     const Eigen::Matrix3d Es = exp_rotvec(delta[sh].data()).toRotationMatrix();
     std::vector<Eigen::Matrix3d> corrected;
     corrected.reserve(Cs[index(side)].size());
     for (const auto& C : Cs[index(side)]) corrected.push_back(Et.transpose() * C * Es);
-    after += 0.5 * off_hinge_rms(corrected);
+    after += off_hinge_rms(corrected) / static_cast<double>(legs.size());
   }
   res.rms_off_hinge_after_deg = after;
   for (int k = 0; k < kNumSegments; ++k) {

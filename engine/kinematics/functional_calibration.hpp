@@ -39,9 +39,11 @@ struct FunctionalCalibrationResult {
   bool converged = false;
 };
 
-// Throws bws::Error if fewer than 50 walking samples have all leg sensors valid.
+// Refines the legs worn (both, or the one of a one-leg recording). Throws
+// bws::Error if fewer than 50 walking samples have all their sensors valid.
 FunctionalCalibrationResult calibrate_functional(const std::vector<ImuFrame>& frames, const TimeWindow& walking,
                                                  const std::array<Eigen::Quaterniond, kNumSegments>& q_sb_static,
-                                                 const FunctionalCalibrationOptions& opt = {});
+                                                 const FunctionalCalibrationOptions& opt = {},
+                                                 const SensorSet& worn = kAllSensors);
 
 }  // namespace bws::kinematics

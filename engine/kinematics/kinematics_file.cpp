@@ -43,10 +43,10 @@ KinematicsResult process_recording(const ImuRecording& rec, const KinematicsOpti
 namespace {
 // The standing window: as given, else the first still stretch, else (only a
 // separate standing file, which is all standing pose) the whole file.
-TimeWindow standing_window(const ImuRecording& cal, bool separate, const KinematicsOptions& opt,
+TimeWindow standing_window(const ImuRecording& cal, const SensorSet& worn, bool separate, const KinematicsOptions& opt,
                            KinematicsResult& r, CalibrationOptions& copt) {
   if (opt.calibration_window) return *opt.calibration_window;
-  const auto found = find_still_window(cal.frames, opt.auto_window_min_s, opt.auto_window_max_rate_rad_s);
+  const auto found = find_still_window(cal.frames, opt.auto_window_min_s, opt.auto_window_max_rate_rad_s, worn);
   if (found) {
     r.window_found_automatically = true;
     return *found;
@@ -78,8 +78,19 @@ KinematicsResult process_recording_as_read(const ImuRecording& rec, const Kinema
     r.warnings.insert(r.warnings.end(), standing->span_limits.begin(), standing->span_limits.end());
   }
   r.calibration_source = cal.source;
+  // The walk's sensors are the ones calibrated; a standing recording may hold more.
+  const SensorSet& worn = rec.worn;
+  for (Segment s : worn_segments(worn))
+    if (!cal.worn[index(s)])
+      throw Error(cal.source + ": the standing recording has no " + segment_name(s) + " sensor, which " + rec.source +
+                  " holds; calibration needs each sensor's standing pose");
+  for (Side side : kSides)
+    if (!leg_worn(worn, side))
+      r.warnings.push_back(rec.source + ": a recording of the " + side_word(side == Side::Right ? Side::Left : Side::Right) +
+                           " leg only (no " + segment_name(thigh(side)) + " or " + segment_name(shank(side)) +
+                           " sensor): the " + side_word(side) + " leg's angles stay empty");
   CalibrationOptions copt = opt.calibration;
-  const TimeWindow win = standing_window(cal, standing != nullptr, opt, r, copt);
+  const TimeWindow win = standing_window(cal, worn, standing != nullptr, opt, r, copt);
   // The walking: what follows the standing window, or all of a recording
   // whose standing pose is in another file.
   const double walk_end = rec.frames.back().t_s + 1.0;
@@ -88,19 +99,19 @@ KinematicsResult process_recording_as_read(const ImuRecording& rec, const Kinema
   r.heading_source = "pelvis sensor mounting";
   if (opt.heading_from_walking && rec.frames.back().t_s > walking.t0 + 2.0) {
     try {
-      heading = heading_from_walking(cal.frames, win, rec.frames, walking);
+      heading = heading_from_walking(cal.frames, win, rec.frames, walking, worn);
       r.heading_source = "walking direction";
     } catch (const Error& e) {
       r.warnings.push_back(std::string("heading from the pelvis sensor mounting: ") + e.what());
     }
   }
-  r.calibration = calibrate_static(cal.frames, win, opt.nominal, copt, heading, cal.source);
+  r.calibration = calibrate_static(cal.frames, win, opt.nominal, copt, heading, cal.source, worn);
   for (const auto& w : r.calibration.warnings) r.warnings.push_back(cal.source + ": " + w);
   if (r.window_is_whole_standing_file && cal.frames.size() == 1)
     r.warnings.push_back(cal.source + ": the standing pose is one frame: whether the subject stood still cannot be checked");
   std::array<Eigen::Quaterniond, kNumSegments> q_sb = r.calibration.q_sb;
   if (opt.functional_calibration) {
-    r.functional = calibrate_functional(rec.frames, walking, q_sb);
+    r.functional = calibrate_functional(rec.frames, walking, q_sb, {}, worn);
     q_sb = r.functional->q_sb;
   }
   const JointAngleEstimator est(q_sb);

@@ -124,10 +124,28 @@ Table read_table(const std::string& path, char delim, const std::string& comment
   return t;
 }
 
-int column(const Table& t, const std::string& name) {
+int find_column(const Table& t, const std::string& name) {
   for (size_t i = 0; i < t.header.size(); ++i)
     if (t.header[i] == name) return static_cast<int>(i);
-  throw Error(where(t.path, t.header_line, "missing column '" + name + "'"));
+  return -1;
+}
+
+int column(const Table& t, const std::string& name) {
+  const int c = find_column(t, name);
+  if (c < 0) throw Error(where(t.path, t.header_line, "missing column '" + name + "'"));
+  return c;
+}
+
+// The sensors a table's header holds, given each sensor's first column name
+// (worn_sensors refuses a set no joint angle can come from).
+SensorSet worn_in_header(const Table& t, const std::array<std::string, kNumSegments>& first_columns) {
+  SensorSet has{};
+  std::array<std::string, kNumSegments> quoted;
+  for (Segment s : kSegments) {
+    has[index(s)] = find_column(t, first_columns[index(s)]) >= 0;
+    quoted[index(s)] = "column '" + first_columns[index(s)] + "'";
+  }
+  return worn_sensors(has, quoted, t.path, t.header_line);
 }
 
 double number(const std::string& cell, const std::string& path, long line, const std::string& what) {
@@ -155,22 +173,24 @@ void finish(ImuRecording& rec, FramesNeeded needed) { check_timing(rec, needed);
 ImuRecording read_sto(const std::string& path, FramesNeeded needed) {
   const Table t = read_table(path, '\t', "", "endheader");
   const int tc = column(t, "time");
-  const std::array<const char*, kNumSegments> names{"pelvis_imu", "femur_r_imu", "tibia_r_imu",
-                                                     "femur_l_imu", "tibia_l_imu"};
-  std::array<int, kNumSegments> col{};
-  for (Segment s : kSegments) col[index(s)] = column(t, names[index(s)]);
+  const std::array<std::string, kNumSegments> names{"pelvis_imu", "femur_r_imu", "tibia_r_imu", "femur_l_imu",
+                                                     "tibia_l_imu"};
   ImuRecording rec;
+  rec.worn = worn_in_header(t, names);
+  const std::vector<Segment> worn = worn_segments(rec.worn);
+  std::array<int, kNumSegments> col{};
+  for (Segment s : worn) col[index(s)] = column(t, names[index(s)]);
   rec.source = path;
   rec.warnings = t.warnings;
   for (const Row& r : t.rows) {
     require_cells(t, r);
     ImuFrame f;
     f.t_s = number(r.cells[tc], path, r.line, "time");
-    for (Segment s : kSegments) {
+    for (Segment s : worn) {
       const std::string& cell = r.cells[col[index(s)]];
       const std::vector<std::string> parts = split(cell, ',');
       if (parts.size() != 4)
-        throw Error(where(path, r.line, std::string(names[index(s)]) + ": '" + cell +
+        throw Error(where(path, r.line, names[index(s)] + ": '" + cell +
                                             "' is not a quaternion w,x,y,z"));
       double v[4];
       for (int k = 0; k < 4; ++k) v[k] = number(parts[k], path, r.line, names[index(s)]);
@@ -191,17 +211,21 @@ const char* kComp[4] = {"qw", "qx", "qy", "qz"};
 ImuRecording read_imu_csv(const std::string& path, FramesNeeded needed) {
   const Table t = read_table(path, ',', "#", "");
   const int tc = column(t, "time_s");
-  std::array<std::array<int, 4>, kNumSegments> col{};
-  for (Segment s : kSegments)
-    for (int k = 0; k < 4; ++k) col[index(s)][k] = column(t, std::string(segment_name(s)) + "_" + kComp[k]);
+  std::array<std::string, kNumSegments> first_columns;
+  for (Segment s : kSegments) first_columns[index(s)] = std::string(segment_name(s)) + "_" + kComp[0];
   ImuRecording rec;
+  rec.worn = worn_in_header(t, first_columns);
+  const std::vector<Segment> worn = worn_segments(rec.worn);
+  std::array<std::array<int, 4>, kNumSegments> col{};
+  for (Segment s : worn)
+    for (int k = 0; k < 4; ++k) col[index(s)][k] = column(t, std::string(segment_name(s)) + "_" + kComp[k]);
   rec.source = path;
   rec.warnings = t.warnings;
   for (const Row& r : t.rows) {
     require_cells(t, r);
     ImuFrame f;
     f.t_s = number(r.cells[tc], path, r.line, "time_s");
-    for (Segment s : kSegments) {
+    for (Segment s : worn) {
       double v[4];
       for (int k = 0; k < 4; ++k) v[k] = number(r.cells[col[index(s)][k]], path, r.line, t.header[col[index(s)][k]]);
       f.q_ws[index(s)] = quat_wxyz(v[0], v[1], v[2], v[3]);
@@ -217,13 +241,16 @@ ImuRecording read_imu_csv(const std::string& path, FramesNeeded needed) {
 void write_imu_csv(const std::string& path, const ImuRecording& rec) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) throw Error(where(path, 0, "cannot open for writing"));
+  // Only the sensors worn: an unworn one's columns would read back as a
+  // sensor whose every sample is flagged.
+  const std::vector<Segment> worn = worn_segments(rec.worn);
   std::fputs("time_s", f);
-  for (Segment s : kSegments)
+  for (Segment s : worn)
     for (int k = 0; k < 4; ++k) std::fprintf(f, ",%s_%s", segment_name(s), kComp[k]);
   std::fputc('\n', f);
   for (const ImuFrame& fr : rec.frames) {
     std::fprintf(f, "%.17g", fr.t_s);
-    for (Segment s : kSegments) {
+    for (Segment s : worn) {
       const Eigen::Quaterniond& q = fr.q_ws[index(s)];
       // An invalid sample is written as NaN so that reading it back flags it
       // again instead of turning it into a plausible orientation.
@@ -288,12 +315,6 @@ constexpr std::array<std::array<const char*, 3>, 2> kEulerColumns{{
 constexpr double kOrthonormalTolerance = 1e-3;
 // An Euler angle beyond a full turn is not one an exporter writes.
 constexpr double kMaxEulerDeg = 360.0;
-
-int find_column(const Table& t, const char* name) {
-  for (size_t i = 0; i < t.header.size(); ++i)
-    if (t.header[i] == name) return static_cast<int>(i);
-  return -1;
-}
 
 // Xsens MT Manager's "Coordinate system: ENU" comment (ENU, NED or NWU; files
 // without it are taken as z up, as the Xsens default and the gaittoolbox
@@ -504,12 +525,22 @@ bool row_orientation(const SensorTable& st, const Row& r, Segment s, Eigen::Quat
 
 ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& files, double rate_hz,
                                FramesNeeded needed) {
+  // A one-leg recording leaves the other leg's two files out ("").
+  SensorSet has{};
+  std::array<std::string, kNumSegments> names;
+  for (Segment s : kSegments) {
+    has[index(s)] = !files[index(s)].empty();
+    names[index(s)] = std::string("the ") + segment_name(s) + " sensor's file";
+  }
+  const auto named = std::find_if(files.begin(), files.end(), [](const std::string& f) { return !f.empty(); });
+  const SensorSet worn_set = worn_sensors(has, names, named != files.end() ? *named : "sensor files", 0);
+  const std::vector<Segment> worn = worn_segments(worn_set);
   std::array<SensorTable, kNumSegments> st;
-  for (Segment s : kSegments) st[index(s)] = read_sensor_table(files[index(s)], s);
+  for (Segment s : worn) st[index(s)] = read_sensor_table(files[index(s)], s);
   const SensorTable& pelvis = st[index(Segment::Pelvis)];
   // One way of telling time for all five files.
   const bool by_time = pelvis.time_col >= 0, by_counter = !by_time && pelvis.counter_col >= 0;
-  for (Segment s : kSegments) {
+  for (Segment s : worn) {
     const SensorTable& o = st[index(s)];
     if ((o.time_col >= 0) != by_time || (!by_time && (o.counter_col >= 0) != by_counter))
       throw Error(files[index(s)] + ": tells time differently from " + files[0] +
@@ -521,19 +552,20 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
       std::snprintf(b, sizeof b, "%g Hz", v);
       return std::string(b);
     };
-    for (Segment s : kSegments)
+    for (Segment s : worn)
       if (st[index(s)].rate_hz <= 0)
         throw Error(files[index(s)] + ": sampling rate not given (an Xsens 'Update Rate:' or 'OutputRate:' line, or 'fs='); "
                                       "give --rate HZ");
     rate_hz = pelvis.rate_hz;
-    for (Segment s : kSegments)
+    for (Segment s : worn)
       if (st[index(s)].rate_hz != rate_hz)
         throw Error(files[index(s)] + ": sampling rate " + hz(st[index(s)].rate_hz) + ", " + files[0] + " says " +
                     hz(rate_hz) + "; give --rate HZ");
   }
   ImuRecording rec;
+  rec.worn = worn_set;
   rec.source = files[0];
-  for (Segment s : kSegments) rec.warnings.insert(rec.warnings.end(), st[index(s)].table.warnings.begin(),
+  for (Segment s : worn) rec.warnings.insert(rec.warnings.end(), st[index(s)].table.warnings.begin(),
                                                  st[index(s)].table.warnings.end());
   // Where each output frame's sample of each sensor is: a row index, or -1.
   std::vector<std::array<long, kNumSegments>> rows;
@@ -542,29 +574,29 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
     // different packets. Each file's first counter relative to the pelvis
     // file's (mod 2^16) places it; frames run over the packets all five cover.
     std::array<Counters, kNumSegments> counters;
-    for (Segment s : kSegments) counters[index(s)] = unwrap_counters(st[index(s)], rec.warnings);
+    for (Segment s : worn) counters[index(s)] = unwrap_counters(st[index(s)], rec.warnings);
     const long pelvis_first = counters[index(Segment::Pelvis)].first_raw;
     std::array<long, kNumSegments> shift{};
     long from = LONG_MIN, to = LONG_MAX;
-    for (Segment s : kSegments) {
+    for (Segment s : worn) {
       const Counters& c = counters[index(s)];
       shift[index(s)] = ((c.first_raw - pelvis_first) % 65536 + 65536 + 32768) % 65536 - 32768;
       const long last = *std::max_element(c.rel.begin(), c.rel.end());
       from = std::max(from, shift[index(s)]);
       to = std::min(to, shift[index(s)] + last);
     }
-    if (to < from) throw Error(files[0] + ": the five files share no packet (PacketCounter ranges do not overlap)");
+    if (to < from) throw Error(files[0] + ": the sensors' files share no packet (PacketCounter ranges do not overlap)");
     // Frames cover the packets all five files share: a file that starts late
     // or ends early (cut short) limits them. Say which, when it costs more
     // than a second.
     // (Kept in span_limits, which an error about the time range quotes.)
     long earliest = LONG_MAX, latest = LONG_MIN;
-    for (Segment s : kSegments) {
+    for (Segment s : worn) {
       const Counters& c = counters[index(s)];
       earliest = std::min(earliest, shift[index(s)]);
       latest = std::max(latest, shift[index(s)] + *std::max_element(c.rel.begin(), c.rel.end()));
     }
-    for (Segment s : kSegments) {
+    for (Segment s : worn) {
       const Counters& c = counters[index(s)];
       const long first = shift[index(s)], end = first + *std::max_element(c.rel.begin(), c.rel.end());
       char buf[200];
@@ -578,7 +610,7 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
       }
     }
     rows.assign(static_cast<size_t>(to - from + 1), {-1, -1, -1, -1, -1});
-    for (Segment s : kSegments) {
+    for (Segment s : worn) {
       const std::vector<long>& rel = counters[index(s)].rel;
       for (size_t i = 0; i < rel.size(); ++i) {
         const long at = rel[i] + shift[index(s)] - from;
@@ -593,19 +625,19 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
   } else {
     // Row for row: the files must have as many rows (and, with time_s, the same times).
     const size_t n = pelvis.table.rows.size();
-    for (Segment s : kSegments)
+    for (Segment s : worn)
       if (st[index(s)].table.rows.size() != n)
         throw Error(where(files[index(s)], 0, "has " + std::to_string(st[index(s)].table.rows.size()) + " rows, " +
                                                   files[0] + " has " + std::to_string(n)));
     rows.resize(n);
     for (size_t i = 0; i < n; ++i) {
       ImuFrame f;
-      for (Segment s : kSegments) rows[i][index(s)] = static_cast<long>(i);
+      for (Segment s : worn) rows[i][index(s)] = static_cast<long>(i);
       if (by_time) {
         const Row& r = pelvis.table.rows[i];
         require_cells(pelvis.table, r);
         f.t_s = number(r.cells[pelvis.time_col], pelvis.table.path, r.line, "time_s");
-        for (Segment s : kSegments) {
+        for (Segment s : worn) {
           const Table& t = st[index(s)].table;
           require_cells(t, t.rows[i]);
           const double ts = number(t.rows[i].cells[st[index(s)].time_col], t.path, t.rows[i].line, "time_s");
@@ -624,7 +656,7 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
   for (size_t i = 0; i < rows.size(); ++i) {
     ImuFrame& f = rec.frames[i];
     long line = 0;
-    for (Segment s : kSegments) {
+    for (Segment s : worn) {
       const long at = rows[i][index(s)];
       if (at < 0) {
         f.valid[index(s)] = false;

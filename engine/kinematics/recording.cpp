@@ -3,10 +3,37 @@
 #include "core/error.hpp"
 
 #include <algorithm>
+#include <string>
 #include <cmath>
 #include <cstdio>
 
 namespace bws::kinematics {
+
+std::vector<Segment> worn_segments(const SensorSet& worn) {
+  std::vector<Segment> out;
+  for (Segment s : kSegments)
+    if (worn[index(s)]) out.push_back(s);
+  return out;
+}
+
+SensorSet worn_sensors(const SensorSet& has, const std::array<std::string, kNumSegments>& names,
+                       const std::string& source, long line) {
+  const std::string pelvis = names[index(Segment::Pelvis)];
+  if (!has[index(Segment::Pelvis)])
+    throw Error(where(source, line, "missing " + pelvis + ": the waist (pelvis) sensor is needed for the hip angles"));
+  for (Side side : kSides) {
+    const int th = index(thigh(side)), sh = index(shank(side));
+    if (has[th] != has[sh])
+      throw Error(where(source, line, "missing " + names[has[th] ? sh : th] + " (" + names[has[th] ? th : sh] +
+                                          " is there): a leg needs both its thigh and its shank sensor, or neither "
+                                          "for a recording of the other leg only"));
+  }
+  if (!leg_worn(has, Side::Right) && !leg_worn(has, Side::Left))
+    throw Error(where(source, line, "missing " + names[index(Segment::ThighR)] + " and " + names[index(Segment::ShankR)] +
+                                        " (or " + names[index(Segment::ThighL)] + " and " + names[index(Segment::ShankL)] +
+                                        "): no leg's sensors, so no joint angle"));
+  return has;
+}
 
 bool accept_quaternion(Eigen::Quaterniond& q, const std::string& source, long line, Segment seg,
                        std::vector<std::string>& warnings) {

@@ -2,17 +2,38 @@
 // A recording of the five VCHA sensors as read from a file, with the checks
 // every reader shares: per-sample quaternion validity and timestamp sanity.
 //
-// Inputs : rows of (time, 5 quaternions) plus the file name and line numbers.
+// Inputs : rows of (time, the worn sensors' quaternions) plus the file name and line numbers.
 // Outputs: ImuRecording, where an unusable sensor sample has valid = false and
 //          a warning naming file, line and sensor; dropped and duplicated
 //          samples are reported as warnings; time going backwards throws.
 
 #include "core/types.hpp"
 
+#include <array>
 #include <string>
 #include <vector>
 
 namespace bws::kinematics {
+
+// Which of the five sensors a recording holds. VCHA follows one leg (the
+// non-paretic one), so a recording of the waist and one leg's thigh and shank
+// is complete for it; the other leg's angles then stay empty. Every other
+// set (a leg with one of its two sensors, no waist, no leg) is refused by
+// worn_sensors.
+using SensorSet = std::array<bool, kNumSegments>;
+inline constexpr SensorSet kAllSensors{true, true, true, true, true};
+inline bool leg_worn(const SensorSet& worn, Side side) {
+  return worn[index(thigh(side))] && worn[index(shank(side))];
+}
+// The segments of `worn`, in Segment order.
+std::vector<Segment> worn_segments(const SensorSet& worn);
+
+// The sensor set of a file, from which sensors it has (`has`) and what it
+// calls them (`names`: the column, option or file that holds each). Throws
+// bws::Error, naming source:line and the sensor, for a set worn_sensors
+// refuses (above).
+SensorSet worn_sensors(const SensorSet& has, const std::array<std::string, kNumSegments>& names,
+                       const std::string& source, long line);
 
 struct ImuRecording {
   std::string source;                 // file name used in messages
@@ -24,6 +45,7 @@ struct ImuRecording {
   // recording's time range, which it explains.
   std::vector<std::string> span_limits;
   double rate_hz = 0.0;               // nominal rate from the median time step
+  SensorSet worn = kAllSensors;       // an unworn sensor's samples are all invalid
 };
 
 // A quaternion further than this from unit norm is flagged, not normalised:

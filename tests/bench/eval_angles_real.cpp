@@ -167,6 +167,22 @@ int evaluate(const GaittoolboxTrial& trial, bool functional, std::optional<TimeW
       if (sd < best_sd[index(side)]) best_sd[index(side)] = sd, best[index(side)] = sname;
     }
     print(compare(raw.frames, vic, q_sb, i0));
+    // A recording of one leg (bws kinematics of the waist and that leg's
+    // sensors): the heading from that knee's axis alone.
+    for (Side side : kSides) {
+      const Side other = side == Side::Right ? Side::Left : Side::Right;
+      SensorSet worn = kAllSensors;
+      worn[index(thigh(other))] = worn[index(bws::shank(other))] = false;
+      Quats q1 = calibrate_static(raw.frames, stand, MountingConfig::paper_default(), {},
+                                  heading_from_walking(raw.frames, stand, walk, worn), raw.source, worn)
+                     .q_sb;
+      if (functional) q1 = calibrate_functional(raw.frames, {t_clip0, t_clip1 + 0.01}, q1, {}, worn).q_sb;
+      const Stats st = compare(raw.frames, vic, q1, i0);
+      const int h = 2 * index(side), k = h + 1;
+      std::printf("  %s leg only: %-7s %6.2f %6.2f %6.2f   %-7s %6.2f %6.2f %6.2f\n",
+                  side_word(side), kJoint[h], st.rmse(h), st.mean(h), st.rmse_centred(h),
+                  kJoint[k], st.rmse(k), st.mean(k), st.rmse_centred(k));
+    }
     rigid_oracle(raw.frames, vic, i0);
   }
   std::printf("most hinge-like shank sensor: right %s, left %s\n", best[0], best[1]);

@@ -172,8 +172,10 @@ TEST(Recorded, KinematicsCsvPlusReference) {
     EXPECT_GT(p.com_next[0] * 1.70, 0.85);
     EXPECT_LT(p.com_next[0] * 1.70, 0.92);
   }
-  subj.side = Side::Left;  // all-empty columns: no valid cycle
-  EXPECT_EQ(message([&] { dataset_from_kinematics_csv(a, r, subj); }).rfind(a + ": no usable pair", 0), 0u);
+  subj.side = Side::Left;  // all-empty columns: that leg was not recorded (before: "no usable pair")
+  EXPECT_EQ(message([&] { dataset_from_kinematics_csv(a, r, subj); }),
+            a + ": column 'hip_flexion_l_deg' has no angle in any of its 2000 rows: side l was not recorded (a "
+                "recording of the other leg only?); --side chooses the side");
   // Missing column and non-monotonic time name file and line.
   std::FILE* fb = std::fopen(r.c_str(), "w");
   std::fputs("time_s,pelvis_height_m\n0,0.9\n0.01,0.9\n", fb);

@@ -140,13 +140,54 @@ TEST(Cli, KinematicsOfPerSensorFilesMatchesTheSameRecordingInOneFile) {
   // Bad combinations are usage errors.
   CliResult r = run("kinematics --pelvis " + (dir / "pelvis.txt").string() + " --out " + (dir / "x.csv").string());
   EXPECT_EQ(r.code, 2);
-  EXPECT_THAT(r.err, ::testing::HasSubstr("kinematics: missing FILE, or --thigh-r (per-sensor files: all five"));
+  EXPECT_THAT(r.err, ::testing::HasSubstr("kinematics: missing --thigh-r and --shank-r (or --thigh-l and --shank-l): "
+                                          "no leg's sensors, so no joint angle"));
+  r = run("kinematics --pelvis " + (dir / "pelvis.txt").string() + " --shank-r " + (dir / "shank_r.txt").string() +
+          " --out " + (dir / "x.csv").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("kinematics: missing --thigh-r (--shank-r is there): a leg needs both"));
   r = run("kinematics " + imu.string() + by_time + " --out " + (dir / "x.csv").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, ::testing::HasSubstr("give FILE or the five per-sensor files (--pelvis ...), not both"));
   r = run("kinematics " + dir.string() + " --out " + (dir / "x.csv").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, ::testing::HasSubstr(dir.string() + ": is a folder, not a recording"));
+  // The waist and the right leg alone: the right leg's angles and cycles, the
+  // left's fields empty, and `bws estimate --side l` says why it has none.
+  {
+    auto file = [&](const char* name) { return (dir / (std::string(name) + ".csv")).string(); };
+    r = run("kinematics --pelvis " + file("pelvis") + " --thigh-r " + file("thigh_r") + " --shank-r " +
+            file("shank_r") + " --out " + (dir / "right.csv").string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_THAT(r.err, ::testing::HasSubstr(file("pelvis") + ": a recording of the right leg only (no thigh_l or "
+                                            "shank_l sensor): the left leg's angles stay empty"));
+    const auto right = rows(dir / "right.csv");
+    ASSERT_EQ(right.size(), a.size());
+    int cycles_both = 0, cycles_right = 0;
+    double se = 0;
+    int n = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_TRUE(right[i][3].empty() && right[i][4].empty()) << "row " << i << ": the left leg's angles";
+      EXPECT_EQ(right[i][6], "-1") << "row " << i;
+      cycles_both = std::max(cycles_both, std::stoi(a[i][5]));
+      cycles_right = std::max(cycles_right, std::stoi(right[i][5]));
+      if (a[i][1].empty() || right[i][1].empty()) continue;
+      se += std::pow(std::stod(right[i][1]) - std::stod(a[i][1]), 2) + std::pow(std::stod(right[i][2]) - std::stod(a[i][2]), 2);
+      n += 2;
+    }
+    EXPECT_GE(cycles_right, 5);
+    EXPECT_EQ(cycles_right, cycles_both);
+    // The heading comes from the right knee alone rather than from both.
+    ASSERT_GT(n, 1000);
+    EXPECT_LT(std::sqrt(se / n), 0.5) << "deg RMS, right hip and knee flexion against the five-sensor recording's";
+    EXPECT_THAT(r.out, ::testing::HasSubstr("cycles: right " + std::to_string(cycles_right) + ", left - (not worn)"));
+    r = run("estimate " + (dir / "right.csv").string() + " --side l --speed 1.0 --height 1.75 --leg-length 0.9 --out " +
+            (dir / "e.csv").string());
+    EXPECT_EQ(r.code, 1);
+    EXPECT_THAT(r.err, ::testing::HasSubstr((dir / "right.csv").string() + ": column 'hip_flexion_l_deg' has no angle "
+                                            "in any of its 1200 rows: side l was not recorded (a recording of the "
+                                            "other leg only?); --side chooses the side"));
+  }
   // 300 flagged samples in one file (while walking, after the standing
   // window): the first 20 warnings and the count, not 300 lines.
   {

@@ -7,8 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <random>
 
 namespace bws::kinematics {
@@ -46,6 +48,84 @@ TEST(Readers, StoMissingImuColumn) {
   h.replace(h.find("femur_l_imu"), 11, "femur_x_imu");
   const std::string p = write_temp("missing.sto", h + sto_row(0));
   expect_error([&] { read_sto(p); }, {p + ":6: missing column 'femur_l_imu'"});
+}
+
+// VCHA follows one leg: a recording of the waist and one leg's thigh and
+// shank is read, the other leg's sensors marked not worn (every sample
+// invalid). A leg with one of its two sensors, no waist, or no leg is
+// refused, naming the column.
+TEST(Readers, ARecordingOfOneLegIsReadAndOtherSensorSetsAreRefused) {
+  // Columns dropped from kStoHeader's (0 time, 1 torso, 2 pelvis, 3 tibia_r, 4 femur_r, 5 tibia_l, 6 femur_l, 7 calcn_r).
+  auto sto_without = [](const std::string& name, const std::vector<int>& dropped) {
+    auto keep = [&](const std::string& line) {
+      std::vector<std::string> cells;
+      size_t at = 0;
+      for (size_t tab; (tab = line.find('\t', at)) != std::string::npos; at = tab + 1) cells.push_back(line.substr(at, tab - at));
+      cells.push_back(line.substr(at));
+      std::string out;
+      for (size_t c = 0; c < cells.size(); ++c)
+        if (std::find(dropped.begin(), dropped.end(), static_cast<int>(c)) == dropped.end())
+          out += (out.empty() ? "" : "\t") + cells[c];
+      return out;
+    };
+    const size_t end = kStoHeader.find("endheader\n") + 10;
+    std::string text = kStoHeader.substr(0, end) + keep(kStoHeader.substr(end, kStoHeader.size() - end - 1)) + "\n";
+    for (double t : {0.00, 0.01, 0.02}) {
+      const std::string row = sto_row(t);
+      text += keep(row.substr(0, row.size() - 1)) + "\n";
+    }
+    return write_temp(name, text);
+  };
+  const std::string right = sto_without("right.sto", {5, 6});  // tibia_l, femur_l
+  const ImuRecording r = read_sto(right);
+  ASSERT_EQ(r.frames.size(), 3u);
+  EXPECT_EQ(r.worn, (SensorSet{true, true, true, false, false}));
+  for (const ImuFrame& f : r.frames) {
+    EXPECT_TRUE(f.valid[index(Segment::Pelvis)] && f.valid[index(Segment::ThighR)] && f.valid[index(Segment::ShankR)]);
+    EXPECT_FALSE(f.valid[index(Segment::ThighL)] || f.valid[index(Segment::ShankL)]);
+  }
+  EXPECT_NEAR(r.frames[1].q_ws[index(Segment::ThighR)].x(), std::sqrt(0.5), 1e-12);
+  EXPECT_TRUE(r.warnings.empty()) << ::testing::PrintToString(r.warnings);
+  EXPECT_EQ(read_sto(sto_without("left.sto", {3, 4})).worn, (SensorSet{true, false, false, true, true}));
+
+  const std::string half = sto_without("half.sto", {6});
+  expect_error([&] { read_sto(half); },
+               {half + ":6: missing column 'femur_l_imu' (column 'tibia_l_imu' is there): a leg needs both its thigh "
+                       "and its shank sensor, or neither for a recording of the other leg only"});
+  const std::string waistless = sto_without("waistless.sto", {2});
+  expect_error([&] { read_sto(waistless); },
+               {waistless + ":6: missing column 'pelvis_imu': the waist (pelvis) sensor is needed for the hip angles"});
+  const std::string legless = sto_without("legless.sto", {3, 4, 5, 6});
+  expect_error([&] { read_sto(legless); },
+               {legless + ":6: missing column 'femur_r_imu' and column 'tibia_r_imu' (or column 'femur_l_imu' and "
+                          "column 'tibia_l_imu'): no leg's sensors, so no joint angle"});
+
+  // The bws CSV writes the sensors worn and reads them back as worn.
+  test::SyntheticGait g;
+  g.walk_s = 1.0;
+  g.stand_s = 0.5;
+  ImuRecording left;
+  left.source = "synthetic";
+  left.worn = SensorSet{true, false, false, true, true};
+  left.frames = g.frames();
+  for (ImuFrame& f : left.frames) f.valid[index(Segment::ThighR)] = f.valid[index(Segment::ShankR)] = false;
+  const std::string p = test::temp_path("left.csv");
+  write_imu_csv(p, left);
+  std::ifstream in(p);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "time_s,pelvis_qw,pelvis_qx,pelvis_qy,pelvis_qz,thigh_l_qw,thigh_l_qx,thigh_l_qy,thigh_l_qz,"
+                    "shank_l_qw,shank_l_qx,shank_l_qy,shank_l_qz");
+  const ImuRecording back = read_imu_file(p);
+  EXPECT_EQ(back.worn, left.worn);
+  ASSERT_EQ(back.frames.size(), left.frames.size());
+  for (size_t i = 0; i < left.frames.size(); ++i)
+    for (int k = 0; k < kNumSegments; ++k) {
+      EXPECT_EQ(back.frames[i].valid[k], left.frames[i].valid[k]);
+      if (left.frames[i].valid[k]) {
+        EXPECT_LT(angle_between(back.frames[i].q_ws[k], left.frames[i].q_ws[k]), 1e-12);
+      }
+    }
 }
 
 TEST(Readers, StoNanAndNonUnitQuaternionsAreFlaggedWithLineAndSensor) {
@@ -310,6 +390,28 @@ TEST(SensorFiles, ACounterThatJumpsAheadOfItsNeighboursLosesOnlyItsRow) {
       << ::testing::PrintToString(r.warnings);
   EXPECT_TRUE(any_contains(r.warnings, jtr + ":4: PacketCounter 20100 jumps ahead of the rows after it; row skipped"));
   for (const std::string& w : r.warnings) EXPECT_EQ(w.find("goes back"), std::string::npos) << w;
+}
+
+// One file per sensor of a one-leg recording: the other leg's two are left
+// out (""), and the files there are are matched by packet as five are.
+TEST(SensorFiles, ARecordingOfOneLegLeavesOutTheOtherLegsFiles) {
+  const ImuRecording r = read_sensor_files({xsens_file("op.txt", packets(100, 300), "Update Rate: 100.0Hz"), "", "",
+                                            xsens_file("otl.txt", packets(102, 300), "Update Rate: 100.0Hz"),
+                                            xsens_file("osl.txt", packets(100, 300, 250), "Update Rate: 100.0Hz")});
+  EXPECT_EQ(r.worn, (SensorSet{true, false, false, true, true}));
+  ASSERT_EQ(r.frames.size(), 298u) << "packets 102 .. 399, the ones the three files cover";
+  size_t valid_shank = 0;
+  for (const ImuFrame& f : r.frames) {
+    EXPECT_FALSE(f.valid[index(Segment::ThighR)] || f.valid[index(Segment::ShankR)]);
+    EXPECT_TRUE(f.valid[index(Segment::Pelvis)] && f.valid[index(Segment::ThighL)]);
+    valid_shank += f.valid[index(Segment::ShankL)] ? 1 : 0;
+  }
+  EXPECT_EQ(valid_shank, 297u) << "packet 250 missing from the shank's file";
+  EXPECT_TRUE(any_contains(r.warnings, "1 sensor sample(s) missing from their file")) << ::testing::PrintToString(r.warnings);
+  const std::string op = test::temp_path("op.txt");
+  expect_error([&] { read_sensor_files({op, op, "", op, op}); },
+               {op + ": missing the shank_r sensor's file (the thigh_r sensor's file is there): a leg needs both its "
+                     "thigh and its shank sensor, or neither for a recording of the other leg only"});
 }
 
 // A file cut short limits the frames to the packets all five share; when a

@@ -1,5 +1,6 @@
 // End to end: virtual walker -> simulated IMUs (Measure noise) -> calibration
 // -> angles -> cycles, across speeds and profiles; determinism.
+#include "kinematics/kinematics_file.hpp"
 #include "walker_run.hpp"
 
 #include <gtest/gtest.h>
@@ -58,6 +59,67 @@ TEST(WalkerPipeline, SegmentsAcrossSpeedsAndProfiles) {
     }
     EXPECT_LT(std::sqrt(se_h / n), 0.7) << c.speed;
     EXPECT_LT(std::sqrt(se_k / n), 1.2) << c.speed;
+  }
+}
+
+// VCHA follows one leg, so the waist and that leg's two sensors are a
+// complete recording for it: the pipeline (bws kinematics) calibrates the
+// worn sensors, takes the heading from that knee alone, and gives that leg's
+// angles and cycles as a five-sensor recording does; the other leg's stay
+// empty.
+TEST(WalkerPipeline, ARecordingOfOneLegGivesThatLegsAnglesAndCycles) {
+  subject::WalkerConfig cfg;
+  cfg.speed_mps = 1.0;
+  cfg.profile = subject::Profile::Hemiplegic;
+  const auto full = test::run_walker(cfg, test::measure_noise(), 23, 30.0);
+  for (Side worn_side : kSides) {
+    const Side other = worn_side == Side::Right ? Side::Left : Side::Right;
+    ImuRecording rec;
+    rec.source = "one-leg";
+    rec.worn = kAllSensors;
+    rec.worn[index(thigh(other))] = rec.worn[index(bws::shank(other))] = false;
+    rec.frames = full.frames;
+    for (ImuFrame& f : rec.frames) {
+      f.valid[index(thigh(other))] = f.valid[index(bws::shank(other))] = false;
+      f.q_ws[index(thigh(other))] = f.q_ws[index(bws::shank(other))] = Eigen::Quaterniond::Identity();
+    }
+    for (size_t i = 0; i < rec.frames.size(); ++i) rec.line.push_back(static_cast<long>(i) + 2);
+    check_timing(rec);
+    for (bool functional : {false, true}) {
+      KinematicsOptions opt;
+      opt.calibration_window = TimeWindow{0.5, cfg.stand_s - 0.2};
+      opt.functional_calibration = functional;
+      const KinematicsResult r = process_recording(rec, opt);
+      const std::string what = std::string(side_word(worn_side)) + " leg only" + (functional ? ", functional" : "");
+      EXPECT_EQ(r.heading_source, "walking direction") << what;
+      EXPECT_TRUE(any_of(r.warnings.begin(), r.warnings.end(), [&](const std::string& w) {
+        return w == std::string("one-leg: a recording of the ") + side_word(worn_side) + " leg only (no " +
+                        segment_name(thigh(other)) + " or " + segment_name(bws::shank(other)) + " sensor): the " +
+                        side_word(other) + " leg's angles stay empty";
+      })) << what;
+      const int k = index(worn_side);
+      double se_h = 0, se_k = 0;
+      int n = 0;
+      for (size_t i = 0; i < r.samples.size(); ++i) {
+        EXPECT_FALSE(r.samples[i].hip_valid[index(other)] || r.samples[i].knee_valid[index(other)]) << i;
+        if (full.t[i] < cfg.stand_s + 3.0) continue;
+        ASSERT_TRUE(r.samples[i].hip_valid[k] && r.samples[i].knee_valid[k]) << i;
+        se_h += std::pow(deg(r.samples[i].angles.hip[k].flexion - full.truth[i].hip[k].flexion), 2);
+        se_k += std::pow(deg(r.samples[i].angles.knee[k].flexion - full.truth[i].knee[k].flexion), 2);
+        ++n;
+      }
+      // The five-sensor bounds of SegmentsAcrossSpeedsAndProfiles.
+      EXPECT_LT(std::sqrt(se_h / n), 0.7) << what;
+      EXPECT_LT(std::sqrt(se_k / n), 1.2) << what;
+      int cycles = 0, full_cycles = 0;
+      for (const auto& c : r.segmentation.cycles) {
+        EXPECT_EQ(c.side, worn_side) << what;
+        ++cycles;
+      }
+      for (const auto& c : full.seg.cycles) full_cycles += c.side == worn_side;
+      EXPECT_GE(full_cycles, 20);
+      EXPECT_EQ(cycles, full_cycles) << what;
+    }
   }
 }
 
