@@ -142,13 +142,14 @@ FlexionSeries from_c3d(const std::string& path, Side side) {
 // The same outputs in a Vicon Nexus text export's Model Outputs section:
 // column X of RHipAngles / RKneeAngles, in the unit its units line gives.
 FlexionSeries from_nexus(const std::string& path, Side side) {
-  const NexusExport x = read_nexus_export(path);
+  const std::string s(1, side == Side::Right ? 'R' : 'L');
+  const NexusSelection wanted{"Model Outputs", {s + "HipAngles", s + "KneeAngles"}};
+  const NexusExport x = read_nexus_export(path, &wanted);
   const NexusSection& m =
       x.section("Model Outputs", "the joint angles are Plug-in Gait's model outputs (export them with the trial)");
   FlexionSeries f;
   f.path = path;
   f.notes = x.warnings;
-  const std::string s(1, side == Side::Right ? 'R' : 'L');
   const int hip = m.find(s + "HipAngles"), knee = m.find(s + "KneeAngles");
   if (hip < 0 || knee < 0) {
     std::vector<std::string> labels;

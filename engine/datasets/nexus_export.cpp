@@ -9,47 +9,84 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 
 namespace bws::datasets {
 namespace {
 
-// The file as lines without their line ends; whether the last one ended
-// with a newline (a file cut off inside its last row does not).
-struct Lines {
-  std::vector<std::string> text;
-  bool last_has_newline = true;
+// The file line by line, without line ends and a first line's UTF-8
+// byte-order mark, with one line of lookahead. Streamed: a trial's Devices
+// section (force plates and EMG at 1000-2000 Hz) can be hundreds of MB that
+// no caller reads.
+class LineSource {
+ public:
+  LineSource(const std::string& path, size_t max_lines = SIZE_MAX) : path_(path), max_lines_(max_lines) {
+    require_regular_file(path, path);
+    in_.open(path, std::ios::binary);
+    if (!in_) throw Error(path + ": cannot open (missing or unreadable)");
+  }
+  // The next line into `s`; false at the end of the file.
+  bool next(std::string& s) {
+    if (has_pushed_back_) {
+      has_pushed_back_ = false;
+      s.swap(pushed_back_);
+      ++line_;
+      return true;
+    }
+    if (read_ >= max_lines_ || !std::getline(in_, s)) return false;
+    ++read_;
+    ++line_;
+    if (!s.empty() && s.back() == '\r') s.pop_back();
+    if (line_ == 1 && s.compare(0, 3, "\xEF\xBB\xBF") == 0) s.erase(0, 3);
+    // getline stops at the end of the file without a newline only on the last line.
+    cut_off_ = in_.eof();
+    return true;
+  }
+  // Gives `s`, the line just read, back to the next call of next().
+  void put_back(std::string& s) {
+    pushed_back_.swap(s);
+    has_pushed_back_ = true;
+    --line_;
+  }
+  long line() const { return line_; }  // file line of the last line read
+  // The last line read is the file's last and has no newline (also when it
+  // was put back and read again: no line was read from the file since).
+  bool last_line_cut_off() const { return cut_off_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::ifstream in_;
+  size_t max_lines_, read_ = 0;
+  long line_ = 0;
+  bool cut_off_ = false, has_pushed_back_ = false;
+  std::string pushed_back_;
 };
 
-Lines read_lines(const std::string& path, size_t max_lines = SIZE_MAX) {
-  require_regular_file(path, path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open (missing or unreadable)");
-  Lines l;
-  std::string s;
-  while (l.text.size() < max_lines && std::getline(in, s)) {
-    if (!s.empty() && s.back() == '\r') s.pop_back();
-    if (l.text.empty() && s.compare(0, 3, "\xEF\xBB\xBF") == 0) s.erase(0, 3);  // UTF-8 byte-order mark
-    l.text.push_back(std::move(s));
-    l.last_has_newline = !in.eof();
-  }
-  return l;
-}
-
 // The cells of a line, trimmed, trailing empty ones dropped (Nexus pads
-// section names and rates with separators in some exports).
-std::vector<std::string> cells_of(const std::string& line, char separator) {
-  std::vector<std::string> out;
+// section names and rates with separators in some exports). Views into line.
+void split_cells(std::string_view line, char separator, std::vector<std::string_view>& out) {
+  out.clear();
+  constexpr std::string_view kBlanks = " \t\r";
   size_t start = 0;
   for (;;) {
     const size_t at = line.find(separator, start);
-    out.push_back(trim(line.substr(start, at == std::string::npos ? std::string::npos : at - start)));
-    if (at == std::string::npos) break;
+    std::string_view cell = line.substr(start, at == std::string_view::npos ? std::string_view::npos : at - start);
+    const size_t first = cell.find_first_not_of(kBlanks);
+    cell = first == std::string_view::npos ? std::string_view() : cell.substr(first, cell.find_last_not_of(kBlanks) - first + 1);
+    out.push_back(cell);
+    if (at == std::string_view::npos) break;
     start = at + 1;
   }
   while (!out.empty() && out.back().empty()) out.pop_back();
-  return out;
+}
+
+std::vector<std::string> cells_of(std::string_view line, char separator) {
+  std::vector<std::string_view> views;
+  split_cells(line, separator, views);
+  return std::vector<std::string>(views.begin(), views.end());
 }
 
 // The separator of a section: a tab when its Frame line holds one.
@@ -68,37 +105,58 @@ constexpr char kLayout[] =
     "(a Vicon Nexus export section: its name alone on a line, its rate in Hz, the outputs' names, the line "
     "'Frame,Sub Frame,...', the units, then one row per frame)";
 
-// The section whose name is on line index i (0-based); returns the index of
-// the line after its last row.
-size_t read_section(const std::string& path, const Lines& l, size_t i, NexusExport& x) {
-  const auto& text = l.text;
-  const long n = static_cast<long>(i) + 1;  // file line of the name
-  if (i + 3 >= text.size())
-    throw Error(where(path, n, "the file ends before the line 'Frame,Sub Frame,...' of the section named here ('" +
-                                   excerpt(trim(text[i])) + "') " + kLayout));
-  if (trim(text[i + 3]).compare(0, 5, "Frame") != 0)
+// The columns of section s to keep: all of them without a selection;
+// with one, for its section, Frame, Sub Frame and the named outputs'
+// columns, and for the other sections none (their rows are skipped).
+std::vector<bool> columns_kept(const NexusSection& s, size_t columns, const NexusSelection* selection) {
+  if (selection == nullptr) return std::vector<bool>(columns, true);
+  std::vector<bool> keep(columns, false);
+  if (s.name != selection->section) return keep;
+  keep[0] = keep[1] = true;
+  std::vector<std::string> labels;
+  for (const NexusOutput& o : s.outputs) labels.push_back(o.label);
+  for (const std::string& name : selection->outputs) {
+    const int i = find_model_output(labels, name, s.table.path, "output");  // two subjects: refused here
+    if (i < 0) continue;  // the caller says what is missing
+    const NexusOutput& o = s.outputs[static_cast<size_t>(i)];
+    for (size_t c = 0; c < o.components.size(); ++c) keep[o.first_column + c] = true;
+  }
+  return keep;
+}
+
+// The section whose name is the line just read from `in`; reads up to and
+// including the blank line after its last row (or the end of the file).
+void read_section(LineSource& in, std::string name_line, NexusExport& x, const NexusSelection* selection) {
+  const std::string& path = in.path();
+  const long n = in.line();  // file line of the name
+  std::string header[3];     // rate, names, Frame line
+  for (std::string& h : header)
+    if (!in.next(h))
+      throw Error(where(path, n, "the file ends before the line 'Frame,Sub Frame,...' of the section named here ('" +
+                                     excerpt(trim(name_line)) + "') " + kLayout));
+  if (trim(header[2]).compare(0, 5, "Frame") != 0)
     throw Error(where(path, n + 3, "expected the line 'Frame,Sub Frame,...' of the section named on line " +
-                                       std::to_string(n) + " ('" + excerpt(trim(text[i])) + "') " + kLayout));
-  const char sep = separator_of(text[i + 3]);
+                                       std::to_string(n) + " ('" + excerpt(trim(name_line)) + "') " + kLayout));
+  const char sep = separator_of(header[2]);
   NexusSection s;
   s.line = n;
-  const std::vector<std::string> name = cells_of(text[i], sep);
-  if (name.size() != 1) throw Error(where(path, n, "a section's name stands alone on its line; got '" + excerpt(text[i]) + "' " + kLayout));
+  const std::vector<std::string> name = cells_of(name_line, sep);
+  if (name.size() != 1) throw Error(where(path, n, "a section's name stands alone on its line; got '" + excerpt(name_line) + "' " + kLayout));
   s.name = name[0];
-  const std::vector<std::string> rate = cells_of(text[i + 1], sep);
+  const std::vector<std::string> rate = cells_of(header[0], sep);
   if (rate.size() != 1 || !positive_number(rate[0], s.rate_hz))
-    throw Error(where(path, n + 1, "section '" + s.name + "': its rate '" + excerpt(text[i + 1]) +
+    throw Error(where(path, n + 1, "section '" + s.name + "': its rate '" + excerpt(header[0]) +
                                        "' is not a positive number of Hz"));
-  const std::vector<std::string> names = cells_of(text[i + 2], sep);
-  const std::vector<std::string> components = cells_of(text[i + 3], sep);
+  const std::vector<std::string> names = cells_of(header[1], sep);
+  const std::vector<std::string> components = cells_of(header[2], sep);
   if (components.size() < 2 || components[1] != "Sub Frame")
-    throw Error(where(path, n + 3, "section '" + s.name + "': its Frame line starts '" + excerpt(text[i + 3]) +
+    throw Error(where(path, n + 3, "section '" + s.name + "': its Frame line starts '" + excerpt(header[2]) +
                                        "', not 'Frame,Sub Frame'"));
-  size_t first_row = i + 4;
   std::vector<std::string> units;
-  if (first_row < text.size() && !blank(text[first_row]) && cells_of(text[first_row], sep).front().empty()) {
-    units = cells_of(text[first_row], sep);  // ",,deg,deg,...": no frame number
-    ++first_row;
+  std::string line;
+  if (in.next(line)) {
+    if (!blank(line) && cells_of(line, sep).front().empty()) units = cells_of(line, sep);  // ",,deg,deg,...": no frame number
+    else in.put_back(line);
   }
   if (units.size() > components.size() || names.size() > components.size())
     throw Error(where(path, units.size() > components.size() ? n + 4 : n + 2,
@@ -106,35 +164,57 @@ size_t read_section(const std::string& path, const Lines& l, size_t i, NexusExpo
   CsvTable& t = s.table;
   t.path = path;
   t.header_line = n + 3;
-  t.header = {"Frame", "Sub Frame"};
+  std::vector<std::string> full_header{"Frame", "Sub Frame"};
   for (size_t c = 2; c < components.size(); ++c) {
     const std::string label = c < names.size() ? names[c] : "";
     if (!label.empty() || s.outputs.empty()) s.outputs.push_back(NexusOutput{label, c, {}, {}});
     NexusOutput& o = s.outputs.back();
     o.components.push_back(components[c]);
     o.units.push_back(c < units.size() ? units[c] : "");
-    t.header.push_back(o.label + " " + components[c]);
+    full_header.push_back(o.label + " " + components[c]);
   }
-  size_t k = first_row;
-  for (; k < text.size() && !blank(text[k]); ++k) {
-    std::vector<std::string> cells = cells_of(text[k], sep);
-    const long line = static_cast<long>(k) + 1;
-    const bool last = k + 1 == text.size() && !l.last_has_newline;
-    if (is_cut_off_last_row(last, cells, t.header.size(), t.rows.empty() ? nullptr : &t.rows.back())) {
-      x.warnings.push_back(cut_off_row_warning(path, line));
-      continue;
+  // The kept columns make the table; each output's first_column moves to
+  // where its columns are in it (npos for an output not kept).
+  const std::vector<bool> keep = columns_kept(s, full_header.size(), selection);
+  std::vector<size_t> kept;
+  for (size_t c = 0; c < keep.size(); ++c)
+    if (keep[c]) kept.push_back(c);
+  for (NexusOutput& o : s.outputs) {
+    const auto at = std::find(kept.begin(), kept.end(), o.first_column);
+    o.first_column = at == kept.end() ? NexusOutput::kNotRead : static_cast<size_t>(at - kept.begin());
+  }
+  for (size_t c : kept) t.header.push_back(full_header[c]);
+  s.rows_read = !kept.empty();
+  // Rows. Every row's width is checked; only the kept cells are stored.
+  std::vector<std::string_view> cells;
+  std::string previous;  // the row before, for telling a cut-off last row
+  long rows = 0;
+  while (in.next(line) && !blank(line)) {
+    ++rows;
+    if (!s.rows_read) continue;
+    split_cells(line, sep, cells);
+    if (in.last_line_cut_off()) {
+      const std::vector<std::string> now(cells.begin(), cells.end()), before = cells_of(previous, sep);
+      if (is_cut_off_last_row(true, now, full_header.size(), rows == 1 ? nullptr : &before)) {
+        x.warnings.push_back(cut_off_row_warning(path, in.line()));
+        --rows;
+        continue;
+      }
     }
-    if (cells.size() > t.header.size())
-      throw Error(where(path, line, "section '" + s.name + "': row has " + std::to_string(cells.size()) +
-                                        " cells, its Frame line (line " + std::to_string(n + 3) + ") has " +
-                                        std::to_string(t.header.size())));
-    cells.resize(t.header.size());  // a short row: its last outputs not computed in that frame
-    t.rows.push_back(std::move(cells));
-    t.line.push_back(line);
+    if (cells.size() > full_header.size())
+      throw Error(where(path, in.line(), "section '" + s.name + "': row has " + std::to_string(cells.size()) +
+                                             " cells, its Frame line (line " + std::to_string(n + 3) + ") has " +
+                                             std::to_string(full_header.size())));
+    std::vector<std::string> row;
+    row.reserve(kept.size());
+    // A short row: its last outputs not computed in that frame (empty cells).
+    for (size_t c : kept) row.emplace_back(c < cells.size() ? cells[c] : std::string_view());
+    t.rows.push_back(std::move(row));
+    t.line.push_back(in.line());
+    previous.swap(line);
   }
-  if (t.rows.empty()) throw Error(where(path, n, "section '" + s.name + "' has no rows"));
+  if (rows == 0) throw Error(where(path, n, "section '" + s.name + "' has no rows"));
   x.sections.push_back(std::move(s));
-  return k;
 }
 
 }  // namespace
@@ -175,7 +255,9 @@ size_t component_index(const NexusSection& s, size_t index, const std::string& c
 }  // namespace
 
 std::string NexusSection::column(size_t index, const std::string& component) const {
-  return table.header[outputs.at(index).first_column + component_index(*this, index, component)];
+  const size_t c = component_index(*this, index, component);
+  BWS_DEMAND(outputs.at(index).first_column != NexusOutput::kNotRead);  // read_nexus_export's selection names it
+  return table.header[outputs.at(index).first_column + c];
 }
 
 std::string NexusSection::unit(size_t index, const std::string& component) const {
@@ -183,6 +265,7 @@ std::string NexusSection::unit(size_t index, const std::string& component) const
 }
 
 std::vector<double> NexusSection::times_s() const {
+  BWS_DEMAND(rows_read);
   std::vector<double> t = table.numbers("Frame");
   require_increasing(table, "Frame", t);
   for (double& v : t) v = (v - 1.0) / rate_hz;
@@ -199,29 +282,26 @@ const NexusSection& NexusExport::section(const std::string& name, const std::str
 }
 
 bool is_nexus_export(const std::string& path) {
-  const Lines l = read_lines(path, 64);
-  size_t i = 0;
-  while (i < l.text.size() && blank(l.text[i])) ++i;
-  if (i + 3 >= l.text.size()) return false;
-  const char sep = separator_of(l.text[i + 3]);
-  double rate = 0;
-  const std::vector<std::string> name = cells_of(l.text[i], sep), r = cells_of(l.text[i + 1], sep),
-                                 frame = cells_of(l.text[i + 3], sep);
-  return name.size() == 1 && r.size() == 1 && positive_number(r[0], rate) && frame.size() >= 2 &&
-         frame[0] == "Frame" && frame[1] == "Sub Frame";
+  LineSource in(path, 64);
+  std::string first;
+  while (in.next(first) && blank(first)) {
+  }
+  std::string rate, names, frame_line;
+  if (first.empty() || !in.next(rate) || !in.next(names) || !in.next(frame_line)) return false;
+  const char sep = separator_of(frame_line);
+  double hz = 0;
+  const std::vector<std::string> name = cells_of(first, sep), r = cells_of(rate, sep), frame = cells_of(frame_line, sep);
+  return name.size() == 1 && r.size() == 1 && positive_number(r[0], hz) && frame.size() >= 2 && frame[0] == "Frame" &&
+         frame[1] == "Sub Frame";
 }
 
-NexusExport read_nexus_export(const std::string& path) {
-  const Lines l = read_lines(path);
+NexusExport read_nexus_export(const std::string& path, const NexusSelection* selection) {
+  LineSource in(path);
   NexusExport x;
   x.path = path;
-  for (size_t i = 0; i < l.text.size();) {
-    if (blank(l.text[i])) {
-      ++i;
-      continue;
-    }
-    i = read_section(path, l, i, x);
-  }
+  std::string line;
+  while (in.next(line))
+    if (!blank(line)) read_section(in, line, x, selection);
   if (x.sections.empty()) throw Error(path + ": empty file (no section) " + kLayout);
   return x;
 }

@@ -35,8 +35,9 @@ namespace bws::datasets {
 
 // One named output of a section and its columns in the section's table.
 struct NexusOutput {
+  static constexpr size_t kNotRead = static_cast<size_t>(-1);
   std::string label;                           // as written, e.g. "Subject:RHipAngles"
-  size_t first_column = 0;                     // into NexusSection::table
+  size_t first_column = 0;                     // into NexusSection::table; kNotRead: left out by the selection
   std::vector<std::string> components, units;  // one per column: X Y Z, deg deg deg ("" without a units line)
 };
 
@@ -48,6 +49,7 @@ struct NexusSection {
   // columns (e.g. "Subject:RHipAngles X"); rows and their file lines.
   CsvTable table;
   std::vector<NexusOutput> outputs;
+  bool rows_read = true;  // false: a section the selection left out (its rows were skipped)
 
   // Index into `outputs` of the one named `name` (exactly or after a
   // "Subject:" prefix), -1 if none; throws for two subjects' outputs.
@@ -80,6 +82,20 @@ struct NexusExport {
 // plain CSV table.
 bool is_nexus_export(const std::string& path);
 
-NexusExport read_nexus_export(const std::string& path);
+// What to keep of an export: the rows of one section, and of its columns
+// Frame, Sub Frame and those of the outputs named (exactly or after a
+// "Subject:" prefix). The other sections' headers are read (their names, in
+// messages) and their rows skipped, checked for nothing but their end. A
+// trial's export holds every section and Plug-in Gait's ~100 outputs (a
+// Devices section of force plates and EMG at 1000 Hz or more: hundreds of
+// MB), of which a caller reads a few columns.
+struct NexusSelection {
+  std::string section;
+  std::vector<std::string> outputs;
+};
+
+// Reads the file as it streams by; without a selection every section, row
+// and column is kept.
+NexusExport read_nexus_export(const std::string& path, const NexusSelection* selection = nullptr);
 
 }  // namespace bws::datasets

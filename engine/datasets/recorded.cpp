@@ -110,7 +110,8 @@ Series c3d_reference(const std::string& path, std::vector<std::string>& notes) {
 // The same point in a Vicon Nexus text export: Model Outputs, CentreOfMass
 // Z, in the unit of its units line (mm or m); frames without it left out.
 Series nexus_reference(const std::string& path, std::vector<std::string>& notes) {
-  const NexusExport x = read_nexus_export(path);
+  const NexusSelection wanted{"Model Outputs", {"CentreOfMass"}};
+  const NexusExport x = read_nexus_export(path, &wanted);
   notes.insert(notes.end(), x.warnings.begin(), x.warnings.end());
   const NexusSection& m = x.section("Model Outputs", "the reference height is Plug-in Gait's CentreOfMass output");
   const int com = m.find("CentreOfMass");

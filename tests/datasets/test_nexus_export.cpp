@@ -150,6 +150,50 @@ TEST(NexusExport, SectionsOutputsUnitsAndGapsAreReadAsLaidOut) {
   EXPECT_TRUE(f.notes.empty());
 }
 
+// What a caller reads of an export is a few columns of one section: with a
+// selection the other sections' rows are skipped (not even checked: a
+// damaged force-plate row does not stop the angles being read) and of the
+// section read only Frame, Sub Frame and the outputs named are kept. The
+// columns kept read as without a selection.
+TEST(NexusExport, ASelectionKeepsOnlyTheColumnsItNames) {
+  std::string text = nexus_text(Layout{});
+  const size_t at = text.find("1,3,0.1,0.2,700");  // a Devices row: made too wide and not a number
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 15, "1,3,0.1,abc,700,9,9,9");
+  const std::string p = save_export("selected.csv", text);
+  const NexusSelection wanted{"Model Outputs", {"RKneeAngles", "CentreOfMass"}};
+  const NexusExport x = read_nexus_export(p, &wanted);
+  ASSERT_EQ(x.sections.size(), 3u);
+  EXPECT_FALSE(x.sections[0].rows_read);
+  EXPECT_TRUE(x.sections[0].table.rows.empty());
+  EXPECT_FALSE(x.sections[2].rows_read);
+  const NexusSection& m = x.section("Model Outputs", "");
+  ASSERT_TRUE(m.rows_read);
+  EXPECT_EQ(m.table.header, (std::vector<std::string>{"Frame", "Sub Frame", "Pat01:RKneeAngles X", "Pat01:RKneeAngles Y",
+                                                      "Pat01:RKneeAngles Z", "Pat01:CentreOfMass X",
+                                                      "Pat01:CentreOfMass Y", "Pat01:CentreOfMass Z"}));
+  ASSERT_EQ(m.outputs.size(), 4u) << "every output is still listed, for messages and the subject check";
+  EXPECT_EQ(m.outputs[1].first_column, NexusOutput::kNotRead);
+  EXPECT_EQ(m.column(2, "X"), "Pat01:RKneeAngles X");
+  EXPECT_EQ(m.unit(3, "Z"), "mm");
+  ASSERT_EQ(m.table.rows.size(), 600u);
+  const NexusExport whole = read_nexus_export(save_export("whole.csv", nexus_text(Layout{})));
+  const NexusSection& all = whole.section("Model Outputs", "");
+  for (const char* column : {"Frame", "Pat01:RKneeAngles X", "Pat01:CentreOfMass Z"})
+    EXPECT_EQ(m.table.numbers(column), all.table.numbers(column)) << column;
+  EXPECT_EQ(m.table.line, all.table.line);
+  // Without the selection the damaged Devices row is refused, by its line.
+  EXPECT_EQ(message([&] { read_nexus_export(p); }), p + ":9: section 'Devices': row has 8 cells, its Frame line (line 4) has 5");
+  // Two subjects among the outputs named are refused while reading.
+  Layout two;
+  two.outputs = ",,Pat01:RHipAngles,,,Pat02:RHipAngles,,,Pat01:RKneeAngles,,,Pat01:CentreOfMass,,";
+  const NexusSelection hip{"Model Outputs", {"RHipAngles"}};
+  const std::string q = save_export("two.csv", nexus_text(two));
+  EXPECT_EQ(message([&] { read_nexus_export(q, &hip); }),
+            q + ": two outputs are named RHipAngles ('Pat01:RHipAngles' and 'Pat02:RHipAngles'): more than one subject "
+                "in the file");
+}
+
 // The same walk as the documented CSV forms (test_flexion_table.cpp's), in
 // every way Nexus writes its export: comma or tab, a byte-order mark and
 // Windows line ends, no units line, angles in radians.

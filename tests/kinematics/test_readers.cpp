@@ -86,7 +86,13 @@ TEST(Readers, ARecordingOfOneLegIsReadAndOtherSensorSetsAreRefused) {
   }
   EXPECT_NEAR(r.frames[1].q_ws[index(Segment::ThighR)].x(), std::sqrt(0.5), 1e-12);
   EXPECT_TRUE(r.warnings.empty()) << ::testing::PrintToString(r.warnings);
-  EXPECT_EQ(read_sto(sto_without("left.sto", {3, 4})).worn, (SensorSet{true, false, false, true, true}));
+  const std::string left_sto = sto_without("left.sto", {3, 4});
+  EXPECT_EQ(read_sto(left_sto).worn, (SensorSet{true, false, false, true, true}));
+  // A standing recording calibrates the sensors of the walk: it may hold
+  // more (five for a one-leg walk), not fewer.
+  expect_error([&] { process_recording(r, KinematicsOptions{}, read_sto(left_sto, FramesNeeded::AtLeastOne)); },
+               {left_sto + ": the standing recording has no thigh_r sensor, which " + right +
+                " holds; calibration needs each sensor's standing pose"});
 
   const std::string half = sto_without("half.sto", {6});
   expect_error([&] { read_sto(half); },
