@@ -15,15 +15,31 @@
 namespace bws::datasets {
 namespace {
 
-std::vector<std::string> split(const std::string& s) {
+std::vector<std::string> split(const std::string& s, char separator) {
   std::vector<std::string> out;
   size_t start = 0;
   for (;;) {
-    const size_t comma = s.find(',', start);
-    out.push_back(s.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) return out;
-    start = comma + 1;
+    const size_t at = s.find(separator, start);
+    out.push_back(s.substr(start, at == std::string::npos ? std::string::npos : at - start));
+    if (at == std::string::npos) return out;
+    start = at + 1;
   }
+}
+
+// How the header separates its cells: a comma; a semicolon in a header
+// without commas, as a spreadsheet saves "CSV" where the comma is the
+// decimal mark (German, French, Dutch... settings), its numbers then written
+// with decimal commas; a tab in a header without either (a spreadsheet's
+// tab-delimited text).
+struct Separators {
+  char cell = ',';
+  bool decimal_comma = false;
+};
+Separators separators_of(const std::string& header) {
+  if (header.find(',') != std::string::npos) return {};
+  if (header.find(';') != std::string::npos) return {';', true};
+  if (header.find('\t') != std::string::npos) return {'\t', false};
+  return {};
 }
 
 // One line of an OpenSim table: cells between tabs (OpenSim 4 pads numbers
@@ -116,12 +132,17 @@ CsvTable read_csv(const std::string& path, const std::string& comment_prefix) {
   t.path = path;
   std::string s;
   long n = 0;
+  Separators sep;
   while (std::getline(in, s)) {
     ++n;
     s = trim(s);
     if (s.empty() || (!comment_prefix.empty() && s.compare(0, comment_prefix.size(), comment_prefix) == 0)) continue;
-    std::vector<std::string> cells = split(s);
-    for (auto& c : cells) c = trim(c);
+    if (t.header.empty()) sep = separators_of(s);
+    std::vector<std::string> cells = split(s, sep.cell);
+    for (auto& c : cells) {
+      c = trim(c);
+      if (sep.decimal_comma && !t.header.empty()) std::replace(c.begin(), c.end(), ',', '.');
+    }
     if (t.header.empty()) {
       for (size_t i = 0; i < cells.size(); ++i)
         for (size_t j = 0; j < i; ++j)

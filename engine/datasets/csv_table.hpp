@@ -46,8 +46,11 @@ struct CsvTable {
 std::string names_summary(const std::vector<std::string>& names);
 
 // Lines starting with comment_prefix (and blank lines) are skipped; the first
-// other line is the header. Throws for a missing or header-only file and for
-// a row with a different number of cells than the header.
+// other line is the header. Cells are separated by commas; by semicolons
+// when the header has no comma (a spreadsheet's CSV where the comma is the
+// decimal mark: its numbers' decimal commas are read as points); by tabs
+// when it has neither. Throws for a missing or header-only file and for a
+// row with a different number of cells than the header.
 CsvTable read_csv(const std::string& path, const std::string& comment_prefix = "#");
 
 // An OpenSim storage or motion file (.sto / .mot, OpenSim 4 and the older

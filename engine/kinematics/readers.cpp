@@ -50,7 +50,8 @@ void strip_cr(std::string& s) {
 }
 
 // The header line's separator: a tab, else a semicolon in a line without
-// commas (European exports), else a comma.
+// commas (European exports, whose numbers then have decimal commas), else a
+// comma.
 char detect_delimiter(const std::string& header) {
   if (header.find('\t') != std::string::npos) return '\t';
   if (header.find(';') != std::string::npos && header.find(',') == std::string::npos) return ';';
@@ -109,6 +110,10 @@ Table read_table(const std::string& path, char delim, const std::string& comment
       continue;
     }
     std::vector<std::string> cells = split(s, delim);
+    // Semicolons separate cells where the comma is the decimal mark
+    // (an export or a spreadsheet with German, French, ... settings).
+    if (delim == ';')
+      for (std::string& c : cells) std::replace(c.begin(), c.end(), ',', '.');
     // A file cut off inside its last row keeps the rows before it
     // (core/input_file.hpp); a short row elsewhere stays an error.
     if (is_cut_off_last_row(in.eof(), cells, t.header.size(), t.rows.empty() ? nullptr : &t.rows.back().cells)) {

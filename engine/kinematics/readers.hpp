@@ -16,6 +16,10 @@
 //    in the Xsens world frame, whatever its README says) and vicon/ segment orientations converted to bws segment
 //    frames, so reference joint angles come from the same joint_angles().
 //
+// A recording of the waist and one leg (the other leg's columns or files
+// absent) is read with ImuRecording::worn saying so (recording.hpp); any
+// other incomplete set is refused by worn_sensors.
+//
 // Errors (bws::Error, message "file:line: reason"): file missing or empty, a
 // missing required column, a truncated row, a cell that is not a number, time
 // going backwards. NaN or non-unit quaternions flag that sensor's sample.
@@ -55,6 +59,7 @@ ImuRecording read_imu_file(const std::string& path, FramesNeeded needed = Frames
 // The rate (not needed with time_s): rate_hz, or 0 to take it from an
 // "Update Rate: 100.0Hz" (Xsens) or "fs=100" (gaittoolbox) comment line,
 // which all five files must then agree on. Errors name the file and line.
+// A one-leg recording gives "" for the other leg's two files.
 ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& files, double rate_hz = 0,
                                FramesNeeded needed = FramesNeeded::AtLeastTwo);
 

@@ -86,6 +86,24 @@ TEST(FlexionTable, EveryAngleFileFormGivesTheSameSeries) {
   expect_walk(kin, 1e-9);
   EXPECT_EQ(kin.knee_column, "knee_flexion_l_deg");
 
+  // The kinematics output saved from a spreadsheet: with German, French, ...
+  // settings its "CSV" separates cells by semicolons and writes decimal
+  // commas; as tab-delimited text, tabs and decimal points.
+  auto with_decimal_commas = [](std::string row) {
+    for (char& c : row) c = c == ',' ? ';' : c == '.' ? ',' : c;
+    return row;
+  };
+  const FlexionSeries sheet = read_flexion(
+      write("sheet.csv", "time_s;hip_flexion_r_deg;knee_flexion_r_deg;hip_flexion_l_deg;knee_flexion_l_deg\n",
+            [&](int i) { return with_decimal_commas(cells("%.2f,0,0,%.12f,%.12f\n", i * 0.01, hip_at(i), knee_at(i))); }),
+      Side::Left);
+  expect_walk(sheet, 1e-9);
+  const FlexionSeries tabs = read_flexion(
+      write("tabs.txt", "time_s\thip_flexion_deg\tknee_flexion_deg\n",
+            [](int i) { return cells("%.2f\t%.12f\t%.12f\n", i * 0.01, hip_at(i), knee_at(i)); }),
+      Side::Right);
+  expect_walk(tabs, 1e-9);
+
   const FlexionSeries deg = read_flexion(opensim4("deg.mot", true), Side::Right);
   expect_walk(deg, 1e-9);
   EXPECT_EQ(deg.time_column, "time");

@@ -485,6 +485,18 @@ TEST(SensorFiles, DotExportsWithTimeGoRowForRowAndMustAgree) {
   ASSERT_EQ(r.frames.size(), 3u);
   EXPECT_DOUBLE_EQ(r.frames[2].t_s, 0.04);
   EXPECT_NEAR(r.frames[1].q_ws[index(Segment::ThighL)].w(), 0.7071067811865476, 1e-15);
+  // Semicolon-separated with decimal commas (an export made with German,
+  // French, ... settings, or saved from a spreadsheet so): the same.
+  {
+    std::string text = "time_s;Quat_W;Quat_X;Quat_Y;Quat_Z\n";
+    for (const char* t : {"0", "0,02", "0,04"}) text += std::string(t) + ";0,7071067811865476;0,7071067811865476;0;0\n";
+    std::array<std::string, kNumSegments> sheet = files;
+    sheet[3] = test::write_temp("semicolons.csv", text);
+    const ImuRecording c = read_sensor_files(sheet);
+    ASSERT_EQ(c.frames.size(), 3u);
+    EXPECT_NEAR(c.frames[1].q_ws[index(Segment::ThighL)].w(), 0.7071067811865476, 1e-15);
+    EXPECT_TRUE(c.frames[2].valid[index(Segment::ThighL)]);
+  }
   files[3] = dot("late.csv", {"0", "0.03", "0.04"});
   expect_error([&] { read_sensor_files(files); }, {files[3] + ":3: time_s 0.03 is not the pelvis file's 0.02 of the same row"});
   files[3] = dot("short.csv", {"0", "0.02"});
