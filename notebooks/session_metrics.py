@@ -97,18 +97,23 @@ class Session:
         return 0 if p is None else 1 - p
 
     def csv(self, channel, columns=None):
-        """csv/<channel>.csv as a DataFrame with t_s (seconds) added."""
+        """csv/<channel>.csv as a DataFrame, its time column utime_us, with t_s (seconds) added."""
         key = (channel, tuple(columns) if columns else None)
         if key not in self._csv:
             path = os.path.join(self.path, "csv", channel + ".csv")
             if not os.path.exists(path):
                 raise SessionError("%s: missing (run `bws export %s --csv`?)" % (path, self.path))
-            usecols = None if columns is None else ["utime"] + [c for c in columns if c != "utime"]
+            # utime_us: the session clock in microseconds (utime in sessions
+            # written before 2026-12-25).
+            with open(path) as f:
+                time_column = "utime_us" if f.readline().startswith("utime_us,") else "utime"
+            usecols = None if columns is None else [time_column] + [c for c in columns if c != time_column]
             try:
                 df = pd.read_csv(path, usecols=usecols)
             except ValueError as e:
                 raise SessionError("%s: %s" % (path, e)) from None
-            df["t_s"] = df["utime"] / 1e6
+            df = df.rename(columns={time_column: "utime_us"})
+            df["t_s"] = df["utime_us"] / 1e6
             self._csv[key] = df
         return self._csv[key]
 
@@ -194,15 +199,15 @@ def two_peaks(curve):
 def estimation_errors(truth, predictions, gc, start_s, end_s):
     """Prediction - truth [m] for every scored BWS_TRUTH sample in [start_s, end_s]."""
     ends = {(int(r.side), int(r.index)): float(r.end_s) for r in gc.itertuples()}
-    preds = predictions.sort_values("utime", kind="stable")
-    put = preds.utime.to_numpy()
+    preds = predictions.sort_values("utime_us", kind="stable")
+    put = preds.utime_us.to_numpy()
     start = np.array([ends.get((int(a), int(b) - 1), math.nan)
                       for a, b in zip(preds.side, preds.cycle_index)])
     dur = preds.duration_s.to_numpy()
     bh = preds.body_height_m.to_numpy()
     y = preds[NORM_COLS].to_numpy(dtype=float)
     tr = truth[(truth.t_s >= start_s) & (truth.t_s <= end_s)]
-    ut, ts, h = tr.utime.to_numpy(), tr.t_s.to_numpy(), tr.com_height_m.to_numpy()
+    ut, ts, h = tr.utime_us.to_numpy(), tr.t_s.to_numpy(), tr.com_height_m.to_numpy()
     k = np.searchsorted(put, ut, "right") - 1   # latest prediction published at or before the sample
     have = k >= 0
     k, ts, h = k[have], ts[have], h[have]

@@ -212,7 +212,9 @@ def gen_csv_cpp(msgs):
     o = [HEADER_NOTE.rstrip(), '#include "bws/csv.hpp"', "", '#include "msgs/csv_format.hpp"', "",
          "namespace bws {", "namespace csv {", ""]
     for m in msgs:
-        cols = [f.name + s for f in m.fields for s, _ in _elements(f)]
+        # utime's unit goes in the CSV header as every other field's does in its
+        # name (the LCM field keeps the name LCM's tools expect).
+        cols = [("utime_us" if f.name == "utime" else f.name) + s for f in m.fields for s, _ in _elements(f)]
         o += [f"void Csv<{m.name}>::header(std::string& out) {{",
               f'  out += "{",".join(cols)}\\n";', "}", "",
               f"void Csv<{m.name}>::row(std::string& out, const {m.name}& m) {{"]

@@ -196,6 +196,13 @@ Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::st
   return d;
 }
 
+
+namespace {
+// A session's CSV time column: utime_us, or utime in sessions written before
+// 2026-12-25 (the header then carried no unit).
+std::string utime_column(const CsvTable& t) { return t.has_column("utime_us") ? "utime_us" : "utime"; }
+}  // namespace
+
 Dataset dataset_from_session(const std::string& dir, const SessionOptions& opt, std::vector<std::string>* notes) {
   const std::string manifest_path = dir + "/manifest.json";
   require_regular_file(manifest_path, manifest_path);
@@ -232,15 +239,15 @@ Dataset dataset_from_session(const std::string& dir, const SessionOptions& opt, 
 
   const CsvTable j = read_csv(dir + "/csv/BWS_JOINTS.csv");
   const int s = index(side);
-  std::vector<double> t = j.numbers("utime");
-  require_increasing(j, "utime", t);
+  std::vector<double> t = j.numbers(utime_column(j));
+  require_increasing(j, utime_column(j), t);
   for (double& x : t) x *= 1e-6;
   SideAngles sa = side_angles(j.numbers("hip_deg_" + std::to_string(s) + "_0"),
                               j.numbers("knee_deg_" + std::to_string(s) + "_0"), side);
   const std::vector<double> valid = j.numbers("valid_" + std::to_string(s));
   for (size_t i = 0; i < valid.size(); ++i) sa.valid[i] = sa.valid[i] && valid[i] != 0;
   const CsvTable truth = read_csv(dir + "/csv/BWS_TRUTH.csv");
-  const Series com = reference_series(truth, "utime", 1e-6, "com_height_m");
+  const Series com = reference_series(truth, utime_column(truth), 1e-6, "com_height_m");
   // A session cut off by a crash can end inside a CSV row; it is left out.
   for (const CsvTable* table : {&j, &truth})
     if (notes != nullptr) notes->insert(notes->end(), table->warnings.begin(), table->warnings.end());

@@ -111,7 +111,7 @@ TEST(SessionAnalysis, RangeOfMotionAndKinematicStanceMatchTheCsvRows) {
       for (const auto& cy : cycles(side, segs[c])) {
         double hlo = 1e9, hhi = -1e9, klo = 1e9, khi = -1e9;
         for (const auto& r : j.rows) {
-          const double t = r[j.col("utime")] * 1e-6;
+          const double t = r[j.col("utime_us")] * 1e-6;
           if (t < cy.start || t > cy.end || r[j.col("valid_" + std::to_string(side))] != 1) continue;
           const double h = r[j.col("hip_deg_" + std::to_string(side) + "_0")];
           const double k = r[j.col("knee_deg_" + std::to_string(side) + "_0")];
@@ -145,7 +145,7 @@ TEST(SessionAnalysis, InsoleStanceMatchesTheFootCsvAndIsCloseToTheKinematicOne) 
       std::vector<double> hs, to;
       const size_t col = f.col("stance_" + std::to_string(side));
       for (size_t i = 1; i < f.rows.size(); ++i) {
-        const double t = f.rows[i][f.col("utime")] * 1e-6;
+        const double t = f.rows[i][f.col("utime_us")] * 1e-6;
         if (f.rows[i][col] == 1 && f.rows[i - 1][col] == 0) hs.push_back(t);
         if (f.rows[i][col] == 0 && f.rows[i - 1][col] == 1) to.push_back(t);
       }
@@ -182,7 +182,7 @@ TEST(SessionAnalysis, ComPeaksAndEstimationErrorMatchTheTruthCsv) {
       const double mid = 0.5 * (k.start + k.end);
       double p1 = -1, p2 = -1, lo = 1e9, hi = -1e9;
       for (const auto& r : tr.rows) {
-        const double t = r[tr.col("utime")] * 1e-6, h = r[tr.col("com_height_m")];
+        const double t = r[tr.col("utime_us")] * 1e-6, h = r[tr.col("com_height_m")];
         if (t < k.start || t > k.end) continue;
         (t < mid ? p1 : p2) = std::max(t < mid ? p1 : p2, h);
         lo = std::min(lo, h), hi = std::max(hi, h);
@@ -209,7 +209,7 @@ TEST(SessionAnalysis, ComPeaksAndEstimationErrorMatchTheTruthCsv) {
       double ss = 0;
       int n = 0;
       for (const auto& r : tr.rows) {
-        const double t = r[tr.col("utime")] * 1e-6;
+        const double t = r[tr.col("utime_us")] * 1e-6;
         if (t < a0 || t > std::min(a0 + dur, b0)) continue;
         const double u = (t - a0) / dur * 100;  // the engine's dt_s are uniform: duration / 100
         double v = p[pr.col("height_norm_99")];

@@ -53,7 +53,7 @@ TEST(LiftCli, AnImuDropoutSilencesTheSensorsForTheWholeSensingSide) {
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json m = manifest(r.out);
   EXPECT_EQ(m["lift"]["final_safety_state"], "degrade");
-  // Columns: utime, ..., status (16th: 1 = STATUS_DROPPED).
+  // Columns: utime_us, ..., status (16th: 1 = STATUS_DROPPED).
   int before_ok = 0, before_dropped = 0, after_ok = 0, after_dropped = 0;
   for (const auto& row : rows(fs::path(last_line(r.out)) / "csv" / "BWS_IMU.csv")) {
     ASSERT_EQ(row.size(), 16u);

@@ -94,7 +94,7 @@ TEST(RunCli, TheBeltStartsFromRestOnTheProtocolsRamp) {
   double start_s = -1, last = 0;
   int ramp_rows = 0;
   for (const auto& row : rows(fs::path(last_line(r.out)) / "csv/BWS_TREADMILL.csv")) {
-    if (row[0] == "utime") continue;
+    if (row[0] == "utime_us") continue;
     const double t = std::stod(row[0]) * 1e-6, commanded = std::stod(row[1]);
     if (start_s < 0 && commanded > 0) start_s = t;
     if (start_s < 0 || t > start_s + 4.0) continue;
@@ -148,7 +148,7 @@ TEST(RunCli, AScriptErrorNamesFileAndLineAndHoldsTheLift) {
   EXPECT_EQ(m["lift"]["final_safety_state"], "hold");
   // The error on BWS_PROTOCOL, then the supervisor's hold on BWS_SAFETY within two control ticks.
   long long error_us = -1, hold_us = -1;
-  // Columns: utime, phase_index, phase, kind (6 = KIND_SCRIPT_ERROR), text.
+  // Columns: utime_us, phase_index, phase, kind (6 = KIND_SCRIPT_ERROR), text.
   for (const auto& row : rows(session / "csv/BWS_PROTOCOL.csv"))
     if (row.size() > 4 && row[3] == "6" && error_us < 0) {
       error_us = std::stoll(row[0]);
@@ -156,7 +156,7 @@ TEST(RunCli, AScriptErrorNamesFileAndLineAndHoldsTheLift) {
     }
   const std::string safety = slurp(session / "csv/BWS_SAFETY.csv");
   EXPECT_THAT(safety, HasSubstr("protocol script error"));
-  // Columns: utime, state (2 = STATE_HOLD), previous_state, cause, text, limits...
+  // Columns: utime_us, state (2 = STATE_HOLD), previous_state, cause, text, limits...
   for (const auto& row : rows(session / "csv/BWS_SAFETY.csv"))
     if (row.size() > 2 && row[1] == "2" && hold_us < 0) hold_us = std::stoll(row[0]);
   ASSERT_GE(error_us, 0);
@@ -374,7 +374,7 @@ TEST(RunCli, InABatchRunTheSessionWaitsForASlowScriptCall) {
   EXPECT_EQ(m["lift"]["final_safety_state"], "normal");
   EXPECT_EQ(m["protocol"]["instruction_budget"], 1000000000000000ULL);  // what a replay --script will use
   long long before_us = -1, after_us = -1;
-  // Columns: utime, phase_index, phase, kind (2 = KIND_MARK), text.
+  // Columns: utime_us, phase_index, phase, kind (2 = KIND_MARK), text.
   for (const auto& row : rows(session / "csv/BWS_PROTOCOL.csv")) {
     if (row.size() > 4 && row[3] == "2" && row[4] == "before") before_us = std::stoll(row[0]);
     if (row.size() > 4 && row[3] == "2" && row[4] == "after") after_us = std::stoll(row[0]);

@@ -51,7 +51,7 @@ TEST(RunRealtime, AScriptStuckInALibraryCallIsHeldByTheSupervisorWhileTheLoopTic
   EXPECT_EQ(m["lift"]["final_safety_state"], "hold");  // a hold waits for the operator's resume
 
   long long before_us = -1, after_us = -1;
-  // Columns: utime, phase_index, phase, kind (2 = KIND_MARK), text.
+  // Columns: utime_us, phase_index, phase, kind (2 = KIND_MARK), text.
   for (const auto& row : rows(session / "csv/BWS_PROTOCOL.csv")) {
     if (row.size() > 4 && row[3] == "2" && row[4] == "before") before_us = std::stoll(row[0]);
     if (row.size() > 4 && row[3] == "2" && row[4] == "after") after_us = std::stoll(row[0]);
@@ -64,7 +64,7 @@ TEST(RunRealtime, AScriptStuckInALibraryCallIsHeldByTheSupervisorWhileTheLoopTic
   // call was handed to the script (at or before the mark), seen on the next tick.
   long long hold_us = -1;
   std::string hold_text;
-  // Columns: utime, state (2 = STATE_HOLD), previous_state, cause (5 = CAUSE_SCRIPT_ERROR), text, limits...
+  // Columns: utime_us, state (2 = STATE_HOLD), previous_state, cause (5 = CAUSE_SCRIPT_ERROR), text, limits...
   for (const auto& row : rows(session / "csv/BWS_SAFETY.csv"))
     if (row.size() > 4 && row[1] == "2" && hold_us < 0) {
       hold_us = std::stoll(row[0]);

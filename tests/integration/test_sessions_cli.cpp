@@ -209,6 +209,26 @@ TEST_F(SessionsCli, DeletedCsvRowFails) {
                        std::to_string(rows.size() - 1) + " BWS_IMU events\n");
 }
 
+// The CSV time column is utime_us; a session written before 2026-12-25 says
+// utime, and verifies with a note. Any other header change still fails.
+TEST_F(SessionsCli, CsvHeadersOfEarlierSessionsNameTheTimeColumnUtime) {
+  const fs::path s = copy("legacy");
+  for (const auto& e : fs::directory_iterator(s / "csv")) {
+    std::string text = slurp(e.path());
+    ASSERT_EQ(text.compare(0, 9, "utime_us,"), 0) << e.path();
+    write_bytes(e.path(), "utime" + text.substr(8));
+  }
+  CliResult r = run("sessions verify " + s.string());
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_THAT(r.out, HasSubstr(s.string() + ": note: csv/ headers name the time column 'utime' (written before "
+                                            "2026-12-25; now 'utime_us')"));
+  std::string imu = slurp(s / "csv" / "BWS_IMU.csv");
+  write_bytes(s / "csv" / "BWS_IMU.csv", "time" + imu.substr(5));
+  r = run("sessions verify " + s.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr(s.string() + ": csv/BWS_IMU.csv header differs from the imu_sample_t columns"));
+}
+
 TEST_F(SessionsCli, AppendedUnknownChannelIsANoteNotAnError) {
   const fs::path s = copy("unknown");
   std::string log = slurp(s / "events.lcmlog");
@@ -303,7 +323,7 @@ TEST_F(SessionsCli, ExportMotHasTheOpenSimHeaderAndTheValidJointAngles) {
   EXPECT_EQ(mot[6],
             "time\thip_flexion_r\thip_adduction_r\thip_rotation_r\tknee_angle_r\tknee_adduction_r\tknee_rotation_r"
             "\thip_flexion_l\thip_adduction_l\thip_rotation_l\tknee_angle_l\tknee_adduction_l\tknee_rotation_l");
-  // CSV columns: utime, hip_deg_<side>_<angle> (1..6), knee_deg_<side>_<angle> (7..12).
+  // CSV columns: utime_us, hip_deg_<side>_<angle> (1..6), knee_deg_<side>_<angle> (7..12).
   for (size_t i = 0; i < valid.size(); ++i) {
     const auto row = split(mot[7 + i], '\t');
     ASSERT_EQ(row.size(), 13u) << mot[7 + i];

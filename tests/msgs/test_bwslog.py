@@ -48,7 +48,7 @@ class ReaderTest(unittest.TestCase):
         m = bwslog.decode(evs[3].data)
         self.assertIsInstance(m, bws.gait_event_t)
         self.assertEqual((m.utime, m.side, m.kind, m.t_s, m.cycle_index), (30000, 1, 2, 0.03, 3))
-        self.assertEqual(bwslog.flatten(m)[:2], [("utime", 30000), ("side", 1)])
+        self.assertEqual(bwslog.flatten(m)[:2], [("utime_us", 30000), ("side", 1)])
 
     def test_boolean_arrays_are_lists(self):
         m = bws.foot_contact_t()

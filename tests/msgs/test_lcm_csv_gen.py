@@ -37,7 +37,7 @@ class GeneratorErrors(unittest.TestCase):
         rc, err, outputs, csv_cpp = self.run_gen("x_t.lcm", GOOD)
         self.assertEqual(rc, 0, err)
         self.assertEqual(outputs, ["channels.hpp", "csv.cpp", "csv.hpp", "pattern.hpp", "texts.hpp"])
-        self.assertIn('out += "utime,v_m_0,v_m_1\\n";', csv_cpp)
+        self.assertIn('out += "utime_us,v_m_0,v_m_1\\n";', csv_cpp)
 
     def test_missing_channel(self):
         rc, err, _, _ = self.run_gen("x_t.lcm", GOOD.replace("// @channel BWS_X\n", ""))

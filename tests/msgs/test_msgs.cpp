@@ -148,10 +148,10 @@ TEST(Csv, ARowWithTextCellsQuotesAndKeepsLongText) {
 TEST(Csv, HeaderTakesFieldNamesWithUnits) {
   std::string h;
   bws::csv::Csv<bws::gait_event_t>::header(h);
-  EXPECT_EQ(h, "utime,side,kind,t_s,cycle_index\n");
+  EXPECT_EQ(h, "utime_us,side,kind,t_s,cycle_index\n");
   h.clear();
   bws::csv::Csv<bws::joint_angles_t>::header(h);
-  EXPECT_EQ(h.rfind("utime,hip_deg_0_0,hip_deg_0_1,hip_deg_0_2,hip_deg_1_0,", 0), 0u) << h;
+  EXPECT_EQ(h.rfind("utime_us,hip_deg_0_0,hip_deg_0_1,hip_deg_0_2,hip_deg_1_0,", 0), 0u) << h;
   EXPECT_NE(h.find(",knee_deg_1_2,valid_0,valid_1\n"), std::string::npos) << h;
   EXPECT_EQ(bws::csv::Csv<bws::joint_angles_t>::kColumns, 1 + 6 + 6 + 2);
   EXPECT_EQ(bws::csv::Csv<bws::com_prediction_t>::kColumns, 6 + 100 + 99);

@@ -116,16 +116,16 @@ class Raw:
         self.paretic = {"right": 0, "left": 1}[self.manifest["subject"]["paretic_side"]]
         self.cycles = [(int(r["side"]), int(r["index"]), float(r["start_s"]), float(r["end_s"]),
                         float(r["duration_s"]), float(r["stance_pct"])) for r in rows(session, "BWS_GAIT_CYCLE")]
-        self.joints = [(int(r["utime"]) / 1e6, [float(r["hip_deg_0_0"]), float(r["hip_deg_1_0"])],
+        self.joints = [(int(r["utime_us"]) / 1e6, [float(r["hip_deg_0_0"]), float(r["hip_deg_1_0"])],
                         [float(r["knee_deg_0_0"]), float(r["knee_deg_1_0"])], [r["valid_0"] == "1", r["valid_1"] == "1"])
                        for r in rows(session, "BWS_JOINTS")]
-        self.foot = [(int(r["utime"]) / 1e6, [r["stance_0"] == "1", r["stance_1"] == "1"])
+        self.foot = [(int(r["utime_us"]) / 1e6, [r["stance_0"] == "1", r["stance_1"] == "1"])
                      for r in rows(session, "BWS_FOOT")]
         truth = rows(session, "BWS_TRUTH")
-        self.truth_us = [int(r["utime"]) for r in truth]
+        self.truth_us = [int(r["utime_us"]) for r in truth]
         self.truth_t = [u / 1e6 for u in self.truth_us]
         self.truth_h = [float(r["com_height_m"]) for r in truth]
-        self.preds = [(int(r["utime"]), int(r["side"]), int(r["cycle_index"]), float(r["body_height_m"]),
+        self.preds = [(int(r["utime_us"]), int(r["side"]), int(r["cycle_index"]), float(r["body_height_m"]),
                        float(r["duration_s"]), [float(r["height_norm_%d" % i]) for i in range(100)])
                       for r in rows(session, "BWS_COM_PREDICTION")]
 

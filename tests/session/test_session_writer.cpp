@@ -139,7 +139,7 @@ TEST(SessionWriter, LayoutLogCsvAndManifest) {
 
   // CSV: header from the field names, then one row per message.
   const std::string ev_csv = slurp(dir + "/csv/BWS_GAIT_EVENT.csv");
-  std::string expect = "utime,side,kind,t_s,cycle_index\n";
+  std::string expect = "utime_us,side,kind,t_s,cycle_index\n";
   for (int k = 0; k < 40; k += 5) {
     bws::gait_event_t e{};
     bws::msgs_pattern::fill(e, k);
@@ -148,7 +148,7 @@ TEST(SessionWriter, LayoutLogCsvAndManifest) {
   }
   EXPECT_EQ(ev_csv, expect);
   EXPECT_EQ(slurp(dir + "/csv/BWS_PROTOCOL.csv"),
-            "utime,phase_index,phase,kind,text\n30000,0,walk,0,\"mark, with comma\"\n");
+            "utime_us,phase_index,phase,kind,text\n30000,0,walk,0,\"mark, with comma\"\n");
   std::vector<std::string> csvs;
   for (const auto& e : fs::directory_iterator(dir + "/csv")) csvs.push_back(e.path().filename());
   std::sort(csvs.begin(), csvs.end());
@@ -263,7 +263,7 @@ TEST(SessionWriter, TimeMustNotGoBackwardsAndChannelsKeepTheirType) {
   w.finish("completed", kEnd);
   EXPECT_EQ(w.event_count(), 1);  // rejected messages left no trace
   EXPECT_EQ(slurp(w.dir() + "/csv/BWS_GAIT_EVENT.csv"),
-            "utime,side,kind,t_s,cycle_index\n5000,0,0,0,0\n");
+            "utime_us,side,kind,t_s,cycle_index\n5000,0,0,0,0\n");
 }
 
 int events_on_disk(const std::string& path) {

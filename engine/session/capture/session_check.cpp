@@ -184,6 +184,7 @@ void check_channels(VerifyResult& r, const json& m, const fs::path& dir, const L
   }
   static const auto headers = csv_headers();
   std::array<bool, LogReader::kKnown> listed{};
+  bool legacy_header_noted = false;
   for (auto it = chans->begin(); it != chans->end(); ++it) {
     const std::string& name = it.key();
     const json& c = it.value();
@@ -212,7 +213,15 @@ void check_channels(VerifyResult& r, const json& m, const fs::path& dir, const L
     std::string header;
     headers[static_cast<size_t>(idx)](header);
     header.pop_back();  // '\n'
-    if (cc.header != header) r.failures.push_back(csv + " header differs from the " + expected_type + " columns");
+    // Sessions written before 2026-12-25 name the time column "utime", not
+    // "utime_us": the same columns, so their files are checked as they are.
+    const bool legacy = header.compare(0, 9, "utime_us,") == 0 && cc.header == "utime" + header.substr(8);
+    if (legacy) {
+      if (!legacy_header_noted) r.notes.push_back("csv/ headers name the time column 'utime' (written before 2026-12-25; now 'utime_us')");
+      legacy_header_noted = true;
+    } else if (cc.header != header) {
+      r.failures.push_back(csv + " header differs from the " + expected_type + " columns");
+    }
     if (cc.partial) r.failures.push_back(csv + " ends in a partial row");
     if (cc.rows != in_log)
       r.failures.push_back(csv + " has " + std::to_string(cc.rows) + " rows, the log has " + std::to_string(in_log) +

@@ -132,8 +132,9 @@ def _materialise(v):
 
 
 def flatten(msg):
-    """[(column, value)] in the order of the CSV files capture writes: fields in
-    .lcm order, arrays row-major as name_i / name_i_j."""
+    """[(column, value)] as the CSV files capture writes them: fields in .lcm
+    order, arrays row-major as name_i / name_i_j, utime as utime_us (its
+    unit in the name, as every other field has it)."""
     out = []
 
     def walk(name, v):
@@ -144,5 +145,5 @@ def flatten(msg):
             out.append((name, v))
 
     for slot in type(msg).__slots__:
-        walk(slot, getattr(msg, slot))
+        walk("utime_us" if slot == "utime" else slot, getattr(msg, slot))
     return out
