@@ -161,7 +161,7 @@ int cmd_kinematics(const std::vector<std::string>& argv) {
   const std::array<std::string, kNumSegments> standing_files = files_of(args, kStandingOptions);
   const int given = count_given(sensor_files), standing_given = count_given(standing_files);
   if (!per_sensor_files && given > 0)
-    throw UsageError("kinematics: give FILE or the five per-sensor files (--pelvis ...), not both");
+    throw UsageError("kinematics: give FILE or the per-sensor files (--pelvis ...), not both");
   if (per_sensor_files && given == 0)
     throw UsageError("kinematics: missing FILE, or --pelvis FILE and the other per-sensor files (see --help)");
   if (per_sensor_files) require_sensor_set(args, kSensorOptions);

@@ -543,7 +543,7 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
   std::array<SensorTable, kNumSegments> st;
   for (Segment s : worn) st[index(s)] = read_sensor_table(files[index(s)], s);
   const SensorTable& pelvis = st[index(Segment::Pelvis)];
-  // One way of telling time for all five files.
+  // One way of telling time for all the files.
   const bool by_time = pelvis.time_col >= 0, by_counter = !by_time && pelvis.counter_col >= 0;
   for (Segment s : worn) {
     const SensorTable& o = st[index(s)];
@@ -577,7 +577,7 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
   if (by_counter) {
     // Sensors of one Xsens recording share the counter; files may start at
     // different packets. Each file's first counter relative to the pelvis
-    // file's (mod 2^16) places it; frames run over the packets all five cover.
+    // file's (mod 2^16) places it; frames run over the packets all the files cover.
     std::array<Counters, kNumSegments> counters;
     for (Segment s : worn) counters[index(s)] = unwrap_counters(st[index(s)], rec.warnings);
     const long pelvis_first = counters[index(Segment::Pelvis)].first_raw;
@@ -591,7 +591,7 @@ ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& file
       to = std::min(to, shift[index(s)] + last);
     }
     if (to < from) throw Error(files[0] + ": the sensors' files share no packet (PacketCounter ranges do not overlap)");
-    // Frames cover the packets all five files share: a file that starts late
+    // Frames cover the packets all the files share: a file that starts late
     // or ends early (cut short) limits them. Say which, when it costs more
     // than a second.
     // (Kept in span_limits, which an error about the time range quotes.)

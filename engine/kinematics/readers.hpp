@@ -49,16 +49,16 @@ ImuRecording read_imu_file(const std::string& path, FramesNeeded needed = Frames
 // Euler_X..Euler_Z; R_GS = Rz(yaw) Ry(pitch) Rx(roll)). A "Coordinate
 // system: ENU|NED|NWU" comment names the file's world, which is turned to
 // the bws world (z up); without one it is taken as z up. Time, the
-// same way in all five files:
+// same way in all the files:
 //   - a time_s column [s]: the files go row for row, at the same times;
 //   - a PacketCounter column (16-bit, wraps): the sensors of one recording
 //     share it, so samples are matched by packet, files may start at
-//     different packets, frames cover the packets all five files span, and a
+//     different packets, frames cover the packets all the files span, and a
 //     packet missing from one file flags that sensor's sample;
 //   - neither: row for row, t = row / rate.
 // The rate (not needed with time_s): rate_hz, or 0 to take it from an
 // "Update Rate: 100.0Hz" (Xsens) or "fs=100" (gaittoolbox) comment line,
-// which all five files must then agree on. Errors name the file and line.
+// which all the files must then agree on. Errors name the file and line.
 // A one-leg recording gives "" for the other leg's two files.
 ImuRecording read_sensor_files(const std::array<std::string, kNumSegments>& files, double rate_hz = 0,
                                FramesNeeded needed = FramesNeeded::AtLeastTwo);

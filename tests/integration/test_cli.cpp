@@ -148,7 +148,7 @@ TEST(Cli, KinematicsOfPerSensorFilesMatchesTheSameRecordingInOneFile) {
   EXPECT_THAT(r.err, ::testing::HasSubstr("kinematics: missing --thigh-r (--shank-r is there): a leg needs both"));
   r = run("kinematics " + imu.string() + by_time + " --out " + (dir / "x.csv").string());
   EXPECT_EQ(r.code, 2);
-  EXPECT_THAT(r.err, ::testing::HasSubstr("give FILE or the five per-sensor files (--pelvis ...), not both"));
+  EXPECT_THAT(r.err, ::testing::HasSubstr("give FILE or the per-sensor files (--pelvis ...), not both"));
   r = run("kinematics " + dir.string() + " --out " + (dir / "x.csv").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, ::testing::HasSubstr(dir.string() + ": is a folder, not a recording"));
