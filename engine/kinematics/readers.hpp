@@ -6,10 +6,11 @@
 //    then a tab-separated table whose first column is time and whose cells are
 //    "w,x,y,z". Columns pelvis_imu, femur_r_imu, tibia_r_imu, femur_l_imu,
 //    tibia_l_imu are used (thigh = femur, shank = tibia); others are ignored.
-//  * The bws IMU CSV (docs/kinematics.md): header exactly
+//  * The bws IMU CSV (docs/kinematics.md): header
 //      time_s,pelvis_qw,pelvis_qx,pelvis_qy,pelvis_qz,thigh_r_qw,...,shank_l_qz
 //    (segment names from bws::segment_name), quaternions sensor-to-world,
-//    scalar first. write_imu_csv writes the same format.
+//    scalar first; columns found by name. write_imu_csv writes the same
+//    format (a one-leg recording: the worn sensors' columns only).
 //  * The gaittoolbox S02 recording (../shared/data/real/gaittoolbox-S02):
 //    rawimu/ (whole 25 s recording, Xsens world frame), imu/ (the clip; its
 //    orientations are numerically identical to raw rows 1119..2073, so also
