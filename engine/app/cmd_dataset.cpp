@@ -131,6 +131,11 @@ int from_kinematics(const std::vector<std::string>& argv) {
                    {"leg-length", "M", "standing hip-joint-centre height (required)", ""},
                    {"speed", "M/S", "walking speed (required)", ""},
                    {"side", "r|l", "the non-paretic side", "r"},
+                   {"reference-point", "com|hjc|pelvis",
+                    "of a C3D or Nexus reference: CentreOfMass (whole body), the mean of LHJC and RHJC (the hip "
+                    "joint centres: the mid-hip height the walker and the lift use), or of LASI, RASI, LPSI and RPSI "
+                    "(the pelvis markers)",
+                    "com"},
                    {"subject", "N", "subject id", "0"}},
                   {"ANGLES"}, argv);
   if (args.print_help_if_requested()) return 0;
@@ -144,6 +149,11 @@ int from_kinematics(const std::vector<std::string>& argv) {
   const std::string side = args.str("side");
   if (side != "r" && side != "l") throw UsageError("dataset from-kinematics: --side must be r or l");
   s.side = side == "r" ? Side::Right : Side::Left;
+  const std::string point = args.str("reference-point");
+  if (point == "hjc") s.reference_point = datasets::ReferencePoint::HipJointCentres;
+  else if (point == "pelvis") s.reference_point = datasets::ReferencePoint::PelvisMarkers;
+  else if (point != "com")
+    throw UsageError("dataset from-kinematics: --reference-point must be com, hjc or pelvis, got '" + point + "'");
   s.validate();
   std::vector<std::string> notes;
   const estimation::Dataset d = datasets::dataset_from_kinematics_csv(args.positional(0), args.str("reference"), s, &notes);

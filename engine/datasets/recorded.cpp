@@ -79,65 +79,131 @@ Series csv_reference(const std::string& path, std::vector<std::string>& notes) {
   return reference_series(r, "time_s", 1.0, "com_height_m");
 }
 
-// Plug-in Gait's CentreOfMass point in a C3D file, its vertical (Z, the
-// labs' convention) in metres; frames where it was not seen are left out
-// (the pairing interpolates between the others).
-Series c3d_reference(const std::string& path, std::vector<std::string>& notes) {
-  const C3dFile c = read_c3d(path);
-  notes.insert(notes.end(), c.warnings.begin(), c.warnings.end());
-  const int com = c.find("CentreOfMass");
-  if (com < 0)
-    throw Error(path + ": no CentreOfMass point (Plug-in Gait's whole-body centre of mass) among its " +
-                std::to_string(c.labels.size()) + " points, for the reference height");
-  double to_m = 0;
-  if (c.units == "mm") to_m = 1e-3;
-  else if (c.units == "m") to_m = 1.0;
-  else throw Error(path + ": POINT:UNITS is '" + c.units + "', not mm or m: the reference height's unit is unknown");
-  Series s;
-  s.source = path;
-  for (size_t i = 0; i < c.frames; ++i) {
-    const double z = c.at(i, static_cast<size_t>(com), 2);
-    if (!std::isfinite(z)) continue;
-    s.t.push_back(static_cast<double>(c.first_frame - 1 + static_cast<long>(i)) / c.rate_hz);
-    s.v.push_back(z * to_m);
+// What each reference point is, by the names a C3D file or Nexus export
+// gives its points (a "Subject:" prefix matched off), and where a Nexus
+// export keeps them: Plug-in Gait's outputs and modelled markers in Model
+// Outputs, the labelled markers in Trajectories.
+struct ReferencePointSpec {
+  std::vector<std::string> names;
+  const char* description;
+  const char* nexus_section;
+  const char* nexus_noun;  // "output" / "trajectory", its plural with "s" / "ies"
+};
+
+ReferencePointSpec spec_of(ReferencePoint p) {
+  switch (p) {
+    case ReferencePoint::HipJointCentres:
+      return {{"LHJC", "RHJC"}, "Plug-in Gait's hip joint centres", "Model Outputs", "output"};
+    case ReferencePoint::PelvisMarkers:
+      return {{"LASI", "RASI", "LPSI", "RPSI"}, "the pelvis markers", "Trajectories", "trajectory"};
+    case ReferencePoint::CentreOfMass:
+      break;
   }
-  notes.push_back(path + ": reference = " + c.labels[static_cast<size_t>(com)] + " Z in metres, " +
-                  std::to_string(s.t.size()) + " of " + std::to_string(c.frames) + " frames seen");
-  check_series(s);
-  return s;
+  return {{"CentreOfMass"}, "Plug-in Gait's whole-body centre of mass", "Model Outputs", "output"};
 }
 
-// The same point in a Vicon Nexus text export: Model Outputs, CentreOfMass
-// Z, in the unit of its units line (mm or m); frames without it left out.
-Series nexus_reference(const std::string& path, std::vector<std::string>& notes) {
-  const NexusSelection wanted{"Model Outputs", {"CentreOfMass"}};
+std::string joined(const std::vector<std::string>& v, const char* separator) {
+  std::string out;
+  for (const std::string& x : v) out += (out.empty() ? "" : separator) + x;
+  return out;
+}
+
+// The unit of a reference point's Z, as a factor to metres.
+double metres_per(const std::string& unit) { return unit == "mm" ? 1e-3 : unit == "m" ? 1.0 : 0.0; }
+
+// Mean of the points' Z per frame (frames where one is missing left out).
+struct PointHeights {
+  Series s;
+  size_t frames = 0;
+  template <class ZOf>  // z(frame, k): point k's Z [m] in that frame, NaN when not seen
+  void add_frames(size_t n, size_t points, const std::vector<double>& t, ZOf z) {
+    frames = n;
+    for (size_t i = 0; i < n; ++i) {
+      double sum = 0;
+      for (size_t k = 0; k < points; ++k) sum += z(i, k);
+      if (!std::isfinite(sum)) continue;
+      s.t.push_back(t[i]);
+      s.v.push_back(sum / static_cast<double>(points));
+    }
+  }
+};
+
+std::string reference_note(const std::string& path, const std::vector<std::string>& columns, size_t seen,
+                           size_t frames, const char* seen_word) {
+  return path + ": reference = " + (columns.size() == 1 ? columns[0] : "mean of " + joined(columns, ", ")) +
+         " in metres, " + std::to_string(seen) + " of " + std::to_string(frames) + " frames " + seen_word;
+}
+
+// A reference point in a C3D file (POINT:UNITS mm or m).
+Series c3d_reference(const std::string& path, ReferencePoint point, std::vector<std::string>& notes) {
+  const ReferencePointSpec spec = spec_of(point);
+  const C3dFile c = read_c3d(path);
+  notes.insert(notes.end(), c.warnings.begin(), c.warnings.end());
+  std::vector<size_t> index;
+  std::vector<std::string> missing, columns;
+  for (const std::string& name : spec.names) {
+    const int i = c.find(name);
+    if (i < 0) missing.push_back(name);
+    else {
+      index.push_back(static_cast<size_t>(i));
+      columns.push_back(c.labels[static_cast<size_t>(i)] + " Z");
+    }
+  }
+  if (!missing.empty())
+    throw Error(path + ": no " + joined(missing, " or ") + " point (" + spec.description + ") among its " +
+                std::to_string(c.labels.size()) + " points, for the reference height");
+  const double to_m = metres_per(c.units);
+  if (to_m == 0) throw Error(path + ": POINT:UNITS is '" + c.units + "', not mm or m: the reference height's unit is unknown");
+  std::vector<double> t(c.frames);
+  for (size_t i = 0; i < c.frames; ++i) t[i] = static_cast<double>(c.first_frame - 1 + static_cast<long>(i)) / c.rate_hz;
+  PointHeights h;
+  h.s.source = path;
+  h.add_frames(c.frames, index.size(), t, [&](size_t f, size_t k) { return c.at(f, index[k], 2) * to_m; });
+  notes.push_back(reference_note(path, columns, h.s.t.size(), c.frames, "seen"));
+  check_series(h.s);
+  return h.s;
+}
+
+// The same in a Vicon Nexus text export, in the section that keeps the
+// point, each Z in the unit of its units line (mm or m).
+Series nexus_reference(const std::string& path, ReferencePoint point, std::vector<std::string>& notes) {
+  const ReferencePointSpec spec = spec_of(point);
+  const NexusSelection wanted{spec.nexus_section, spec.names};
   const NexusExport x = read_nexus_export(path, &wanted);
   notes.insert(notes.end(), x.warnings.begin(), x.warnings.end());
-  const NexusSection& m = x.section("Model Outputs", "the reference height is Plug-in Gait's CentreOfMass output");
-  const int com = m.find("CentreOfMass");
-  if (com < 0)
-    throw Error(where(path, m.line + 2, "no CentreOfMass output (Plug-in Gait's whole-body centre of mass) among its " +
-                                            std::to_string(m.outputs.size()) + " model outputs, for the reference height"));
-  const std::string column = m.column(static_cast<size_t>(com), "Z"), unit = m.unit(static_cast<size_t>(com), "Z");
-  double to_m = 0;
-  if (unit == "mm") to_m = 1e-3;
-  else if (unit == "m") to_m = 1.0;
-  else
-    throw Error(where(path, m.table.header_line + (unit.empty() ? 0 : 1),
-                      column + (unit.empty() ? " has no unit (the export has no units line)" : " is in '" + unit + "'") +
-                          ", not mm or m: the reference height's unit is unknown"));
-  const std::vector<double> t = m.times_s(), z = m.table.numbers(column, true);
-  Series s;
-  s.source = path;
-  for (size_t i = 0; i < t.size(); ++i) {
-    if (!std::isfinite(z[i])) continue;
-    s.t.push_back(t[i]);
-    s.v.push_back(z[i] * to_m);
+  const NexusSection& m = x.section(spec.nexus_section, std::string("the reference height is ") + spec.description);
+  const std::string noun = spec.nexus_noun;
+  std::vector<size_t> index;
+  std::vector<std::string> missing, columns;
+  for (const std::string& name : spec.names) {
+    const int i = m.find(name);
+    if (i < 0) missing.push_back(name);
+    else index.push_back(static_cast<size_t>(i));
   }
-  notes.push_back(path + ": reference = " + column + " in metres, " + std::to_string(s.t.size()) + " of " +
-                  std::to_string(t.size()) + " frames computed");
-  check_series(s);
-  return s;
+  if (!missing.empty())
+    throw Error(where(path, m.line + 2, "no " + joined(missing, " or ") + " " + noun + " (" + spec.description +
+                                            ") among its " + std::to_string(m.outputs.size()) + " " +
+                                            (noun == "output" ? std::string("model outputs") : "trajectories") +
+                                            ", for the reference height"));
+  std::vector<std::vector<double>> z;
+  std::vector<double> to_m;
+  for (size_t i : index) {
+    const std::string column = m.column(i, "Z"), unit = m.unit(i, "Z");
+    to_m.push_back(metres_per(unit));
+    if (to_m.back() == 0)
+      throw Error(where(path, m.table.header_line + (unit.empty() ? 0 : 1),
+                        column + (unit.empty() ? " has no unit (the export has no units line)" : " is in '" + unit + "'") +
+                            ", not mm or m: the reference height's unit is unknown"));
+    columns.push_back(column);
+    z.push_back(m.table.numbers(column, true));
+  }
+  const std::vector<double> t = m.times_s();
+  PointHeights h;
+  h.s.source = path;
+  h.add_frames(t.size(), index.size(), t, [&](size_t f, size_t k) { return z[k][f] * to_m[k]; });
+  notes.push_back(reference_note(path, columns, h.s.t.size(), t.size(), "computed"));
+  check_series(h.s);
+  return h.s;
 }
 
 }  // namespace
@@ -163,9 +229,13 @@ Dataset dataset_from_kinematics_csv(const std::string& angles_csv, const std::st
   const SideAngles sa = side_angles(a.hip_deg, a.knee_deg, subject.side);
   if (notes != nullptr) notes->insert(notes->end(), a.notes.begin(), a.notes.end());
   std::vector<std::string> reference_notes;
-  const Series com = has_c3d_extension(reference_csv) ? c3d_reference(reference_csv, reference_notes)
-                     : is_nexus_export(reference_csv)  ? nexus_reference(reference_csv, reference_notes)
-                                                       : csv_reference(reference_csv, reference_notes);
+  const bool c3d = has_c3d_extension(reference_csv), nexus = !c3d && is_nexus_export(reference_csv);
+  if (!c3d && !nexus && subject.reference_point != ReferencePoint::CentreOfMass)
+    throw Error(reference_csv + ": a reference CSV gives its com_height_m column; the reference point (hip joint "
+                "centres, pelvis markers) is chosen in a C3D file or Nexus export");
+  const Series com = c3d     ? c3d_reference(reference_csv, subject.reference_point, reference_notes)
+                     : nexus ? nexus_reference(reference_csv, subject.reference_point, reference_notes)
+                             : csv_reference(reference_csv, reference_notes);
   if (notes != nullptr) notes->insert(notes->end(), reference_notes.begin(), reference_notes.end());
 
   PairContext ctx;

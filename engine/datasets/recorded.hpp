@@ -6,8 +6,9 @@
 //  (a) a `bws kinematics` output CSV (time_s, hip/knee flexion per side, deg),
 //      an OpenSim .mot of joint angles, a C3D file or a Vicon Nexus export
 //      with Plug-in Gait's angles (flexion_table.hpp),
-//      + a reference CSV `time_s,com_height_m` (or the CentreOfMass Z of a C3D
-//      file or Nexus export), with the subject's height, leg length, speed
+//      + a reference CSV `time_s,com_height_m` (or, of a C3D file or Nexus
+//      export, the CentreOfMass Z, the hip joint centres' or the pelvis
+//      markers': ReferencePoint), with the subject's height, leg length, speed
 //      and side given;
 //  (b) a session folder written by `bws simulate`: cycles recomputed from
 //      csv/BWS_JOINTS.csv, reference csv/BWS_TRUTH.csv com_height_m, subject
@@ -29,6 +30,16 @@
 
 namespace bws::datasets {
 
+// Which height of a C3D file or Nexus export is the reference (`bws dataset
+// from-kinematics --reference-point`): the mean Z of the points named, in
+// the frames where all of them were seen.
+enum class ReferencePoint {
+  CentreOfMass,     // Plug-in Gait's CentreOfMass output: whole-body, above the mid-hip
+  HipJointCentres,  // LHJC and RHJC (Plug-in Gait's modelled hip joint centres): the mid-hip height
+                    // the walker and the lift use
+  PelvisMarkers,    // LASI, RASI, LPSI, RPSI: the pelvis markers every gait-lab marker set has
+};
+
 struct RecordedSubject {
   int32_t subject = 0;
   double height_m = 0;      // body height
@@ -37,6 +48,7 @@ struct RecordedSubject {
   Side side = Side::Right;  // the non-paretic side whose cycles are used
   estimation::SubjectProfile profile = estimation::SubjectProfile::Recorded;
   double min_start_s = -std::numeric_limits<double>::infinity();  // skip cycles starting earlier
+  ReferencePoint reference_point = ReferencePoint::CentreOfMass;  // of a C3D or Nexus reference
   void validate() const;  // throws naming the bad field and value
 };
 

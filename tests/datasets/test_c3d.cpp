@@ -18,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -253,6 +254,34 @@ TEST(C3d, AWalkAsC3dGivesThePairsOfTheSameWalkAsCsv) {
   EXPECT_EQ(message([&] { dataset_from_kinematics_csv(c3d, p, subj); }),
             p + ": no CentreOfMass point (Plug-in Gait's whole-body centre of mass) among its 3 points, for the "
                 "reference height");
+
+  // The hip joint centres' or the pelvis markers' mean height instead
+  // (--reference-point hjc | pelvis), 40 and 30 mm either side of it.
+  C3dSpec points = s;
+  points.labels = {"Sub:RHipAngles", "Sub:RKneeAngles", "Sub:CentreOfMass", "Sub:LHJC", "Sub:RHJC",
+                   "Sub:LASI",       "Sub:RASI",        "Sub:LPSI",         "Sub:RPSI"};
+  static constexpr std::array<float, 9> kOffset{0, 0, 0, -40, 40, 30, 30, -30, -30};
+  points.value = [&](size_t f, size_t point) -> std::array<float, 3> {
+    if (point >= 2) return {10.0f, 200.0f, static_cast<float>(rows[f][2]) + kOffset[point]};
+    return {static_cast<float>(rows[f][point]), 0.0f, 0.0f};
+  };
+  const std::string pc3d = save("points.c3d", write_c3d(points));
+  for (const auto& [point, note] :
+       {std::pair{ReferencePoint::HipJointCentres, "mean of Sub:LHJC Z, Sub:RHJC Z"},
+        std::pair{ReferencePoint::PelvisMarkers, "mean of Sub:LASI Z, Sub:RASI Z, Sub:LPSI Z, Sub:RPSI Z"}}) {
+    RecordedSubject at = subj;
+    at.reference_point = point;
+    notes.clear();
+    test::expect_same_pairs(dataset_from_kinematics_csv(c3d, pc3d, at, &notes), from_csv, 1e-6);
+    ASSERT_EQ(notes.size(), 1u);
+    EXPECT_EQ(notes[0], pc3d + ": reference = " + note + " in metres, 2000 of 2000 frames seen");
+  }
+  points.labels[8] = "Sub:RPSX";
+  const std::string no_rpsi = save("no_rpsi.c3d", write_c3d(points));
+  RecordedSubject pelvis = subj;
+  pelvis.reference_point = ReferencePoint::PelvisMarkers;
+  EXPECT_EQ(message([&] { dataset_from_kinematics_csv(c3d, no_rpsi, pelvis); }),
+            no_rpsi + ": no RPSI point (the pelvis markers) among its 9 points, for the reference height");
 }
 
 // Seeded damage of a valid file: every result is a read or a bws::Error,

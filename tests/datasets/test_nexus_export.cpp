@@ -17,6 +17,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -61,6 +62,11 @@ struct Layout {
     const int f = i;  // flexion as in the CSV forms' row i
     return "1,2,3," + num(hip_at(f)) + ",0.5,-1.5," + num(knee_at(f)) + ",0.25,0.75,10,200,950";
   };
+  // Trajectories: the first `markers` of LASI, RASI, LPSI, RPSI; with
+  // marker_row, one row per model-output frame (its X,Y,Z cells), else one
+  // frame of LASI.
+  int markers = 1;
+  std::function<std::string(int)> marker_row;
 };
 
 std::string with_separator(std::string line, char sep) {
@@ -90,10 +96,17 @@ std::string nexus_text(const Layout& l) {
   line("");
   line("Trajectories");
   line("100");
-  line(",,Pat01:LASI,,");
-  line("Frame,Sub Frame,X,Y,Z");
-  line(",,mm,mm,mm");
-  line(std::to_string(l.first) + ",0,-120,300,950");
+  std::string names = ",", frame = "Frame,Sub Frame", units = ",";
+  for (int m = 0; m < l.markers; ++m) {
+    names += std::string(",Pat01:") + std::array<const char*, 4>{"LASI", "RASI", "LPSI", "RPSI"}[static_cast<size_t>(m)] + ",,";
+    frame += ",X,Y,Z";
+    units += ",mm,mm,mm";
+  }
+  line(names);
+  line(frame);
+  line(units);
+  if (!l.marker_row) line(std::to_string(l.first) + ",0,-120,300,950");
+  for (int i = 0; l.marker_row && i < l.frames; ++i) line(std::to_string(l.first + i) + ",0," + l.marker_row(i));
   return t;
 }
 
@@ -367,6 +380,48 @@ TEST(NexusExport, AWalkAsANexusExportGivesThePairsOfTheSameWalkAsCsv) {
   const std::string q = save_export("inches.csv", nexus_text(inches));
   EXPECT_EQ(message([&] { dataset_from_kinematics_csv(x, q, subj); }),
             q + ":41: Pat01:CentreOfMass Z is in 'in', not mm or m: the reference height's unit is unknown");
+
+  // The hip joint centres (modelled markers, in Model Outputs) or the pelvis
+  // markers (Trajectories) instead, 40 and 30 mm either side of the same
+  // height: --reference-point hjc | pelvis.
+  Layout points = l;
+  points.outputs = ",,Pat01:LHJC,,,Pat01:RHipAngles,,,Pat01:RKneeAngles,,,Pat01:RHJC,,";
+  points.unit_line = ",,mm,mm,mm,deg,deg,deg,deg,deg,deg,mm,mm,mm";
+  points.markers = 4;
+  auto height = [&](int i) { return std::stod(rows[static_cast<size_t>(i)].substr(rows[static_cast<size_t>(i)].rfind(',') + 1)); };
+  points.row = [&](int i) {
+    const std::string& row = rows[static_cast<size_t>(i)];
+    const size_t hip = row.find(',', row.find(',', row.find(',') + 1) + 1);  // after "0,0,0"
+    return "0,0," + num(height(i) - 40) + row.substr(hip, row.rfind(',') - hip) + "," + num(height(i) + 40);
+  };
+  points.marker_row = [&](int i) {
+    const double z = height(i);
+    return "0,0," + num(z + 30) + ",0,0," + num(z + 30) + ",0,0," + num(z - 30) + ",0,0," + num(z - 30);
+  };
+  const std::string px = save_export("points.csv", nexus_text(points));
+  for (const auto& [point, note] :
+       {std::pair{ReferencePoint::HipJointCentres, "mean of Pat01:LHJC Z, Pat01:RHJC Z"},
+        std::pair{ReferencePoint::PelvisMarkers, "mean of Pat01:LASI Z, Pat01:RASI Z, Pat01:LPSI Z, Pat01:RPSI Z"}}) {
+    RecordedSubject at = subj;
+    at.reference_point = point;
+    notes.clear();
+    test::expect_same_pairs(dataset_from_kinematics_csv(x, px, at, &notes), from_csv, 1e-9);
+    ASSERT_EQ(notes.size(), 1u);
+    EXPECT_EQ(notes[0], px + ": reference = " + note + " in metres, 2000 of 2000 frames computed");
+  }
+  RecordedSubject hjc = subj;
+  hjc.reference_point = ReferencePoint::HipJointCentres;
+  EXPECT_EQ(message([&] { dataset_from_kinematics_csv(x, x, hjc); }),
+            x + ":39: no LHJC or RHJC output (Plug-in Gait's hip joint centres) among its 4 model outputs, for the "
+                "reference height");
+  RecordedSubject pelvis = subj;
+  pelvis.reference_point = ReferencePoint::PelvisMarkers;
+  EXPECT_EQ(message([&] { dataset_from_kinematics_csv(x, x, pelvis); }),
+            x + ":" + std::to_string(2000 + 45) + ": no RASI or LPSI or RPSI trajectory (the pelvis markers) among its 1 "
+                "trajectories, for the reference height");
+  EXPECT_EQ(message([&] { dataset_from_kinematics_csv(a, r, pelvis); }),
+            r + ": a reference CSV gives its com_height_m column; the reference point (hip joint centres, pelvis "
+                "markers) is chosen in a C3D file or Nexus export");
 }
 
 }  // namespace

@@ -242,6 +242,17 @@ TEST_F(EstimationCli, EstimateReadsAViconNexusExportAsTheSameAngles) {
                          "go to `bws estimate` or `bws dataset from-kinematics` as they are\n");
 }
 
+// --reference-point picks the height of a C3D or Nexus reference; an unknown
+// one is a usage error before any file is read.
+TEST_F(EstimationCli, AnUnknownReferencePointIsAUsageError) {
+  const CliResult r = run("dataset from-kinematics a.csv --reference r.csv --height 1.7 --leg-length 0.9 --speed 1.0 "
+                          "--reference-point knee --out " + (dir_ / "x.bwsds").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("dataset from-kinematics: --reference-point must be com, hjc or pelvis, got 'knee'"),
+            std::string::npos)
+      << r.err;
+}
+
 // A session cut off by a crash can end inside a csv/ row: `dataset
 // from-session` leaves that row out, says so, and pairs the cycles before it
 // as it does for the whole file (one cycle fewer at most). The same row cut
