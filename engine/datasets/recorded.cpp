@@ -87,7 +87,7 @@ struct ReferencePointSpec {
   std::vector<std::string> names;
   const char* description;
   const char* nexus_section;
-  const char* nexus_noun;  // "output" / "trajectory", its plural with "s" / "ies"
+  const char* nexus_noun;  // what the section calls one: "output" (Model Outputs) or "trajectory"
 };
 
 ReferencePointSpec spec_of(ReferencePoint p) {
