@@ -266,16 +266,7 @@ TEST(C3d, AWalkAsC3dGivesThePairsOfTheSameWalkAsCsv) {
     return {static_cast<float>(rows[f][point]), 0.0f, 0.0f};
   };
   const std::string pc3d = save("points.c3d", write_c3d(points));
-  for (const auto& [point, note] :
-       {std::pair{ReferencePoint::HipJointCentres, "mean of Sub:LHJC Z, Sub:RHJC Z"},
-        std::pair{ReferencePoint::PelvisMarkers, "mean of Sub:LASI Z, Sub:RASI Z, Sub:LPSI Z, Sub:RPSI Z"}}) {
-    RecordedSubject at = subj;
-    at.reference_point = point;
-    notes.clear();
-    test::expect_same_pairs(dataset_from_kinematics_csv(c3d, pc3d, at, &notes), from_csv, 1e-6);
-    ASSERT_EQ(notes.size(), 1u);
-    EXPECT_EQ(notes[0], pc3d + ": reference = " + note + " in metres, 2000 of 2000 frames seen");
-  }
+  test::expect_reference_points_give_the_csv_pairs(c3d, pc3d, subj, from_csv, 1e-6, "Sub:", "2000 of 2000 frames seen");
   points.labels[8] = "Sub:RPSX";
   const std::string no_rpsi = save("no_rpsi.c3d", write_c3d(points));
   RecordedSubject pelvis = subj;

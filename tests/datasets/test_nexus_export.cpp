@@ -399,16 +399,7 @@ TEST(NexusExport, AWalkAsANexusExportGivesThePairsOfTheSameWalkAsCsv) {
     return "0,0," + num(z + 30) + ",0,0," + num(z + 30) + ",0,0," + num(z - 30) + ",0,0," + num(z - 30);
   };
   const std::string px = save_export("points.csv", nexus_text(points));
-  for (const auto& [point, note] :
-       {std::pair{ReferencePoint::HipJointCentres, "mean of Pat01:LHJC Z, Pat01:RHJC Z"},
-        std::pair{ReferencePoint::PelvisMarkers, "mean of Pat01:LASI Z, Pat01:RASI Z, Pat01:LPSI Z, Pat01:RPSI Z"}}) {
-    RecordedSubject at = subj;
-    at.reference_point = point;
-    notes.clear();
-    test::expect_same_pairs(dataset_from_kinematics_csv(x, px, at, &notes), from_csv, 1e-9);
-    ASSERT_EQ(notes.size(), 1u);
-    EXPECT_EQ(notes[0], px + ": reference = " + note + " in metres, 2000 of 2000 frames computed");
-  }
+  test::expect_reference_points_give_the_csv_pairs(x, px, subj, from_csv, 1e-9, "Pat01:", "2000 of 2000 frames computed");
   RecordedSubject hjc = subj;
   hjc.reference_point = ReferencePoint::HipJointCentres;
   EXPECT_EQ(message([&] { dataset_from_kinematics_csv(x, x, hjc); }),
