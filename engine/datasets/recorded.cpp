@@ -111,22 +111,21 @@ std::string joined(const std::vector<std::string>& v, const char* separator) {
 // The unit of a reference point's Z, as a factor to metres.
 double metres_per(const std::string& unit) { return unit == "mm" ? 1e-3 : unit == "m" ? 1.0 : 0.0; }
 
-// Mean of the points' Z per frame (frames where one is missing left out).
-struct PointHeights {
+// The mean of `points` heights at each time of t, z(frame, k) being point
+// k's Z [m] (NaN when not seen); frames where one is missing are left out.
+template <class ZOf>
+Series mean_heights(const std::string& path, const std::vector<double>& t, size_t points, ZOf z) {
   Series s;
-  size_t frames = 0;
-  template <class ZOf>  // z(frame, k): point k's Z [m] in that frame, NaN when not seen
-  void add_frames(size_t n, size_t points, const std::vector<double>& t, ZOf z) {
-    frames = n;
-    for (size_t i = 0; i < n; ++i) {
-      double sum = 0;
-      for (size_t k = 0; k < points; ++k) sum += z(i, k);
-      if (!std::isfinite(sum)) continue;
-      s.t.push_back(t[i]);
-      s.v.push_back(sum / static_cast<double>(points));
-    }
+  s.source = path;
+  for (size_t i = 0; i < t.size(); ++i) {
+    double sum = 0;
+    for (size_t k = 0; k < points; ++k) sum += z(i, k);
+    if (!std::isfinite(sum)) continue;
+    s.t.push_back(t[i]);
+    s.v.push_back(sum / static_cast<double>(points));
   }
-};
+  return s;
+}
 
 std::string reference_note(const std::string& path, const std::vector<std::string>& columns, size_t seen,
                            size_t frames, const char* seen_word) {
@@ -156,12 +155,10 @@ Series c3d_reference(const std::string& path, ReferencePoint point, std::vector<
   if (to_m == 0) throw Error(path + ": POINT:UNITS is '" + c.units + "', not mm or m: the reference height's unit is unknown");
   std::vector<double> t(c.frames);
   for (size_t i = 0; i < c.frames; ++i) t[i] = static_cast<double>(c.first_frame - 1 + static_cast<long>(i)) / c.rate_hz;
-  PointHeights h;
-  h.s.source = path;
-  h.add_frames(c.frames, index.size(), t, [&](size_t f, size_t k) { return c.at(f, index[k], 2) * to_m; });
-  notes.push_back(reference_note(path, columns, h.s.t.size(), c.frames, "seen"));
-  check_series(h.s);
-  return h.s;
+  const Series s = mean_heights(path, t, index.size(), [&](size_t f, size_t k) { return c.at(f, index[k], 2) * to_m; });
+  notes.push_back(reference_note(path, columns, s.t.size(), c.frames, "seen"));
+  check_series(s);
+  return s;
 }
 
 // The same in a Vicon Nexus text export, in the section that keeps the
@@ -198,12 +195,10 @@ Series nexus_reference(const std::string& path, ReferencePoint point, std::vecto
     z.push_back(m.table.numbers(column, true));
   }
   const std::vector<double> t = m.times_s();
-  PointHeights h;
-  h.s.source = path;
-  h.add_frames(t.size(), index.size(), t, [&](size_t f, size_t k) { return z[k][f] * to_m[k]; });
-  notes.push_back(reference_note(path, columns, h.s.t.size(), t.size(), "computed"));
-  check_series(h.s);
-  return h.s;
+  const Series s = mean_heights(path, t, index.size(), [&](size_t f, size_t k) { return z[k][f] * to_m[k]; });
+  notes.push_back(reference_note(path, columns, s.t.size(), t.size(), "computed"));
+  check_series(s);
+  return s;
 }
 
 }  // namespace
