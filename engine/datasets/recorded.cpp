@@ -177,11 +177,12 @@ Series nexus_reference(const std::string& path, ReferencePoint point, std::vecto
     if (i < 0) missing.push_back(name);
     else index.push_back(static_cast<size_t>(i));
   }
+  const size_t n = m.outputs.size();
+  const std::string counted = std::to_string(n) + (noun == "output" ? (n == 1 ? " model output" : " model outputs")
+                                                                    : (n == 1 ? " trajectory" : " trajectories"));
   if (!missing.empty())
     throw Error(where(path, m.line + 2, "no " + joined(missing, " or ") + " " + noun + " (" + spec.description +
-                                            ") among its " + std::to_string(m.outputs.size()) + " " +
-                                            (noun == "output" ? std::string("model outputs") : "trajectories") +
-                                            ", for the reference height"));
+                                            ") among its " + counted + ", for the reference height"));
   std::vector<std::vector<double>> z;
   std::vector<double> to_m;
   for (size_t i : index) {

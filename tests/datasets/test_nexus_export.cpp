@@ -409,7 +409,7 @@ TEST(NexusExport, AWalkAsANexusExportGivesThePairsOfTheSameWalkAsCsv) {
   pelvis.reference_point = ReferencePoint::PelvisMarkers;
   EXPECT_EQ(message([&] { dataset_from_kinematics_csv(x, x, pelvis); }),
             x + ":" + std::to_string(2000 + 45) + ": no RASI or LPSI or RPSI trajectory (the pelvis markers) among its 1 "
-                "trajectories, for the reference height");
+                "trajectory, for the reference height");
   EXPECT_EQ(message([&] { dataset_from_kinematics_csv(a, r, pelvis); }),
             r + ": a reference CSV gives its com_height_m column; the reference point (hip joint centres, pelvis "
                 "markers) is chosen in a C3D file or Nexus export");
