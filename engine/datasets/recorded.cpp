@@ -305,8 +305,9 @@ Dataset dataset_from_session(const std::string& dir, const SessionOptions& opt, 
 
   const CsvTable j = read_csv(dir + "/csv/BWS_JOINTS.csv");
   const int s = index(side);
-  std::vector<double> t = j.numbers(utime_column(j));
-  require_increasing(j, utime_column(j), t);
+  const std::string time_column = utime_column(j);
+  std::vector<double> t = j.numbers(time_column);
+  require_increasing(j, time_column, t);
   for (double& x : t) x *= 1e-6;
   SideAngles sa = side_angles(j.numbers("hip_deg_" + std::to_string(s) + "_0"),
                               j.numbers("knee_deg_" + std::to_string(s) + "_0"), side);

@@ -155,10 +155,16 @@ int evaluate(const GaittoolboxTrial& trial, bool functional, std::optional<TimeW
     const TimeWindow walk{stand.t1 + 0.2, raw.frames.back().t_s + 1};
     const double t_clip0 = raw.frames[i0].t_s;
     const double t_clip1 = raw.frames[i0 + static_cast<long>(vic.frames.size()) - 1].t_s;
-    const double heading = heading_from_walking(raw.frames, stand, walk);
-    const Calibration cal = calibrate_static(raw.frames, stand, MountingConfig::paper_default(), {}, heading, raw.source);
-    Quats q_sb = cal.q_sb;
-    if (functional) q_sb = calibrate_functional(raw.frames, {t_clip0, t_clip1 + 0.01}, q_sb).q_sb;
+    // The calibration bws kinematics makes of the sensors worn: the heading
+    // from walking, static, then (asked for) functional over the clip.
+    auto calibrated = [&](const SensorSet& worn) {
+      Quats q = calibrate_static(raw.frames, stand, MountingConfig::paper_default(), {},
+                                 heading_from_walking(raw.frames, stand, walk, worn), raw.source, worn)
+                    .q_sb;
+      if (functional) q = calibrate_functional(raw.frames, {t_clip0, t_clip1 + 0.01}, q, {}, worn).q_sb;
+      return q;
+    };
+    const Quats q_sb = calibrated(kAllSensors);
     std::printf("shank sensors %s: calibration window [%.2f, %.2f) s (auto still window [%.2f, %.2f)); clip %.2f..%.2f s; %s\n",
                 sname, stand.t0, stand.t1, win->t0, win->t1, t_clip0, t_clip1, functional ? "static+functional" : "static");
     for (Side side : kSides) {
@@ -173,10 +179,7 @@ int evaluate(const GaittoolboxTrial& trial, bool functional, std::optional<TimeW
       const Side other = side == Side::Right ? Side::Left : Side::Right;
       SensorSet worn = kAllSensors;
       worn[index(thigh(other))] = worn[index(bws::shank(other))] = false;
-      Quats q1 = calibrate_static(raw.frames, stand, MountingConfig::paper_default(), {},
-                                  heading_from_walking(raw.frames, stand, walk, worn), raw.source, worn)
-                     .q_sb;
-      if (functional) q1 = calibrate_functional(raw.frames, {t_clip0, t_clip1 + 0.01}, q1, {}, worn).q_sb;
+      const Quats q1 = calibrated(worn);
       const Stats st = compare(raw.frames, vic, q1, i0);
       const int h = 2 * index(side), k = h + 1;
       std::printf("  %s leg only: %-7s %6.2f %6.2f %6.2f   %-7s %6.2f %6.2f %6.2f\n",
