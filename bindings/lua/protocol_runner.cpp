@@ -2,6 +2,8 @@
 
 #include <lua.hpp>
 
+#include <cmath>
+
 #include "core/error.hpp"
 #include "lua/api.hpp"
 
@@ -69,7 +71,7 @@ function wait.seconds(s)
   not_in_callback("bws.wait.seconds")
   on_the_protocol("bws.wait.seconds")
   local t_end = step_now() + s
-  while step_now() < t_end do yield(token) end
+  while step_now() < t_end do yield(token, t_end) end  -- the end: ProtocolRunner::resumes_at_s
 end
 
 function wait.cycles(n, side)
@@ -235,11 +237,14 @@ ProtocolRunner::Status ProtocolRunner::step(double now_s) {
   int nres = 0;
   std::string err;
   const int rc = sandbox_->resume(main_, 0, &nres, &err);
+  resumes_at_s_ = -HUGE_VAL;
   if (rc == LUA_OK) {
     lua_settop(main_, 0);
     status_ = Status::Finished;
   } else if (rc == LUA_YIELD) {
-    const bool waited = nres == 1 && lua_touserdata(main_, -1) == this;
+    // bws.wait.* yields the token, and bws.wait.seconds its end time too.
+    const bool waited = (nres == 1 || nres == 2) && lua_touserdata(main_, -nres) == this;
+    resumes_at_s_ = waited && nres == 2 && lua_type(main_, -1) == LUA_TNUMBER ? lua_tonumber(main_, -1) : -HUGE_VAL;
     if (!waited) {
       lua_pushliteral(main_, "the protocol yielded outside bws.wait (use bws.wait.* to wait in a protocol)");
       fail(sandbox_->format_error(main_, LUA_ERRRUN, path_));
@@ -250,6 +255,21 @@ ProtocolRunner::Status ProtocolRunner::step(double now_s) {
     fail(err);
   }
   return status_;
+}
+
+std::string ProtocolRunner::wait_site() const {
+  if (status_ != Status::Running || main_ == nullptr || lua_status(main_) != LUA_YIELD) return "";
+  std::string innermost;
+  lua_Debug ar;
+  for (int level = 0; lua_getstack(main_, level, &ar) != 0; ++level) {
+    if (lua_getinfo(main_, "Sl", &ar) == 0 || ar.currentline <= 0) continue;
+    const std::string src = ar.source[0] == '@' ? ar.source + 1 : ar.short_src;  // short_src cuts long paths
+    if (src == kPreludeName) continue;
+    const std::string site = src + ":" + std::to_string(ar.currentline);
+    if (src == path_) return site;
+    if (innermost.empty()) innermost = site;
+  }
+  return innermost;
 }
 
 int ProtocolRunner::cycle_trampoline(lua_State* L) {

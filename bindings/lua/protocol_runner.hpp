@@ -8,6 +8,7 @@
 // the session then puts the supervisor in a safe state.
 
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -45,6 +46,17 @@ class ProtocolRunner {
   void deliver_cycle(const CycleEvent& ev);
   void deliver_safety(const std::string& state, const std::string& cause);
 
+  // While the main chunk waits in bws.wait.seconds: the step time that wait
+  // ends at, before which none of the protocol's own code runs again (its
+  // callbacks still do). -inf in any other wait, or when not waiting. `bws
+  // check` uses it to give a protocol that waits past the session's maximum
+  // duration its verdict at once instead of simulating the hours up to it.
+  double resumes_at_s() const { return resumes_at_s_; }
+  // "file:line" of the protocol line that waits ("" when not waiting): the
+  // innermost frame of the protocol file itself, else of the module that
+  // called the wait.
+  std::string wait_site() const;
+
   Status status() const { return status_; }
   bool healthy() const { return status_ != Status::Error; }
   const std::string& error() const { return error_; }  // "" unless Error
@@ -67,6 +79,7 @@ class ProtocolRunner {
   std::string error_;
   std::string path_;
   double now_s_ = 0.0;
+  double resumes_at_s_ = -std::numeric_limits<double>::infinity();  // see resumes_at_s()
   lua_State* main_ = nullptr;      // the protocol's coroutine
   lua_State* callback_ = nullptr;  // the coroutine callbacks run on (reused)
   int main_ref_ = -2, callback_ref_ = -2;  // LUA_NOREF

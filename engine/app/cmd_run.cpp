@@ -82,6 +82,8 @@ struct ProtocolRun {
   // --hw: the live rig on this bus (device_path is then the --hw device config).
   std::optional<can::BusSpec> hw_bus;
   std::string scheduling;  // a real-time session's control thread, for the manifest
+  bool check = false;      // `bws check`: a protocol waiting past the maximum duration is cut there
+  bool write_csv = true;   // false: the session folder gets no csv/ (a check's folder that is thrown away)
 };
 
 struct ProtocolResult {
@@ -103,6 +105,8 @@ ProtocolResult run_protocol(const ProtocolRun& p) {
   o.kind = "run";
   o.model_path = p.model_path;
   o.realtime = p.realtime;
+  o.cut_when_idle_past_end = p.check;
+  o.write_csv = p.write_csv;
   session::LiftSessionOptions lift;
   lift.strategy = session::Strategy::ConstantBws;
   lift.support_ratio = p.subject.lovett == 3 ? 0.4 : 0.2;  // until the protocol says otherwise (paper: III 40 %, IV 20 %)
@@ -331,10 +335,12 @@ int cmd_check(const std::vector<std::string>& argv) {
   fill_common(args, p);
   p.subject = args.has("subject") ? load_subject_file(args.str("subject")) : default_check_subject();
   p.max_duration_s = args.number_in("max-duration", 1.0, 30 * 24 * 3600.0);
+  p.check = true;
   fs::path tmp;
   if (args.has("keep")) {
     p.out_dir = args.str("keep");
   } else {
+    p.write_csv = false;  // nobody reads the folder: the log alone is enough for the report
     std::string dir = (fs::temp_directory_path() / "bws-check-XXXXXX").string();
     if (!mkdtemp(dir.data())) throw Error("check: cannot create a temporary folder under " + fs::temp_directory_path().string());
     tmp = dir;
@@ -353,6 +359,9 @@ int cmd_check(const std::vector<std::string>& argv) {
     nlohmann::json j = r.report;
     j["outcome"] = r.summary.outcome;
     j["duration_s"] = r.summary.duration_s;
+    if (r.summary.idle_cut.at_s >= 0.0)
+      j["idle_cut"] = {{"at_s", r.summary.idle_cut.at_s}, {"wait_ends_s", r.summary.idle_cut.until_s},
+                       {"site", r.summary.idle_cut.site}};
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     print_phases(r.report);
@@ -360,6 +369,18 @@ int cmd_check(const std::vector<std::string>& argv) {
   if (!r.error.empty()) {
     std::fprintf(stderr, "%s\n", terminal_safe(r.error).c_str());
     return 1;
+  }
+  const session::IdleCut& idle = r.summary.idle_cut;
+  if (cut && idle.at_s >= 0.0) {
+    // The verdict simulating to the end would give, at once: hours of
+    // simulation (a 4-hour maximum takes minutes) for a foregone answer.
+    std::fprintf(stderr,
+                 "bws check: %s: bws.wait.seconds at %.1f s waits until %s s, past --max-duration %s s: the protocol "
+                 "would still be running at the end (not simulated past %.1f s; callbacks after that are not "
+                 "exercised)\n",
+                 terminal_safe(idle.site.empty() ? p.protocol : idle.site).c_str(), idle.at_s,
+                 formatted("%.6g", idle.until_s).c_str(), args.str("max-duration").c_str(), idle.at_s);
+    return 2;
   }
   if (cut) {
     std::fprintf(stderr, "bws check: %s was still running after %s s of simulated time\n", p.protocol.c_str(),

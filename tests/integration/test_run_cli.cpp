@@ -131,6 +131,49 @@ TEST(RunCli, AProtocolThatNeverEndsFailsTheCheckAtItsMaximumDuration) {
   EXPECT_THAT(r.err, HasSubstr("was still running after 20 s of simulated time"));
 }
 
+// A wait that ends past the maximum duration has its verdict at once: a
+// 4-hour maximum took minutes to simulate for a foregone answer. The site is
+// the protocol's own line, also when a module (study.rest) does the waiting.
+TEST(RunCli, AWaitPastTheMaximumDurationFailsTheCheckAtOnce) {
+  const fs::path dir = fresh_dir("run_wait_past_end");
+  const fs::path p = write(dir / "long.lua",
+                           "bws.treadmill.set_speed(0.8, 0.2)\n"
+                           "bws.wait.seconds(2)\n"
+                           "local function sit_out() bws.wait.seconds(1e300) end\n"
+                           "sit_out()\n");
+  CliResult r = run("check " + p.string() + " --json");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(p.string() + ":3: bws.wait.seconds at "));
+  EXPECT_THAT(r.err, HasSubstr(" waits until 1e+300 s, past --max-duration 14400 s: the protocol would still be "
+                               "running at the end (not simulated past "));
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["outcome"], "max_duration");
+  EXPECT_LT(j["duration_s"].get<double>(), 30.0);
+  EXPECT_EQ(j["idle_cut"]["site"], p.string() + ":3");
+  EXPECT_EQ(j["idle_cut"]["wait_ends_s"].get<double>(), 1e300);
+
+  const fs::path rest = write(dir / "rest.lua", "local study = require 'study'\nstudy.rest(7200)\n");
+  const fs::path kept = dir / "kept";
+  r = run("check " + rest.string() + " --max-duration 3600 --keep " + kept.string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(rest.string() + ":2: bws.wait.seconds at "));
+  EXPECT_THAT(r.err, HasSubstr("past --max-duration 3600 s"));
+  // The kept session says why it is short.
+  fs::path session;
+  for (const auto& e : fs::directory_iterator(kept)) session = e.path();
+  const nlohmann::json m = nlohmann::json::parse(slurp(session / "manifest.json"));
+  EXPECT_EQ(m["outcome"], "max_duration");
+  EXPECT_EQ(m["idle_cut"]["site"], rest.string() + ":2");
+  EXPECT_EQ(m["idle_cut"]["max_duration_s"].get<double>(), 3600.0);
+  EXPECT_TRUE(fs::exists(session / "csv/BWS_PROTOCOL.csv"));  // kept: a whole session folder
+
+  // A wait that ends inside the maximum is simulated to its end as before.
+  const fs::path inside = write(dir / "inside.lua", "bws.treadmill.set_speed(0.8, 0.2)\nbws.wait.seconds(10)\n");
+  r = run("check " + inside.string() + " --max-duration 40");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("ran to the end"));
+}
+
 TEST(RunCli, AScriptErrorNamesFileAndLineAndHoldsTheLift) {
   const fs::path dir = fresh_dir("run_error");
   const fs::path p = write(dir / "broken.lua", protocol_after_walking("local x = nil\nprint(x.field)\n"));

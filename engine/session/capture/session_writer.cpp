@@ -281,7 +281,7 @@ void SessionWriter::record(Channel& ch, int64_t utime, const uint8_t* data, int 
     // follows session time; fsync (power loss) costs milliseconds per file, so
     // it is rate-limited in wall time, or a faster-than-real-time run would
     // spend all its time waiting for the disk.
-    write_out(monotonic_ns() - last_sync_ns_ >= options_.sync_interval_ns);
+    write_out(monotonic_ns() - last_sync_ns_ >= options_.sync_interval_ns, options_.csv_write_bytes == 0);
   }
 }
 
@@ -292,7 +292,7 @@ int64_t SessionWriter::monotonic_ns() {
 }
 
 void SessionWriter::flush() {
-  write_out(false);
+  write_out(false, true);
   if (options_.fsync_on_flush) sync_now();
 }
 
@@ -307,7 +307,8 @@ void SessionWriter::sync_now() {
 
 // Hands everything written so far to the kernel (what survives kill -9) and,
 // if `sync`, asks the sync thread to push it to the device (power loss).
-void SessionWriter::write_out(bool sync) {
+// Unless `all_csv`, a CSV file's rows wait until csv_write_bytes.
+void SessionWriter::write_out(bool sync, bool all_csv) {
   check_usable();
   if (syncer_) {
     const std::string e = syncer_->error();
@@ -317,7 +318,7 @@ void SessionWriter::write_out(bool sync) {
   FILE* f = log_->f;
   if (std::fflush(f) != 0) fail(sys_error("cannot write", log_path_, errno));
   for (auto& c : channels_) {
-    if (!c->pending.empty()) {
+    if (!c->pending.empty() && (all_csv || c->pending.size() >= options_.csv_write_bytes)) {
       if (!write_all(c->fd, c->pending.data(), c->pending.size())) {
         fail(sys_error("cannot write", c->path, errno));
       }

@@ -74,6 +74,13 @@ struct SessionOptions {
   // them later byte for byte. Formatting them is most of a batch replay's
   // publisher thread (shortest round-trip doubles, ~300 MB for 30 minutes).
   bool write_csv = true;
+  // 0: every periodic flush hands each CSV file's new rows to the kernel.
+  // N: a file's rows wait there until they make N bytes (flush() and
+  // finish() write everything). For batch runs, whose periodic flushes come
+  // every second of session time: one CSV file's second is 1-70 kB, and on
+  // this kernel (ext4, large folios) a write of 1 MB costs a quarter of the
+  // CPU per byte of 10-40 kB ones (docs/replay.md). The log is unaffected.
+  std::size_t csv_write_bytes = 0;
 };
 
 // The version string compiled into this build ("0.1.0").
@@ -140,7 +147,7 @@ class SessionWriter {
   void check_usable() const;
   [[noreturn]] void fail(const std::string& message);
   void write_manifest();
-  void write_out(bool sync);
+  void write_out(bool sync, bool all_csv);
   void reserve_space();
   void release_space() noexcept;
   static int64_t monotonic_ns();

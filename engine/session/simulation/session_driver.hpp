@@ -19,6 +19,7 @@
 #include "session/simulation/lift_session.hpp"
 
 #include <array>
+#include <limits>
 #include <string>
 
 namespace bws::session {
@@ -94,6 +95,13 @@ class SessionDriver {
   // stays at rest until the driver sets it. False: when walking starts the
   // belt runs at the walker's own speed, as in a session without a driver.
   virtual bool sets_the_belt() const { return false; }
+  // The session time before which the driver's own flow does nothing (a
+  // protocol inside bws.wait.seconds: when that wait ends; its callbacks may
+  // still run), and where it waits ("file:line"). -inf / "" when it does not
+  // know. `bws check` ends a session whose driver idles past its maximum
+  // duration at once (SimulateOptions::cut_when_idle_past_end).
+  virtual double idle_until_s() const { return -std::numeric_limits<double>::infinity(); }
+  virtual std::string idle_site() const { return ""; }
 };
 
 }  // namespace bws::session

@@ -354,6 +354,14 @@ class SimulationRun final : public SessionControl {
   }
   bool driver_finished() const { return opt_.driver && opt_.driver->finished(); }
 
+  // The session ends here: its driver waits past the maximum duration
+  // (SimulateOptions::cut_when_idle_past_end). Said in the manifest, since a
+  // kept session otherwise looks as if it had run its full length.
+  void cut_idle(const IdleCut& cut) {
+    writer_.set_manifest("idle_cut", {{"at_s", cut.at_s}, {"wait_ends_s", cut.until_s}, {"site", cut.site},
+                                      {"max_duration_s", opt_.duration_s}});
+  }
+
   SimulateSummary finish(std::time_t end_utc, const std::string& outcome) {
     if (opt_.driver) {
       opt_.driver->end(*this, outcome);
@@ -464,12 +472,13 @@ class SimulationRun final : public SessionControl {
     // replay, check) goes 100-1000x faster than real time: flushing every
     // 50 ms of session time would mean thousands of writes and fsyncs per
     // second of wall time for nothing (a crashed batch run is run again), so
-    // it flushes every second of session time or 20 000 events and leaves
-    // the page cache to the kernel.
+    // it flushes every second of session time or 20 000 events, writes a CSV
+    // file once it has 1 MiB for it, and leaves the page cache to the kernel.
     if (!o.realtime) {
       w.flush_interval_us = 1000000;
       w.flush_max_events = 20000;
       w.fsync_on_flush = false;
+      w.csv_write_bytes = 1 << 20;
     }
     w.parameters = options_json(o);
     return w;
@@ -690,6 +699,7 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
   // An interrupt pauses (hold), lets the lift come to rest for kInterruptSettleS
   // of session time, and ends the session cleanly: never mid-motion.
   int64_t stop_at = n;
+  IdleCut idle_cut;
   bool interrupted = false;
   bool resting = false;  // the driver finished: rest, then end
   bool source_ended = false;  // a recording ran out
@@ -723,6 +733,12 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
         source_ended = true;
         break;
       }
+      if (options.cut_when_idle_past_end && options.driver && !resting && !interrupted &&
+          options.driver->idle_until_s() > options.duration_s) {
+        idle_cut = {static_cast<double>(utime) * 1e-6, options.driver->idle_until_s(), options.driver->idle_site()};
+        run.cut_idle(idle_cut);
+        break;
+      }
     } else {
       run.control_tick(utime);
     }
@@ -750,7 +766,9 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
                         : source_ended                               ? "end_of_recording"
                                                                      : "max_duration";
   if (options.driver && !options.driver->failure().empty()) outcome = options.driver->failure();
-  return run.finish(std::time(nullptr), outcome);
+  SimulateSummary summary = run.finish(std::time(nullptr), outcome);
+  summary.idle_cut = idle_cut;
+  return summary;
 }
 
 }  // namespace bws::session

@@ -66,6 +66,18 @@ struct SimulateOptions {
   std::string kind = "sim";  // the session folder's kind ("sim", "run")
   bool write_csv = true;     // false: no csv/ folder (capture::SessionOptions::write_csv)
   nlohmann::json manifest_extra = nullptr;  // more manifest keys (protocol, subject, ...)
+  // `bws check`: a driver idle past duration_s (a protocol in a
+  // bws.wait.seconds that ends after it) ends the session at once, outcome
+  // "max_duration", as simulating up to there would; SimulateSummary::idle_cut
+  // says where. Off for sessions, which run to the end as recorded.
+  bool cut_when_idle_past_end = false;
+};
+
+// Where cut_when_idle_past_end ended a session.
+struct IdleCut {
+  double at_s = -1.0;    // session time of the cut; -1: not cut
+  double until_s = 0.0;  // when the driver's wait would have ended
+  std::string site;      // "file:line" of the wait
 };
 
 struct SimulateSummary {
@@ -88,6 +100,7 @@ struct SimulateSummary {
   std::string outcome;                   // "completed", "interrupted" (SIGINT/SIGTERM), "max_duration" (driver still running),
                                          // "end_of_recording" (a replayed log ran out while the driver still ran)
   double duration_s = 0.0;               // session time simulated
+  IdleCut idle_cut;
 };
 
 SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std::time_t start_utc);
