@@ -293,6 +293,44 @@ TEST(SessionWriter, DataReachesTheFileWithinTheFlushInterval) {
   EXPECT_EQ(events_on_disk(log), 26);
 }
 
+// A batch run's CSV files wait for csv_write_bytes (large writes cost the
+// kernel less per byte); the log still reaches the file at every flush, and
+// flush() writes every CSV row.
+TEST(SessionWriter, CsvRowsWaitForTheirWriteSizeButTheLogDoesNot) {
+  TempDir tmp;
+  SessionOptions o = options(tmp.path());
+  o.flush_interval_us = 100000;
+  o.csv_write_bytes = 1000;
+  SessionWriter w(o);
+  const std::string log = w.dir() + "/events.lcmlog", csv = w.dir() + "/csv/BWS_TREADMILL.csv";
+  const std::string header = "utime_us,commanded_speed_mps,actual_speed_mps,commanded_accel_mps2,actual_accel_mps2,"
+                             "drive_state,running\n";
+  bws::treadmill_t tm{};
+  tm.commanded_speed_mps = tm.actual_speed_mps = 0.8;
+  for (int k = 0; k <= 25; ++k) {  // utime 0 .. 250 ms; each row "N0000,0.8,0.8,0,0,0,0\n" is ~25 bytes
+    tm.utime = 10000LL * k;
+    w.publish(tm);
+  }
+  EXPECT_EQ(events_on_disk(log), 21);  // as without csv_write_bytes
+  EXPECT_EQ(slurp(csv), "");            // ~500 bytes of rows and the header: under 1000, not written yet
+  for (int k = 26; k <= 60; ++k) {
+    tm.utime = 10000LL * k;
+    w.publish(tm);
+  }
+  // A flush that found 1000+ bytes waiting wrote them all, whole rows; the
+  // rows after it wait again; flush() writes them.
+  const std::string written = slurp(csv);
+  EXPECT_GE(written.size(), 1000u);
+  EXPECT_EQ(written.substr(0, header.size()), header);
+  EXPECT_EQ(written.back(), '\n');
+  w.flush();
+  const std::string all = slurp(csv);
+  EXPECT_EQ(std::count(all.begin(), all.end(), '\n'), 1 + 61);
+  EXPECT_LT(written.size(), all.size());
+  EXPECT_EQ(all.substr(0, written.size()), written);
+  EXPECT_EQ(events_on_disk(log), 61);
+}
+
 TEST(SessionWriter, EventBoundAlsoFlushes) {
   TempDir tmp;
   SessionOptions o = options(tmp.path());
