@@ -2,7 +2,7 @@
 
 #include <lua.hpp>
 
-#include <cmath>
+#include <limits>
 
 #include "core/error.hpp"
 #include "lua/api.hpp"
@@ -122,6 +122,8 @@ return { wait = wait, on_cycle = on_cycle, on_safety = on_safety }, dispatch_cyc
 
 const char kPreludeName[] = "[bws prelude]";
 
+constexpr double kNoEnd = -std::numeric_limits<double>::infinity();  // resumes_at_s() outside a time wait
+
 }  // namespace
 
 const char* to_string(ProtocolRunner::Status s) {
@@ -237,14 +239,14 @@ ProtocolRunner::Status ProtocolRunner::step(double now_s) {
   int nres = 0;
   std::string err;
   const int rc = sandbox_->resume(main_, 0, &nres, &err);
-  resumes_at_s_ = -HUGE_VAL;
+  resumes_at_s_ = kNoEnd;
   if (rc == LUA_OK) {
     lua_settop(main_, 0);
     status_ = Status::Finished;
   } else if (rc == LUA_YIELD) {
     // bws.wait.* yields the token, and bws.wait.seconds its end time too.
     const bool waited = (nres == 1 || nres == 2) && lua_touserdata(main_, -nres) == this;
-    resumes_at_s_ = waited && nres == 2 && lua_type(main_, -1) == LUA_TNUMBER ? lua_tonumber(main_, -1) : -HUGE_VAL;
+    resumes_at_s_ = waited && nres == 2 && lua_type(main_, -1) == LUA_TNUMBER ? lua_tonumber(main_, -1) : kNoEnd;
     if (!waited) {
       lua_pushliteral(main_, "the protocol yielded outside bws.wait (use bws.wait.* to wait in a protocol)");
       fail(sandbox_->format_error(main_, LUA_ERRRUN, path_));
