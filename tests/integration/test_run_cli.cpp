@@ -145,12 +145,24 @@ TEST(RunCli, AWaitPastTheMaximumDurationFailsTheCheckAtOnce) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_THAT(r.err, HasSubstr(p.string() + ":3: bws.wait.seconds at "));
   EXPECT_THAT(r.err, HasSubstr(" waits until 1e+300 s, past --max-duration 14400 s: the protocol would still be "
-                               "running at the end (not simulated past "));
+                               "running at the end (simulated to "));
+  EXPECT_THAT(r.err, HasSubstr("so that its callbacks ran on 60 s of the wait, and no further)"));
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["outcome"], "max_duration");
-  EXPECT_LT(j["duration_s"].get<double>(), 30.0);
+  EXPECT_LT(j["duration_s"].get<double>(), 90.0);
   EXPECT_EQ(j["idle_cut"]["site"], p.string() + ":3");
   EXPECT_EQ(j["idle_cut"]["wait_ends_s"].get<double>(), 1e300);
+  EXPECT_NEAR(j["idle_cut"]["at_s"].get<double>() - j["idle_cut"]["wait_seen_s"].get<double>(), 60.0, 0.01);
+
+  // The grace is for the callbacks: one that fails on every cycle still
+  // fails the check as a script error, naming its line.
+  const fs::path failing = write(dir / "failing.lua",
+                                 "bws.on_cycle(function(ev) error('no cycle expected') end)\n"
+                                 "bws.treadmill.set_speed(0.8, 0.2)\n"
+                                 "bws.wait.seconds(1e9)\n");
+  r = run("check " + failing.string());
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(failing.string() + ":1: no cycle expected"));
 
   const fs::path rest = write(dir / "rest.lua", "local study = require 'study'\nstudy.rest(7200)\n");
   const fs::path kept = dir / "kept";

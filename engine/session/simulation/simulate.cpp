@@ -358,8 +358,8 @@ class SimulationRun final : public SessionControl {
   // (SimulateOptions::cut_when_idle_past_end). Said in the manifest, since a
   // kept session otherwise looks as if it had run its full length.
   void cut_idle(const IdleCut& cut) {
-    writer_.set_manifest("idle_cut", {{"at_s", cut.at_s}, {"wait_ends_s", cut.until_s}, {"site", cut.site},
-                                      {"max_duration_s", opt_.duration_s}});
+    writer_.set_manifest("idle_cut", {{"at_s", cut.at_s}, {"wait_seen_s", cut.seen_s}, {"wait_ends_s", cut.until_s},
+                                      {"site", cut.site}, {"max_duration_s", opt_.duration_s}});
   }
 
   SimulateSummary finish(std::time_t end_utc, const std::string& outcome) {
@@ -699,7 +699,8 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
   // An interrupt pauses (hold), lets the lift come to rest for kInterruptSettleS
   // of session time, and ends the session cleanly: never mid-motion.
   int64_t stop_at = n;
-  IdleCut idle_cut;
+  IdleCut idle_cut;            // its at_s stays -1 unless the session is cut
+  double idle_since_s = -1.0;  // when the driver began idling past the end; -1: it does not
   bool interrupted = false;
   bool resting = false;  // the driver finished: rest, then end
   bool source_ended = false;  // a recording ran out
@@ -733,11 +734,18 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
         source_ended = true;
         break;
       }
-      if (options.cut_when_idle_past_end && options.driver && !resting && !interrupted &&
-          options.driver->idle_until_s() > options.duration_s) {
-        idle_cut = {static_cast<double>(utime) * 1e-6, options.driver->idle_until_s(), options.driver->idle_site()};
-        run.cut_idle(idle_cut);
-        break;
+      if (options.cut_when_idle_past_end && options.driver && !resting && !interrupted) {
+        const double until_s = options.driver->idle_until_s(), t_s = static_cast<double>(utime) * 1e-6;
+        if (until_s <= options.duration_s) {
+          idle_since_s = -1.0;
+        } else if (idle_since_s < 0.0 || until_s != idle_cut.until_s) {
+          idle_since_s = t_s;  // a new wait past the end: its grace starts
+          idle_cut = {-1.0, t_s, until_s, options.driver->idle_site()};
+        } else if (t_s - idle_since_s >= options.idle_grace_s) {
+          idle_cut.at_s = t_s;
+          run.cut_idle(idle_cut);
+          break;
+        }
       }
     } else {
       run.control_tick(utime);

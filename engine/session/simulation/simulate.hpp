@@ -67,15 +67,20 @@ struct SimulateOptions {
   bool write_csv = true;     // false: no csv/ folder (capture::SessionOptions::write_csv)
   nlohmann::json manifest_extra = nullptr;  // more manifest keys (protocol, subject, ...)
   // `bws check`: a driver idle past duration_s (a protocol in a
-  // bws.wait.seconds that ends after it) ends the session at once, outcome
-  // "max_duration", as simulating up to there would; SimulateSummary::idle_cut
-  // says where. Off for sessions, which run to the end as recorded.
+  // bws.wait.seconds that ends after it) ends the session idle_grace_s of
+  // session time later, outcome "max_duration", as simulating up to the end
+  // would; the grace lets its callbacks run on that much walking, so that
+  // one failing on every cycle still fails the check as such.
+  // SimulateSummary::idle_cut says where. Off for sessions, which run to the
+  // end as recorded.
   bool cut_when_idle_past_end = false;
+  double idle_grace_s = 60.0;
 };
 
 // Where cut_when_idle_past_end ended a session.
 struct IdleCut {
   double at_s = -1.0;    // session time of the cut; -1: not cut
+  double seen_s = 0.0;   // when the wait past the end was first seen
   double until_s = 0.0;  // when the driver's wait would have ended
   std::string site;      // "file:line" of the wait
 };
