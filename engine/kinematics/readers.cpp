@@ -803,13 +803,25 @@ GaittoolboxTrial find_gaittoolbox_trial(const std::string& dir, const std::strin
 }
 
 namespace {
-// The five files of one shank choice, in Segment order.
+// The five files of one shank choice, in Segment order. A leg of which the
+// trial holds neither sensor, clip nor raw, was not worn: "" for both its
+// files, a recording of the other leg (read_sensor_files). Any other file
+// missing is refused by name: a clip whose raw file did not match is damage,
+// not a leg left off.
 std::array<std::string, kNumSegments> gaittoolbox_files(const GaittoolboxTrial& t, bool raw, GaittoolboxShank shank) {
   const bool second = shank == GaittoolboxShank::LowLeg2;
   const std::array<int, kNumSegments> sensor{0, 1, second ? 5 : 2, 3, second ? 6 : 4};  // kGaittoolboxSensorNames
+  const auto absent = [&](Segment s) {
+    const int k = sensor[index(s)];
+    return t.clip[k].empty() && t.raw[k].empty();
+  };
+  const bool right_worn = !(absent(Segment::ThighR) && absent(Segment::ShankR));
+  const bool left_worn = !(absent(Segment::ThighL) && absent(Segment::ShankL));
   std::array<std::string, kNumSegments> files;
   for (Segment s : kSegments) {
     const int k = sensor[index(s)];
+    const bool right = s == Segment::ThighR || s == Segment::ShankR, left = s == Segment::ThighL || s == Segment::ShankL;
+    if ((right && !right_worn && left_worn) || (left && !left_worn && right_worn)) continue;
     files[index(s)] = raw ? t.raw[k] : t.clip[k];
     if (files[index(s)].empty())
       throw Error(t.dir + ": trial " + t.name + " has no " + (raw ? "raw file (rawimu/) matching the clip of " : "clip file imu/" + t.name + "-") +

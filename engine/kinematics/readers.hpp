@@ -91,7 +91,9 @@ GaittoolboxTrial find_gaittoolbox_trial(const std::string& dir, const std::strin
 std::vector<std::string> gaittoolbox_trial_names(const std::string& dir);
 // S02 wears two shank sensors per side, LowLeg and LowLeg2; `shank` picks
 // which pair fills Segment::ShankR/ShankL. The readers are read_sensor_files
-// of the five files (100 Hz); a sensor without its file is refused by name.
+// of the five files (100 Hz); a sensor without its file is refused by name,
+// unless the trial holds neither sensor of that leg (no clip, no raw file): a
+// recording of the other leg (ImuRecording::worn).
 enum class GaittoolboxShank { LowLeg, LowLeg2 };
 ImuRecording read_gaittoolbox_raw(const GaittoolboxTrial& trial,  // t = (PacketCounter - first) / 100 Hz
                                   GaittoolboxShank shank = GaittoolboxShank::LowLeg);

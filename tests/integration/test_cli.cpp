@@ -268,6 +268,33 @@ TEST(Cli, KinematicsOfAGaittoolboxTrialFolderReadsItsRawRecording) {
   const CliResult stray = run("kinematics " + imu.string() + " --trial T-2 --out " + (dir / "x.csv").string());
   EXPECT_EQ(stray.code, 2);
   EXPECT_THAT(stray.err, ::testing::HasSubstr("--trial goes with a gaittoolbox trial folder"));
+  // A trial of the waist and one leg (neither left sensor's clip nor raw
+  // file there) reads as a recording of that leg; a left sensor whose clip
+  // is there without its raw file is refused by name, as before.
+  fs::remove(trial / "rawimu" / "T-2-000_00B4CC03.txt");  // L_LowLeg's raw file
+  const CliResult unmatched = run("kinematics " + trial.string() + " --trial T-2 --out " + (dir / "x.csv").string());
+  EXPECT_EQ(unmatched.code, 1);
+  EXPECT_THAT(unmatched.err, ::testing::HasSubstr("trial T-2 has no raw file (rawimu/) matching the clip of L_LowLeg"));
+  for (const fs::path& f : {trial / "imu" / "T-2-L_LowLeg.csv", trial / "imu" / "T-2-L_UpLeg.csv",
+                            trial / "rawimu" / "T-2-000_00B4CC02.txt"})
+    ASSERT_TRUE(fs::remove(f)) << f;
+  const CliResult right = run("kinematics " + trial.string() + " --trial T-2 --out " + (dir / "right.csv").string());
+  ASSERT_EQ(right.code, 0) << right.err;
+  EXPECT_THAT(right.err, ::testing::HasSubstr("a recording of the right leg only"));
+  const auto r = rows(dir / "right.csv");
+  ASSERT_EQ(r.size(), b.size());
+  double sq = 0;
+  int n = 0;
+  for (size_t i = 0; i < r.size(); ++i) {
+    EXPECT_EQ(r[i][5], b[i][5]) << "cycle_r, row " << i;
+    EXPECT_EQ(r[i][6], "-1") << "cycle_l, row " << i;
+    EXPECT_TRUE(r[i][3].empty() && r[i][4].empty()) << "left angles, row " << i;
+    if (r[i][1].empty() || b[i][1].empty()) continue;
+    for (size_t c : {1, 2}) sq += std::pow(std::stod(r[i][c]) - std::stod(b[i][c]), 2);
+    n += 2;
+  }
+  ASSERT_GT(n, 1000);
+  EXPECT_LT(std::sqrt(sq / n), 0.5) << "right flexion, one leg against both (the heading from one knee's axis)";
   // A folder that holds no trial is refused as before, saying what it takes.
   const CliResult plain = run("kinematics " + (dir / "s").string() + " --out " + (dir / "x.csv").string());
   EXPECT_EQ(plain.code, 1);
