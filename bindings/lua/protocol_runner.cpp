@@ -2,7 +2,7 @@
 
 #include <lua.hpp>
 
-#include <limits>
+#include <cstring>
 
 #include "core/error.hpp"
 #include "lua/api.hpp"
@@ -71,7 +71,7 @@ function wait.seconds(s)
   not_in_callback("bws.wait.seconds")
   on_the_protocol("bws.wait.seconds")
   local t_end = step_now() + s
-  while step_now() < t_end do yield(token, t_end) end  -- the end: ProtocolRunner::resumes_at_s
+  while step_now() < t_end do yield(token, t_end) end  -- the end: ProtocolRunner::wait()
 end
 
 function wait.cycles(n, side)
@@ -83,7 +83,7 @@ function wait.cycles(n, side)
   not_in_callback("bws.wait.cycles")
   on_the_protocol("bws.wait.cycles")
   local target = cycles_completed(side) + n
-  while cycles_completed(side) < target do yield(token) end
+  while cycles_completed(side) < target do yield(token, nil, target - cycles_completed(side), side) end
 end
 
 function wait.condition(predicate)
@@ -122,7 +122,6 @@ return { wait = wait, on_cycle = on_cycle, on_safety = on_safety }, dispatch_cyc
 
 const char kPreludeName[] = "[bws prelude]";
 
-constexpr double kNoEnd = -std::numeric_limits<double>::infinity();  // resumes_at_s() outside a time wait
 
 }  // namespace
 
@@ -239,14 +238,20 @@ ProtocolRunner::Status ProtocolRunner::step(double now_s) {
   int nres = 0;
   std::string err;
   const int rc = sandbox_->resume(main_, 0, &nres, &err);
-  resumes_at_s_ = kNoEnd;
+  wait_ = Wait{};
   if (rc == LUA_OK) {
     lua_settop(main_, 0);
     status_ = Status::Finished;
   } else if (rc == LUA_YIELD) {
-    // bws.wait.* yields the token, and bws.wait.seconds its end time too.
-    const bool waited = (nres == 1 || nres == 2) && lua_touserdata(main_, -nres) == this;
-    resumes_at_s_ = waited && nres == 2 && lua_type(main_, -1) == LUA_TNUMBER ? lua_tonumber(main_, -1) : kNoEnd;
+    // bws.wait.* yields the token; bws.wait.seconds then its end time,
+    // bws.wait.cycles nil, the cycles still to come and the side.
+    const bool waited = nres >= 1 && nres <= 4 && lua_touserdata(main_, -nres) == this;
+    if (waited && nres >= 2 && lua_type(main_, -nres + 1) == LUA_TNUMBER) wait_.until_s = lua_tonumber(main_, -nres + 1);
+    if (waited && nres == 4 && lua_type(main_, -2) == LUA_TNUMBER) {
+      wait_.cycles = lua_tonumber(main_, -2);
+      const char* side = lua_tostring(main_, -1);
+      wait_.either_side = side != nullptr && std::strcmp(side, "any") == 0;
+    }
     if (!waited) {
       lua_pushliteral(main_, "the protocol yielded outside bws.wait (use bws.wait.* to wait in a protocol)");
       fail(sandbox_->format_error(main_, LUA_ERRRUN, path_));

@@ -46,12 +46,17 @@ class ProtocolRunner {
   void deliver_cycle(const CycleEvent& ev);
   void deliver_safety(const std::string& state, const std::string& cause);
 
-  // While the main chunk waits in bws.wait.seconds: the step time that wait
-  // ends at, before which none of the protocol's own code runs again (its
-  // callbacks still do). -inf in any other wait, or when not waiting. `bws
-  // check` uses it to give a protocol that waits past the session's maximum
-  // duration its verdict at once instead of simulating the hours up to it.
-  double resumes_at_s() const { return resumes_at_s_; }
+  // What the main chunk waits for, as its bws.wait.* call said when it last
+  // yielded: the end of a time wait, or the cycles a cycle wait still needs.
+  // None of the protocol's own code runs before (its callbacks still do).
+  // `bws check` uses it to give a protocol that waits past the session's
+  // maximum duration its verdict without simulating the hours up to it.
+  struct Wait {
+    double until_s = -std::numeric_limits<double>::infinity();  // bws.wait.seconds: its end; else -inf
+    double cycles = 0.0;       // bws.wait.cycles: cycles still to come; else 0
+    bool either_side = false;  // ... counted on both legs (side "any")
+  };
+  const Wait& wait() const { return wait_; }
   // "file:line" of the protocol line that waits ("" when not waiting): the
   // innermost frame of the protocol file itself, else of the module that
   // called the wait.
@@ -79,7 +84,7 @@ class ProtocolRunner {
   std::string error_;
   std::string path_;
   double now_s_ = 0.0;
-  double resumes_at_s_ = -std::numeric_limits<double>::infinity();  // see resumes_at_s()
+  Wait wait_;  // see wait()
   lua_State* main_ = nullptr;      // the protocol's coroutine
   lua_State* callback_ = nullptr;  // the coroutine callbacks run on (reused)
   int main_ref_ = -2, callback_ref_ = -2;  // LUA_NOREF

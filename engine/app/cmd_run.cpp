@@ -361,7 +361,8 @@ int cmd_check(const std::vector<std::string>& argv) {
     j["duration_s"] = r.summary.duration_s;
     if (r.summary.idle_cut.at_s >= 0.0)
       j["idle_cut"] = {{"at_s", r.summary.idle_cut.at_s}, {"wait_seen_s", r.summary.idle_cut.seen_s},
-                       {"wait_ends_s", r.summary.idle_cut.until_s}, {"site", r.summary.idle_cut.site}};
+                       {"wait_ends_s", r.summary.idle_cut.until_s}, {"cycles", r.summary.idle_cut.cycles},
+                       {"site", r.summary.idle_cut.site}};
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     print_phases(r.report);
@@ -374,13 +375,17 @@ int cmd_check(const std::vector<std::string>& argv) {
   if (cut && idle.at_s >= 0.0) {
     // The verdict simulating to the end would give, without simulating the
     // hours up to it (a 4-hour maximum takes minutes) for a foregone answer.
+    const std::string what =
+        idle.cycles > 0.0
+            ? formatted("bws.wait.cycles at %.1f s needs %.6g more cycles, which cannot all come before %.6g s "
+                        "(a leg's hip peaks are at least the segmenter's refractory period apart)",
+                        idle.seen_s, idle.cycles, idle.until_s)
+            : formatted("bws.wait.seconds at %.1f s waits until %.6g s", idle.seen_s, idle.until_s);
     std::fprintf(stderr,
-                 "bws check: %s: bws.wait.seconds at %.1f s waits until %s s, past --max-duration %s s: the protocol "
-                 "would still be running at the end (simulated to %.1f s, so that its callbacks ran on %.0f s of "
-                 "the wait, and no further)\n",
-                 terminal_safe(idle.site.empty() ? p.protocol : idle.site).c_str(), idle.seen_s,
-                 formatted("%.6g", idle.until_s).c_str(), args.str("max-duration").c_str(), idle.at_s,
-                 idle.at_s - idle.seen_s);
+                 "bws check: %s: %s, past --max-duration %s s: the protocol would still be running at the end "
+                 "(simulated to %.1f s, so that its callbacks ran on %.0f s of the wait, and no further)\n",
+                 terminal_safe(idle.site.empty() ? p.protocol : idle.site).c_str(), what.c_str(),
+                 args.str("max-duration").c_str(), idle.at_s, idle.at_s - idle.seen_s);
     return 2;
   }
   if (cut) {

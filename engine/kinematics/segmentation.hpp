@@ -83,6 +83,7 @@ class GaitSegmenter {
  public:
   static constexpr int kMaxEventsPerPush = 8;
   explicit GaitSegmenter(double rate_hz, const SegmenterOptions& opt = {});
+  const SegmenterOptions& options() const { return opt_; }
 
   void push(const AngleSample& s);  // no heap allocation
 

@@ -66,30 +66,48 @@ TEST_F(LuaProtocolTest, SpeedCyclesBlendCaptureFinish) {
   EXPECT_TRUE(runner.healthy());
 }
 
-// A time wait says when it ends and where it waits (the protocol's line,
-// not the helper's); other waits say nothing about their end.
-TEST_F(LuaProtocolTest, ATimeWaitSaysWhenItEndsAndWhere) {
+// A time wait says when it ends, a cycle wait how many cycles it still
+// needs and on which side, both where they wait (the protocol's line, not
+// the helper's); a condition wait says nothing about its end.
+TEST_F(LuaProtocolTest, AWaitSaysWhatItWaitsForAndWhere) {
   const std::string path = protocol(
       "local function pause(s) bws.wait.seconds(s) end\n"
-      "bws.wait.cycles(1)\n"
+      "bws.wait.cycles(3, 'right')\n"
       "pause(5)\n"
+      "bws.wait.cycles(2)\n"
       "bws.wait.condition(function() return false end)\n");
   ProtocolRunner runner(host);
   ASSERT_EQ(runner.start(path), Status::Running) << runner.error();
-  EXPECT_EQ(runner.resumes_at_s(), -HUGE_VAL);  // not started
+  EXPECT_EQ(runner.wait().until_s, -HUGE_VAL);  // not started
+  EXPECT_EQ(runner.wait().cycles, 0.0);
   EXPECT_EQ(runner.wait_site(), "");
   ASSERT_EQ(runner.step(1.0), Status::Running);
-  EXPECT_EQ(runner.resumes_at_s(), -HUGE_VAL);  // a cycle wait
+  EXPECT_EQ(runner.wait().until_s, -HUGE_VAL);
+  EXPECT_EQ(runner.wait().cycles, 3.0);
+  EXPECT_FALSE(runner.wait().either_side);
   EXPECT_EQ(runner.wait_site(), path + ":2");
   host.finish_cycle("right");
+  host.finish_cycle("left");
+  ASSERT_EQ(runner.step(1.1), Status::Running);
+  EXPECT_EQ(runner.wait().cycles, 2.0);  // the left one does not count
+  host.finish_cycle("right");
+  host.finish_cycle("right");
   ASSERT_EQ(runner.step(1.5), Status::Running);
-  EXPECT_EQ(runner.resumes_at_s(), 6.5);
+  EXPECT_EQ(runner.wait().until_s, 6.5);
+  EXPECT_EQ(runner.wait().cycles, 0.0);
   EXPECT_EQ(runner.wait_site(), path + ":1");  // the innermost line of the protocol file: the helper's wait
   ASSERT_EQ(runner.step(6.4), Status::Running);
-  EXPECT_EQ(runner.resumes_at_s(), 6.5);
+  EXPECT_EQ(runner.wait().until_s, 6.5);
   ASSERT_EQ(runner.step(6.5), Status::Running);
-  EXPECT_EQ(runner.resumes_at_s(), -HUGE_VAL);  // in the condition wait now
+  EXPECT_EQ(runner.wait().cycles, 2.0);  // side "any"
+  EXPECT_TRUE(runner.wait().either_side);
   EXPECT_EQ(runner.wait_site(), path + ":4");
+  host.finish_cycle("left");
+  host.finish_cycle("right");
+  ASSERT_EQ(runner.step(6.6), Status::Running);
+  EXPECT_EQ(runner.wait().until_s, -HUGE_VAL);  // in the condition wait now
+  EXPECT_EQ(runner.wait().cycles, 0.0);
+  EXPECT_EQ(runner.wait_site(), path + ":5");
 }
 
 TEST_F(LuaProtocolTest, ClippedRequestIsReportedAndGrantedValueReturned) {

@@ -179,6 +179,26 @@ TEST(RunCli, AWaitPastTheMaximumDurationFailsTheCheckAtOnce) {
   EXPECT_EQ(m["idle_cut"]["max_duration_s"].get<double>(), 3600.0);
   EXPECT_TRUE(fs::exists(session / "csv/BWS_PROTOCOL.csv"));  // kept: a whole session folder
 
+  // A cycle wait for more cycles than the time left can hold: a leg's hip
+  // peaks are at least 0.4 s apart, so 2^53 cycles cannot come in 4 hours,
+  // and 40 000 of either leg need 7999.6 s: past a 3600 s maximum.
+  const fs::path many = write(dir / "many.lua",
+                              "bws.treadmill.set_speed(0.8, 0.2)\n"
+                              "bws.wait.cycles(2^53, 'right')\n");
+  r = run("check " + many.string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(many.string() + ":2: bws.wait.cycles at "));
+  EXPECT_THAT(r.err, HasSubstr(" needs 9.0072e+15 more cycles, which cannot all come before "));
+  EXPECT_THAT(r.err, HasSubstr("past --max-duration 14400 s"));
+  const fs::path either = write(dir / "either.lua", "bws.treadmill.set_speed(0.8, 0.2)\nbws.wait.cycles(40000)\n");
+  r = run("check " + either.string() + " --max-duration 3600 --json");
+  EXPECT_EQ(r.code, 2) << r.err;
+  const nlohmann::json cyc = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(cyc["idle_cut"]["wait_ends_s"].get<double>() - cyc["idle_cut"]["wait_seen_s"].get<double>(),
+              (20000 - 1) * 0.4, 0.4 * 2)  // cycles done before it was seen lower it by a peak or two
+      << r.err;
+  EXPECT_EQ(cyc["idle_cut"]["site"], either.string() + ":2");
+
   // A wait that ends inside the maximum is simulated to its end as before.
   const fs::path inside = write(dir / "inside.lua", "bws.treadmill.set_speed(0.8, 0.2)\nbws.wait.seconds(10)\n");
   r = run("check " + inside.string() + " --max-duration 40");

@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 
 namespace bws::session {
 namespace {
@@ -39,8 +38,7 @@ struct ScriptSession::Core {
   std::unique_ptr<lua::ProtocolRunner> runner;
   lua::ProtocolRunner::Status status = lua::ProtocolRunner::Status::NotStarted;
   std::string error;
-  double resumes_at_s = -std::numeric_limits<double>::infinity();  // the runner's, after each step
-  std::string wait_site;  // found once per new wait end
+  DriverWait wait;  // the runner's, after each step
 };
 
 ScriptSession::ScriptSession(ScriptSessionOptions options) : options_(std::move(options)), host_(host_options(options_)) {}
@@ -116,9 +114,8 @@ void ScriptSession::run_job(Core& core, const ScriptJob& job) {
     } else {
       core.status = core.runner->status();
       core.error = core.runner->error();
-      const double resumes = core.runner->resumes_at_s();
-      if (resumes != core.resumes_at_s) core.wait_site = std::isfinite(resumes) ? core.runner->wait_site() : "";
-      core.resumes_at_s = resumes;
+      const lua::ProtocolRunner::Wait& w = core.runner->wait();
+      core.wait = {w.until_s, w.cycles, w.either_side};
     }
     check_health();
   });
@@ -233,11 +230,11 @@ void ScriptSession::on_safety(SessionControl& s, const safety_state_t& t) {
   dispatch(job);
 }
 
-double ScriptSession::idle_until_s() const {
-  return running() ? core_->resumes_at_s : -std::numeric_limits<double>::infinity();
-}
+DriverWait ScriptSession::waiting() const { return running() ? core_->wait : DriverWait{}; }
 
-std::string ScriptSession::idle_site() const { return running() ? core_->wait_site : ""; }
+std::string ScriptSession::wait_site() const {
+  return running() && !thread_ && core_->runner ? core_->runner->wait_site() : "";
+}
 
 bool ScriptSession::finished() const { return core_ && core_->status != lua::ProtocolRunner::Status::Running; }
 

@@ -72,10 +72,11 @@ class ScriptSession final : public SessionDriver {
   bool sets_the_belt() const override { return true; }  // a protocol's speed schedule is the belt's
   void end(SessionControl& session, const std::string& outcome) override;
   std::string failure() const override;
-  // In bws.wait.seconds: when it ends and the protocol line that waits. Read
-  // under the session gate (run_job publishes them there).
-  double idle_until_s() const override;
-  std::string idle_site() const override;
+  // The protocol's bws.wait.seconds / bws.wait.cycles (read under the
+  // session gate: run_job publishes it there) and its line (batch pacing
+  // only: the runner is on the session thread; "" in real time).
+  DriverWait waiting() const override;
+  std::string wait_site() const override;
 
   // Results.
   const std::string& error() const;  // "file:line: message", "" if the script did not fail

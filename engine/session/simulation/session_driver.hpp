@@ -69,6 +69,14 @@ class SessionControl {
 // by its recording ends its requests there and rests as the recording did.
 inline constexpr char kSessionRestMark[] = "session rest: the belt stops and the lift goes to rest";
 
+// A protocol inside bws.wait.seconds (the session time it ends at) or
+// bws.wait.cycles (the gait cycles it still needs).
+struct DriverWait {
+  double until_s = -std::numeric_limits<double>::infinity();  // -inf: not a time wait
+  double cycles = 0.0;       // 0: not a cycle wait
+  bool either_side = false;  // the cycles count on both legs
+};
+
 class SessionDriver {
  public:
   virtual ~SessionDriver() = default;
@@ -95,13 +103,12 @@ class SessionDriver {
   // stays at rest until the driver sets it. False: when walking starts the
   // belt runs at the walker's own speed, as in a session without a driver.
   virtual bool sets_the_belt() const { return false; }
-  // The session time before which the driver's own flow does nothing (a
-  // protocol inside bws.wait.seconds: when that wait ends; its callbacks may
-  // still run), and where it waits ("file:line"). -inf / "" when it does not
-  // know. `bws check` ends a session whose driver idles past its maximum
-  // duration at once (SimulateOptions::cut_when_idle_past_end).
-  virtual double idle_until_s() const { return -std::numeric_limits<double>::infinity(); }
-  virtual std::string idle_site() const { return ""; }
+  // What the driver's own flow waits for, when it says (its callbacks may
+  // still run meanwhile). `bws check` ends a session whose driver waits past
+  // its maximum duration (SimulateOptions::cut_when_idle_past_end).
+  virtual DriverWait waiting() const { return {}; }
+  // "file:line" of that wait, "" when unknown: asked once, when cut.
+  virtual std::string wait_site() const { return ""; }
 };
 
 }  // namespace bws::session

@@ -29,6 +29,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <memory>
 #include <mutex>
@@ -358,8 +359,20 @@ class SimulationRun final : public SessionControl {
   // (SimulateOptions::cut_when_idle_past_end). Said in the manifest, since a
   // kept session otherwise looks as if it had run its full length.
   void cut_idle(const IdleCut& cut) {
-    writer_.set_manifest("idle_cut", {{"at_s", cut.at_s}, {"wait_seen_s", cut.seen_s}, {"wait_ends_s", cut.until_s},
-                                      {"site", cut.site}, {"max_duration_s", opt_.duration_s}});
+    writer_.set_manifest("idle_cut", {{"at_s", cut.at_s}, {"wait_seen_s", cut.seen_s},
+                                      {"wait_ends_s", cut.until_s}, {"cycles", cut.cycles}, {"site", cut.site},
+                                      {"max_duration_s", opt_.duration_s}});
+  }
+
+  // The earliest session time the driver's wait can end, seen at t_s: a time
+  // wait's end; for a cycle wait, the segmenter's refractory period between
+  // two hip peaks of one leg (both legs interleave for side "any") bounds
+  // how soon the cycles can come; -inf when neither.
+  double earliest_end_s(const DriverWait& w, double t_s) const {
+    if (std::isfinite(w.until_s)) return w.until_s;
+    if (w.cycles <= 0.0 || !segmenter_) return -std::numeric_limits<double>::infinity();
+    const double per_leg = w.either_side ? std::ceil(w.cycles / 2.0) : w.cycles;
+    return t_s + (per_leg - 1.0) * segmenter_->options().refractory_s;
   }
 
   SimulateSummary finish(std::time_t end_utc, const std::string& outcome) {
@@ -735,12 +748,14 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
         break;
       }
       if (options.cut_when_idle_past_end && options.driver && !resting && !interrupted) {
-        const double until_s = options.driver->idle_until_s(), t_s = static_cast<double>(utime) * 1e-6;
+        const double t_s = static_cast<double>(utime) * 1e-6;
+        const DriverWait w = options.driver->waiting();
+        const double until_s = run.earliest_end_s(w, t_s);
         if (until_s <= options.duration_s) {
           idle_since_s = -1.0;
-        } else if (idle_since_s < 0.0 || until_s != idle_cut.until_s) {
-          idle_since_s = t_s;  // a new wait past the end: its grace starts
-          idle_cut = {-1.0, t_s, until_s, options.driver->idle_site()};
+        } else if (idle_since_s < 0.0) {
+          idle_since_s = t_s;  // a wait past the end: its grace starts
+          idle_cut = {-1.0, t_s, until_s, w.cycles, options.driver->wait_site()};
         } else if (t_s - idle_since_s >= options.idle_grace_s) {
           idle_cut.at_s = t_s;
           run.cut_idle(idle_cut);

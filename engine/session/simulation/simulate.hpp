@@ -67,7 +67,8 @@ struct SimulateOptions {
   bool write_csv = true;     // false: no csv/ folder (capture::SessionOptions::write_csv)
   nlohmann::json manifest_extra = nullptr;  // more manifest keys (protocol, subject, ...)
   // `bws check`: a driver idle past duration_s (a protocol in a
-  // bws.wait.seconds that ends after it) ends the session idle_grace_s of
+  // bws.wait.seconds that ends after it, or a bws.wait.cycles for more
+  // cycles than the time left can hold) ends the session idle_grace_s of
   // session time later, outcome "max_duration", as simulating up to the end
   // would; the grace lets its callbacks run on that much walking, so that
   // one failing on every cycle still fails the check as such.
@@ -81,7 +82,8 @@ struct SimulateOptions {
 struct IdleCut {
   double at_s = -1.0;    // session time of the cut; -1: not cut
   double seen_s = 0.0;   // when the wait past the end was first seen
-  double until_s = 0.0;  // when the driver's wait would have ended
+  double until_s = 0.0;  // the earliest the driver's wait could have ended
+  double cycles = 0.0;   // a cycle wait: the cycles it still needed when seen; 0: a time wait
   std::string site;      // "file:line" of the wait
 };
 
