@@ -136,23 +136,36 @@ TEST(RunCli, AProtocolThatNeverEndsFailsTheCheckAtItsMaximumDuration) {
 // the protocol's own line, also when a module (study.rest) does the waiting.
 TEST(RunCli, AWaitPastTheMaximumDurationFailsTheCheckAtOnce) {
   const fs::path dir = fresh_dir("run_wait_past_end");
+  // The wait is study.rest's (a module) inside a local helper: the site is
+  // the protocol file's own innermost line, the helper's.
   const fs::path p = write(dir / "long.lua",
+                           "local study = require 'study'\n"
                            "bws.treadmill.set_speed(0.8, 0.2)\n"
                            "bws.wait.seconds(2)\n"
-                           "local function sit_out() bws.wait.seconds(1e300) end\n"
+                           "local function sit_out() study.rest(1e300) end\n"
                            "sit_out()\n");
-  CliResult r = run("check " + p.string() + " --json");
+  const fs::path kept = dir / "kept";
+  CliResult r = run("check " + p.string() + " --json --keep " + kept.string());
   EXPECT_EQ(r.code, 2) << r.err;
-  EXPECT_THAT(r.err, HasSubstr(p.string() + ":3: bws.wait.seconds at "));
+  EXPECT_THAT(r.err, HasSubstr(p.string() + ":4: bws.wait.seconds at "));
   EXPECT_THAT(r.err, HasSubstr(" waits until 1e+300 s, past --max-duration 14400 s: the protocol would still be "
                                "running at the end (simulated to "));
   EXPECT_THAT(r.err, HasSubstr("so that its callbacks ran on 60 s of the wait, and no further)"));
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["outcome"], "max_duration");
   EXPECT_LT(j["duration_s"].get<double>(), 90.0);
-  EXPECT_EQ(j["idle_cut"]["site"], p.string() + ":3");
+  EXPECT_EQ(j["idle_cut"]["site"], p.string() + ":4");
   EXPECT_EQ(j["idle_cut"]["wait_ends_s"].get<double>(), 1e300);
+  EXPECT_EQ(j["idle_cut"]["cycles"].get<double>(), 0.0);
   EXPECT_NEAR(j["idle_cut"]["at_s"].get<double>() - j["idle_cut"]["wait_seen_s"].get<double>(), 60.0, 0.01);
+  // The kept session says why it is short.
+  fs::path session;
+  for (const auto& e : fs::directory_iterator(kept)) session = e.path();
+  const nlohmann::json m = nlohmann::json::parse(slurp(session / "manifest.json"));
+  EXPECT_EQ(m["outcome"], "max_duration");
+  EXPECT_EQ(m["idle_cut"]["site"], p.string() + ":4");
+  EXPECT_EQ(m["idle_cut"]["max_duration_s"].get<double>(), 14400.0);
+  EXPECT_TRUE(fs::exists(session / "csv/BWS_PROTOCOL.csv"));  // kept: a whole session folder
 
   // The grace is for the callbacks: one that fails on every cycle still
   // fails the check as a script error, naming its line.
@@ -164,40 +177,20 @@ TEST(RunCli, AWaitPastTheMaximumDurationFailsTheCheckAtOnce) {
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_THAT(r.err, HasSubstr(failing.string() + ":1: no cycle expected"));
 
-  const fs::path rest = write(dir / "rest.lua", "local study = require 'study'\nstudy.rest(7200)\n");
-  const fs::path kept = dir / "kept";
-  r = run("check " + rest.string() + " --max-duration 3600 --keep " + kept.string());
-  EXPECT_EQ(r.code, 2) << r.err;
-  EXPECT_THAT(r.err, HasSubstr(rest.string() + ":2: bws.wait.seconds at "));
-  EXPECT_THAT(r.err, HasSubstr("past --max-duration 3600 s"));
-  // The kept session says why it is short.
-  fs::path session;
-  for (const auto& e : fs::directory_iterator(kept)) session = e.path();
-  const nlohmann::json m = nlohmann::json::parse(slurp(session / "manifest.json"));
-  EXPECT_EQ(m["outcome"], "max_duration");
-  EXPECT_EQ(m["idle_cut"]["site"], rest.string() + ":2");
-  EXPECT_EQ(m["idle_cut"]["max_duration_s"].get<double>(), 3600.0);
-  EXPECT_TRUE(fs::exists(session / "csv/BWS_PROTOCOL.csv"));  // kept: a whole session folder
-
   // A cycle wait for more cycles than the time left can hold: a leg's hip
-  // peaks are at least 0.4 s apart, so 2^53 cycles cannot come in 4 hours,
-  // and 40 000 of either leg need 7999.6 s: past a 3600 s maximum.
-  const fs::path many = write(dir / "many.lua",
-                              "bws.treadmill.set_speed(0.8, 0.2)\n"
-                              "bws.wait.cycles(2^53, 'right')\n");
-  r = run("check " + many.string());
+  // peaks are at least 0.4 s apart, so 40 000 cycles of either leg (20 000
+  // each) need at least 7999.6 s: past a 3600 s maximum.
+  const fs::path many = write(dir / "many.lua", "bws.treadmill.set_speed(0.8, 0.2)\nbws.wait.cycles(40000)\n");
+  r = run("check " + many.string() + " --max-duration 3600 --json");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_THAT(r.err, HasSubstr(many.string() + ":2: bws.wait.cycles at "));
-  EXPECT_THAT(r.err, HasSubstr(" needs 9.0072e+15 more cycles, which cannot all come before "));
-  EXPECT_THAT(r.err, HasSubstr("past --max-duration 14400 s"));
-  const fs::path either = write(dir / "either.lua", "bws.treadmill.set_speed(0.8, 0.2)\nbws.wait.cycles(40000)\n");
-  r = run("check " + either.string() + " --max-duration 3600 --json");
-  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(" needs 40000 more cycles, which cannot all come before "));
+  EXPECT_THAT(r.err, HasSubstr("past --max-duration 3600 s"));
   const nlohmann::json cyc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(cyc["idle_cut"]["cycles"].get<double>(), 40000.0);
   EXPECT_NEAR(cyc["idle_cut"]["wait_ends_s"].get<double>() - cyc["idle_cut"]["wait_seen_s"].get<double>(),
-              (20000 - 1) * 0.4, 0.4 * 2)  // cycles done before it was seen lower it by a peak or two
-      << r.err;
-  EXPECT_EQ(cyc["idle_cut"]["site"], either.string() + ":2");
+              (20000 - 1) * 0.4, 1e-6);
+  EXPECT_EQ(cyc["idle_cut"]["site"], many.string() + ":2");
 
   // A wait that ends inside the maximum is simulated to its end as before.
   const fs::path inside = write(dir / "inside.lua", "bws.treadmill.set_speed(0.8, 0.2)\nbws.wait.seconds(10)\n");
