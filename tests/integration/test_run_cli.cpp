@@ -94,7 +94,6 @@ TEST(RunCli, TheBeltStartsFromRestOnTheProtocolsRamp) {
   double start_s = -1, last = 0;
   int ramp_rows = 0;
   for (const auto& row : rows(fs::path(last_line(r.out)) / "csv/BWS_TREADMILL.csv")) {
-    if (row[0] == "utime_us") continue;
     const double t = std::stod(row[0]) * 1e-6, commanded = std::stod(row[1]);
     if (start_s < 0 && commanded > 0) start_s = t;
     if (start_s < 0 || t > start_s + 4.0) continue;

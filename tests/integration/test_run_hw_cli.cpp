@@ -53,7 +53,7 @@ std::string departures(const fs::path& session) {
   std::string out;
   int n = 0;
   for (const auto& row : rows(session / "csv/BWS_SAFETY.csv"))
-    if (row[0] != "utime_us" && row[1] != "0" && ++n <= 12) out += "\n  " + row[0] + " us: " + row[4];
+    if (row[1] != "0" && ++n <= 12) out += "\n  " + row[0] + " us: " + row[4];
   if (n > 12) out += "\n  ... and " + std::to_string(n - 12) + " more";
   return out.empty() ? " none" : out;
 }
@@ -250,7 +250,7 @@ TEST(RunHw, TheEngineDescheduledMidSessionIsNotASensorFault) {
   // in 500 stale after the start (0 to 10 of 13 500 seen, around the stops).
   size_t after_start = 0, stale = 0;
   for (const auto& row : rows(session / "csv/BWS_IMU.csv")) {
-    if (row[0] == "utime_us" || std::stoll(row[0]) < 100'000) continue;
+    if (std::stoll(row[0]) < 100'000) continue;
     ++after_start;
     stale += row.back() != "0";
   }
@@ -280,7 +280,7 @@ TEST(RunHw, WhenTheRigFallsSilentMidSessionTheLiftHoldsAtOnceAndStaysHeld) {
   // The last fresh load-cell reading (status 0) marks the rig's end.
   int64_t last_fresh_us = -1;
   for (const auto& row : rows(session / "csv/BWS_FORCE.csv"))
-    if (row[0] != "utime_us" && row.back() == "0") last_fresh_us = std::stoll(row[0]);
+    if (row.back() == "0") last_fresh_us = std::stoll(row[0]);
   ASSERT_GT(last_fresh_us, 3'000'000);
   // The first departure from normal is a hold on the load cell, the fastest
   // watchdog (20 ms; 10 ms after the last fresh reading seen here, a loaded
@@ -290,7 +290,6 @@ TEST(RunHw, WhenTheRigFallsSilentMidSessionTheLiftHoldsAtOnceAndStaysHeld) {
   int64_t first_hold_us = -1;
   bool normal_after = false, lift_hb = false, belt_hb = false;
   for (const auto& row : rows(session / "csv/BWS_SAFETY.csv")) {
-    if (row[0] == "utime_us") continue;
     const int state = std::stoi(row[1]);
     if (first_hold_us < 0 && state != 0 && row[4].find("envelope") == std::string::npos) {
       EXPECT_EQ(state, 2) << row[4];
