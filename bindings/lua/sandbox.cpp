@@ -17,6 +17,7 @@
 #include <lua.hpp>
 
 #include "core/error.hpp"
+#include "core/text.hpp"
 
 // A note on errors: Lua (a C library here) raises errors with longjmp, which
 // skips C++ destructors. Code that can raise therefore keeps no owning C++
@@ -542,6 +543,12 @@ void LuaSandbox::push_environment(lua_State* L) {
 }
 
 void LuaSandbox::load_chunk(lua_State* L, const char* bytes, std::size_t size, const char* name) {
+  // A UTF-8 byte-order mark before the text (a Windows editor's) is skipped,
+  // as the stand-alone `lua` does (luaL_loadfilex); lines count as before.
+  if (std::string_view(bytes, size).substr(0, kUtf8Bom.size()) == kUtf8Bom) {
+    bytes += kUtf8Bom.size();
+    size -= kUtf8Bom.size();
+  }
   if (size >= 4 && std::memcmp(bytes, LUA_SIGNATURE, 4) == 0) {
     lua_pushfstring(L, "%s: precompiled bytecode is refused (scripts are loaded as text only)", name);
     lua_error(L);

@@ -31,6 +31,15 @@ std::string terminal_safe(std::string_view text, bool keep_layout = false);
 // a private copy of the snprintf-into-a-buffer helper).
 std::string formatted(const char* format, ...) __attribute__((format(printf, 1, 2)));
 
+// The UTF-8 byte-order mark that Excel's "CSV UTF-8" and Windows editors put
+// before a file's first byte is no part of its text: the readers of text
+// files drop it from their first line (a header "\xEF\xBB\xBFtime_s" was a
+// missing column 'time_s'; a protocol, a syntax error near '<\239>').
+inline constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+inline void drop_utf8_bom(std::string& first_line) {
+  if (std::string_view(first_line).substr(0, kUtf8Bom.size()) == kUtf8Bom) first_line.erase(0, kUtf8Bom.size());
+}
+
 // text without the characters of `blanks` at either end (a table cell, a
 // line of a file).
 std::string trim(const std::string& text, const char* blanks = " \t\r");

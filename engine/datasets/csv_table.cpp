@@ -135,6 +135,7 @@ CsvTable read_csv(const std::string& path, const std::string& comment_prefix) {
   Separators sep;
   while (std::getline(in, s)) {
     ++n;
+    if (n == 1) drop_utf8_bom(s);
     s = trim(s);
     if (s.empty() || (!comment_prefix.empty() && s.compare(0, comment_prefix.size(), comment_prefix) == 0)) continue;
     if (t.header.empty()) sep = separators_of(s);
@@ -166,8 +167,10 @@ CsvTable read_csv(const std::string& path, const std::string& comment_prefix) {
 bool is_opensim_table(const std::string& path) {
   std::ifstream in(path);
   std::string s;
-  for (int n = 0; n < 200 && std::getline(in, s); ++n)
+  for (int n = 0; n < 200 && std::getline(in, s); ++n) {
+    if (n == 0) drop_utf8_bom(s);
     if (trim(s) == "endheader") return true;
+  }
   return false;
 }
 
@@ -183,6 +186,7 @@ OpenSimTable read_opensim_table(const std::string& path) {
   bool in_header = true, tabs = true;
   while (std::getline(in, s)) {
     ++n;
+    if (n == 1) drop_utf8_bom(s);
     const std::string line = trim(s, " \r");
     if (in_header) {
       const std::string l = trim(line);

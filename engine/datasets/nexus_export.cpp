@@ -39,7 +39,7 @@ class LineSource {
     ++read_;
     ++line_;
     if (!s.empty() && s.back() == '\r') s.pop_back();
-    if (line_ == 1 && s.compare(0, 3, "\xEF\xBB\xBF") == 0) s.erase(0, 3);
+    if (line_ == 1) drop_utf8_bom(s);
     // getline stops at the end of the file without a newline only on the last line.
     cut_off_ = in_.eof();
     return true;

@@ -167,6 +167,21 @@ TEST_F(LuaSandboxTest, BytecodeFileIsRefused) {
   EXPECT_EQ(runner.error(), path + ": precompiled bytecode is refused (scripts are loaded as text only)");
 }
 
+// A protocol saved by a Windows editor with a UTF-8 byte-order mark runs,
+// its lines numbered as in the file (it was "unexpected symbol near
+// '<\239>'"); bytecode behind a mark is still bytecode.
+TEST_F(LuaSandboxTest, AByteOrderMarkBeforeTheTextIsSkipped) {
+  const std::string path = protocol("\xEF\xBB\xBFlocal x = 1\nerror('line two, x = ' .. x)\n");
+  ProtocolRunner runner(host);
+  ASSERT_EQ(runner.start(path), Status::Running) << runner.error();
+  EXPECT_EQ(runner.step(0.0), Status::Error);
+  EXPECT_THAT(runner.error(), HasSubstr(path + ":2: line two, x = 1"));
+  const std::string code = protocol(std::string("\xEF\xBB\xBF\x1bLuaT\0\x19\x93\r\n\x1a\n", 15));
+  ProtocolRunner refused(host);
+  EXPECT_EQ(refused.start(code), Status::Error);
+  EXPECT_EQ(refused.error(), code + ": precompiled bytecode is refused (scripts are loaded as text only)");
+}
+
 TEST_F(LuaSandboxTest, DeepLuaRecursionIsContained) {
   const std::string path = protocol("local function f(n) return 1 + f(n + 1) end\nf(1)\n");
   ProtocolRunner runner(host);

@@ -104,6 +104,23 @@ TEST(FlexionTable, EveryAngleFileFormGivesTheSameSeries) {
       Side::Right);
   expect_walk(tabs, 1e-9);
 
+  // Saved as Excel's "CSV UTF-8": a byte-order mark before the header (it
+  // read as a missing column 'time_s'). Likewise before an OpenSim header.
+  const FlexionSeries bom = read_flexion(
+      write("bom.csv", "\xEF\xBB\xBFtime_s;hip_flexion_r_deg;knee_flexion_r_deg;hip_flexion_l_deg;knee_flexion_l_deg\n",
+            [&](int i) { return with_decimal_commas(cells("%.2f,0,0,%.12f,%.12f\n", i * 0.01, hip_at(i), knee_at(i))); }),
+      Side::Left);
+  expect_walk(bom, 1e-9);
+  EXPECT_EQ(bom.time_column, "time_s");
+  char bom_header[600] = "\xEF\xBB\xBF";
+  std::snprintf(bom_header + 3, sizeof bom_header - 3, kOpenSim4, "yes");
+  expect_walk(read_flexion(write("bom.mot", bom_header,
+                                 [](int i) {
+                                   return cells("%.8f\t%.12f\t%.12f", i * 0.01, hip_at(i), knee_at(i)) + "\t0\t0\n";
+                                 }),
+                           Side::Right),
+              1e-9);
+
   const FlexionSeries deg = read_flexion(opensim4("deg.mot", true), Side::Right);
   expect_walk(deg, 1e-9);
   EXPECT_EQ(deg.time_column, "time");

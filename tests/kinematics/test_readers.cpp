@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <random>
 
 namespace bws::kinematics {
@@ -228,6 +229,18 @@ TEST(Readers, CsvRoundTripAndErrors) {
     }
   }
   EXPECT_TRUE(any_contains(back.warnings, p + ":9: sensor shank_l: quaternion is not a number"));
+  // The same file saved with a UTF-8 byte-order mark (Excel's "CSV UTF-8")
+  // reads the same; so does a .sto with one.
+  std::ifstream round(p, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(round)), std::istreambuf_iterator<char>());
+  const ImuRecording bom = read_imu_file(write_temp("round_bom.csv", "\xEF\xBB\xBF" + text));
+  ASSERT_EQ(bom.frames.size(), back.frames.size());
+  for (size_t i = 0; i < bom.frames.size(); ++i) {
+    EXPECT_EQ(bom.frames[i].t_s, back.frames[i].t_s);
+    EXPECT_EQ(bom.frames[i].q_ws[0].coeffs(), back.frames[i].q_ws[0].coeffs());
+  }
+  const ImuRecording sto = read_imu_file(write_temp("bom.sto", "\xEF\xBB\xBF" + kStoHeader + sto_row(0.0) + sto_row(0.01)));
+  EXPECT_EQ(sto.frames.size(), 2u);
 
   const std::string hdr =
       "time_s,pelvis_qw,pelvis_qx,pelvis_qy,pelvis_qz,thigh_r_qw,thigh_r_qx,thigh_r_qy,thigh_r_qz,"
