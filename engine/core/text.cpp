@@ -66,6 +66,16 @@ std::string excerpt(std::string_view text, size_t max_bytes) {
   return std::string(text.substr(0, end)) + "... (" + std::to_string(text.size()) + " bytes)";
 }
 
+std::string utf16_refusal(std::string_view first_line) {
+  const std::string_view head = first_line.substr(0, 2);
+  const char* const save = ": save it as UTF-8 text";
+  if (head == "\xFF\xFE" || head == "\xFE\xFF")
+    return std::string("is UTF-16 text (it begins with the byte-order mark ") + (head[0] == '\xFF' ? "FF FE" : "FE FF") +
+           ")" + save;
+  if (first_line.find('\0') != std::string_view::npos) return std::string("has NUL bytes in its first line (UTF-16 text?)") + save;
+  return "";
+}
+
 std::string trim(const std::string& text, const char* blanks) {
   const size_t a = text.find_first_not_of(blanks);
   if (a == std::string::npos) return {};

@@ -39,6 +39,12 @@ inline constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
 inline void drop_utf8_bom(std::string& first_line) {
   if (std::string_view(first_line).substr(0, kUtf8Bom.size()) == kUtf8Bom) first_line.erase(0, kUtf8Bom.size());
 }
+// A UTF-16 file (Excel's "Unicode Text", a Windows editor's "Unicode") has a
+// NUL byte beside every ASCII character; read as bytes, its header was a
+// list of missing columns and a protocol "unexpected symbol near '<\255>'".
+// Non-empty (the reason, for the reader's error) when the first line starts
+// with a UTF-16 byte-order mark or holds a NUL byte.
+std::string utf16_refusal(std::string_view first_line);
 
 // text without the characters of `blanks` at either end (a table cell, a
 // line of a file).

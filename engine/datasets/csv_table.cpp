@@ -124,6 +124,14 @@ std::vector<double> CsvTable::numbers(const std::string& name, bool allow_empty)
   return v;
 }
 
+namespace {
+// A table's first line: UTF-16 refused by name, a UTF-8 byte-order mark dropped.
+void first_line(const std::string& path, std::string& s) {
+  if (const std::string why = utf16_refusal(s); !why.empty()) throw Error(where(path, 1, why));
+  drop_utf8_bom(s);
+}
+}  // namespace
+
 CsvTable read_csv(const std::string& path, const std::string& comment_prefix) {
   require_regular_file(path, path);
   std::ifstream in(path);
@@ -135,7 +143,7 @@ CsvTable read_csv(const std::string& path, const std::string& comment_prefix) {
   Separators sep;
   while (std::getline(in, s)) {
     ++n;
-    if (n == 1) drop_utf8_bom(s);
+    if (n == 1) first_line(path, s);
     s = trim(s);
     if (s.empty() || (!comment_prefix.empty() && s.compare(0, comment_prefix.size(), comment_prefix) == 0)) continue;
     if (t.header.empty()) sep = separators_of(s);
@@ -186,7 +194,7 @@ OpenSimTable read_opensim_table(const std::string& path) {
   bool in_header = true, tabs = true;
   while (std::getline(in, s)) {
     ++n;
-    if (n == 1) drop_utf8_bom(s);
+    if (n == 1) first_line(path, s);
     const std::string line = trim(s, " \r");
     if (in_header) {
       const std::string l = trim(line);

@@ -39,7 +39,10 @@ class LineSource {
     ++read_;
     ++line_;
     if (!s.empty() && s.back() == '\r') s.pop_back();
-    if (line_ == 1) drop_utf8_bom(s);
+    if (line_ == 1) {
+      if (const std::string why = utf16_refusal(s); !why.empty()) throw Error(where(path_, 1, why));
+      drop_utf8_bom(s);
+    }
     // getline stops at the end of the file without a newline only on the last line.
     cut_off_ = in_.eof();
     return true;

@@ -83,7 +83,10 @@ Table read_table(const std::string& path, char delim, const std::string& comment
   while (std::getline(in, s)) {
     ++line;
     strip_cr(s);
-    if (line == 1) drop_utf8_bom(s);
+    if (line == 1) {
+      if (const std::string why = utf16_refusal(s); !why.empty()) throw Error(where(path, 1, why));
+      drop_utf8_bom(s);
+    }
     saw_anything = saw_anything || !s.empty();
     if (in_header) {
       if (s == end_marker) in_header = false;

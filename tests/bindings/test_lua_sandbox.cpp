@@ -180,6 +180,11 @@ TEST_F(LuaSandboxTest, AByteOrderMarkBeforeTheTextIsSkipped) {
   ProtocolRunner refused(host);
   EXPECT_EQ(refused.start(code), Status::Error);
   EXPECT_EQ(refused.error(), code + ": precompiled bytecode is refused (scripts are loaded as text only)");
+  // Saved as UTF-16 ("Unicode"): refused as such (it was "unexpected symbol near '<\255>'").
+  const std::string u16 = protocol(std::string("\xFF\xFEl\0o\0c\0a\0l\0", 12));
+  ProtocolRunner wide(host);
+  EXPECT_EQ(wide.start(u16), Status::Error);
+  EXPECT_EQ(wide.error(), u16 + ": is UTF-16 text (it begins with the byte-order mark FF FE): save it as UTF-8 text");
 }
 
 TEST_F(LuaSandboxTest, DeepLuaRecursionIsContained) {

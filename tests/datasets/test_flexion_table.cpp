@@ -121,6 +121,16 @@ TEST(FlexionTable, EveryAngleFileFormGivesTheSameSeries) {
                            Side::Right),
               1e-9);
 
+  // Saved as "Unicode Text" (UTF-16): refused as such, not as missing columns.
+  const std::string u16 = path_of("u16.txt");
+  std::ofstream(u16, std::ios::binary) << std::string("\xFF\xFEt\0i\0m\0e\0_\0s\0\t\0", 16);
+  EXPECT_EQ(message([&] { read_flexion(u16, Side::Right); }),
+            u16 + ":1: is UTF-16 text (it begins with the byte-order mark FF FE): save it as UTF-8 text");
+  const std::string u16_bare = path_of("u16_bare.txt");
+  std::ofstream(u16_bare, std::ios::binary) << std::string("t\0i\0m\0e\0\n\0", 10);
+  EXPECT_EQ(message([&] { read_flexion(u16_bare, Side::Right); }),
+            u16_bare + ":1: has NUL bytes in its first line (UTF-16 text?): save it as UTF-8 text");
+
   const FlexionSeries deg = read_flexion(opensim4("deg.mot", true), Side::Right);
   expect_walk(deg, 1e-9);
   EXPECT_EQ(deg.time_column, "time");

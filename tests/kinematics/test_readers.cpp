@@ -241,6 +241,10 @@ TEST(Readers, CsvRoundTripAndErrors) {
   }
   const ImuRecording sto = read_imu_file(write_temp("bom.sto", "\xEF\xBB\xBF" + kStoHeader + sto_row(0.0) + sto_row(0.01)));
   EXPECT_EQ(sto.frames.size(), 2u);
+  // UTF-16 ("Unicode") is refused as such; it read as a header without 'endheader'.
+  const std::string u16 = write_temp("u16.sto", std::string("\xFE\xFF\0D\0a\0t\0a\0\n", 13));
+  expect_error([&] { read_imu_file(u16); },
+               {u16 + ":1: is UTF-16 text (it begins with the byte-order mark FE FF): save it as UTF-8 text"});
 
   const std::string hdr =
       "time_s,pelvis_qw,pelvis_qx,pelvis_qy,pelvis_qz,thigh_r_qw,thigh_r_qx,thigh_r_qy,thigh_r_qz,"
