@@ -122,7 +122,6 @@ return { wait = wait, on_cycle = on_cycle, on_safety = on_safety }, dispatch_cyc
 
 const char kPreludeName[] = "[bws prelude]";
 
-
 }  // namespace
 
 const char* to_string(ProtocolRunner::Status s) {

@@ -29,8 +29,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -712,8 +712,7 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
   // An interrupt pauses (hold), lets the lift come to rest for kInterruptSettleS
   // of session time, and ends the session cleanly: never mid-motion.
   int64_t stop_at = n;
-  IdleCut idle_cut;            // its at_s stays -1 unless the session is cut
-  double idle_since_s = -1.0;  // when the driver began idling past the end; -1: it does not
+  IdleCut idle_cut;  // seen_s >= 0 while the driver waits past the end; at_s >= 0 once cut
   bool interrupted = false;
   bool resting = false;  // the driver finished: rest, then end
   bool source_ended = false;  // a recording ran out
@@ -752,11 +751,10 @@ SimulateSummary run_simulation(const SimulateOptions& options, Clock& clock, std
         const DriverWait w = options.driver->waiting();
         const double until_s = run.earliest_end_s(w, t_s);
         if (until_s <= options.duration_s) {
-          idle_since_s = -1.0;
-        } else if (idle_since_s < 0.0) {
-          idle_since_s = t_s;  // a wait past the end: its grace starts
-          idle_cut = {-1.0, t_s, until_s, w.cycles, options.driver->wait_site()};
-        } else if (t_s - idle_since_s >= options.idle_grace_s) {
+          idle_cut = {};
+        } else if (idle_cut.seen_s < 0.0) {
+          idle_cut = {-1.0, t_s, until_s, w.cycles, options.driver->wait_site()};  // its grace starts
+        } else if (t_s - idle_cut.seen_s >= options.idle_grace_s) {
           idle_cut.at_s = t_s;
           run.cut_idle(idle_cut);
           break;

@@ -81,7 +81,7 @@ struct SimulateOptions {
 // Where cut_when_idle_past_end ended a session.
 struct IdleCut {
   double at_s = -1.0;    // session time of the cut; -1: not cut
-  double seen_s = 0.0;   // when the wait past the end was first seen
+  double seen_s = -1.0;  // when the wait past the end was first seen; -1: none
   double until_s = 0.0;  // the earliest the driver's wait could have ended
   double cycles = 0.0;   // a cycle wait: the cycles it still needed when seen; 0: a time wait
   std::string site;      // "file:line" of the wait
