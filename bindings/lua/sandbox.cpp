@@ -549,10 +549,16 @@ void LuaSandbox::load_chunk(lua_State* L, const char* bytes, std::size_t size, c
     bytes += kUtf8Bom.size();
     size -= kUtf8Bom.size();
   }
-  if (size >= 2 && (std::memcmp(bytes, "\xFF\xFE", 2) == 0 || std::memcmp(bytes, "\xFE\xFF", 2) == 0)) {
-    lua_pushfstring(L, "%s: %s", name, utf16_refusal(std::string_view(bytes, 2)).c_str());
-    lua_error(L);
+  // UTF-16 shows in the first two bytes: its byte-order mark, or a NUL
+  // beside an ASCII character (no Lua text starts with a NUL).
+  // lua_error longjmps: no std::string may be alive when it is called.
+  bool utf16 = false;
+  {
+    const std::string why = utf16_refusal(std::string_view(bytes, std::min<std::size_t>(size, 2)));
+    if (!why.empty()) lua_pushfstring(L, "%s: %s", name, why.c_str());
+    utf16 = !why.empty();
   }
+  if (utf16) lua_error(L);
   if (size >= 4 && std::memcmp(bytes, LUA_SIGNATURE, 4) == 0) {
     lua_pushfstring(L, "%s: precompiled bytecode is refused (scripts are loaded as text only)", name);
     lua_error(L);

@@ -185,6 +185,10 @@ TEST_F(LuaSandboxTest, AByteOrderMarkBeforeTheTextIsSkipped) {
   ProtocolRunner wide(host);
   EXPECT_EQ(wide.start(u16), Status::Error);
   EXPECT_EQ(wide.error(), u16 + ": is UTF-16 text (it begins with the byte-order mark FF FE): save it as UTF-8 text");
+  const std::string bare = protocol(std::string("l\0o\0c\0a\0l\0", 10));  // UTF-16LE without the mark
+  ProtocolRunner unmarked(host);
+  EXPECT_EQ(unmarked.start(bare), Status::Error);
+  EXPECT_EQ(unmarked.error(), bare + ": has NUL bytes in its first line (UTF-16 text?): save it as UTF-8 text");
 }
 
 TEST_F(LuaSandboxTest, DeepLuaRecursionIsContained) {
